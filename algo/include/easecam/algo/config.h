@@ -1,0 +1,57 @@
+// Configuration of the per-frame pipeline. Plain integers only: algo/ has no floating point.
+#pragma once
+
+#include <cstdint>
+
+#include "easecam/algo/image.h"
+#include "easecam/algo/status.h"
+
+namespace easecam::algo {
+
+struct FlowConfig {
+    int levels = 0;        // pyramid levels incl. full resolution; 0 = automatic (coarsest >= 16x12)
+    int nbhd_l = 5;        // neighbourhood width L (odd, 1..kMaxNeighbourhood)
+    int nbhd_m = 5;        // neighbourhood height M (odd, 1..kMaxNeighbourhood)
+    int nbhd_n = 5;        // frames N of the derivative stencil: 3 or 5
+    bool illumination_term = true;  // solve for w in fx*u + fy*v + ft - f*w (SPEC §3.4)
+    int iterations_coarsest = 3;    // warping iterations at the coarsest level
+    int iterations = 2;             // warping iterations at every other level
+    // Reliability: a vector whose predicted standard error exceeds this is corrected from its
+    // reliable neighbours (px at the level it is computed on, x 256).
+    int32_t max_uncertainty_q8 = 64;
+    // Assumed noise of one derivative constraint (grey levels x 128), the floor of the residual
+    // so that a perfect fit on a flat patch is not called reliable.
+    int32_t constraint_noise_q7 = 128;
+};
+
+enum class RegionMode : uint8_t {
+    kWindow,     // flow only in the Wx x Wy window around the marker (the paper's way; default)
+    kFullFrame,  // flow over the whole frame; speed still taken in the window
+};
+
+struct TrackerConfig {
+    RegionMode mode = RegionMode::kWindow;
+    int window_w = 0;          // Wx in pixels; 0 = automatic (about 0.3 x the frame width)
+    int window_h = 0;          // Wy in pixels; 0 = same as window_w
+    bool marker_given = false; // true: start the marker at `marker` instead of placing it
+    PointQ8 marker;            // the given marker (frame coordinates)
+    bool window_fixed = false; // true: the window never moves (the marker still reports flow)
+};
+
+struct EngineConfig {
+    int width = 0;
+    int height = 0;
+    FlowConfig flow;
+    TrackerConfig tracker;
+};
+
+// Checks every field against the capacities; the message names the offending field.
+Status validate(const EngineConfig& config);
+
+// Window size actually used for a frame size and configuration (resolves the automatic size).
+void resolve_window_size(const EngineConfig& config, int& window_w, int& window_h);
+
+// Pyramid levels actually used (resolves levels = 0).
+int resolve_levels(const EngineConfig& config);
+
+}  // namespace easecam::algo

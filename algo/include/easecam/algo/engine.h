@@ -1,0 +1,83 @@
+// The per-frame pipeline (SPEC §3 steps 3-4): pyramid ring, derivatives over the 5-frame stack,
+// flow with the illumination term, reliability correction, speed and marker tracking.
+//
+// Set-up (configure) may be called any time; push() is the per-frame path: it allocates
+// nothing, makes no OS call and uses no floating point. All storage is inside the object, sized
+// by capacity.h, so create one engine per stream at start-up (static storage or one heap
+// allocation by the caller) and reuse it.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+
+#include "easecam/algo/config.h"
+#include "easecam/algo/flow.h"
+#include "easecam/algo/image.h"
+#include "easecam/algo/locator.h"
+#include "easecam/algo/pyramid.h"
+#include "easecam/algo/status.h"
+
+namespace easecam::algo {
+
+// What push() reports for one frame. Frame numbering: the n-th frame pushed since reset() is
+// frame n (from 0). The flow needs frames t-2..t+2, so after pushing frame n the values belong
+// to frame t = n - 2 (the centre of the stack); nothing is reported for n < 4 except that
+// frames 0 and 1 never get a speed (and neither do the last two of a stream).
+struct FrameOutput {
+    bool has_speed = false;   // false until 5 frames are in the ring
+    int32_t frame = -1;       // t, the frame these values describe
+    int32_t speed_q8 = 0;     // v(t): median of the 9 largest speeds in the window, px/frame x 256
+    PointQ8 marker;           // marker at frame t
+    Rect window;              // speed window at frame t (inside the image)
+    bool marker_placed = false;  // false while the engine still searches for the hand
+    FlowQ8 marker_flow;       // flow used to move the marker from t to t+1
+    int32_t reliable_permille = 0;  // share of reliable vectors in the window, 0..1000
+};
+
+class SpeedEngine {
+public:
+    SpeedEngine() = default;
+    SpeedEngine(const SpeedEngine&) = delete;
+    SpeedEngine& operator=(const SpeedEngine&) = delete;
+
+    // Validates and applies a configuration, then resets. Not the per-frame path.
+    Status configure(const EngineConfig& config);
+    // Starts a new stream with the same configuration (marker search starts over).
+    void reset();
+
+    // Feeds the next frame (must match the configured size). Per-frame path.
+    Status push(const GrayFrame& frame, FrameOutput& out);
+
+    // Places the marker now (a fixed marker given after configure, or from the locator).
+    void place_marker(PointQ8 marker);
+
+    const EngineConfig& config() const { return config_; }
+    // Flow at full resolution of the last reported frame (valid inside last_region()).
+    FlowField flow() const { return flow_.level(0); }
+    Rect last_region() const { return region_; }
+
+    // Bytes of state held by one engine object (all of it static; see docs/memory.md).
+    static constexpr std::size_t footprint_bytes();
+
+private:
+    void track(FrameOutput& out);
+    int32_t window_speed(const Rect& window, FlowQ8& marker_flow, int32_t& reliable_permille);
+    Rect window_at(PointQ8 marker) const;
+
+    EngineConfig config_{};
+    int window_w_ = 0;
+    int window_h_ = 0;
+    int levels_ = 1;
+    int32_t pushed_ = 0;
+    bool marker_placed_ = false;
+    PointQ8 marker_{};
+    Rect region_{};
+    PyramidRing ring_;
+    FlowPyramid flow_;
+    FlowWorkspace work_;
+    Locator locator_;
+};
+
+constexpr std::size_t SpeedEngine::footprint_bytes() { return sizeof(SpeedEngine); }
+
+}  // namespace easecam::algo

@@ -1,0 +1,90 @@
+// Fixed-point formats used across algo/. Written down once, here; every name that carries a
+// fixed-point value says its format in a suffix (_q7, _q8, _q30).
+//
+//   pixel_q7   intensity: grey level (0..255) x 128, held in int16_t (0..32640). Pyramid
+//              levels, warped samples and derivative planes all use it, so an 8-bit input
+//              pixel keeps 7 bits of sub-grey-level precision through filtering.
+//   *_q8       positions, displacements, flow and speed: pixels (or px/frame) x 256, int32_t.
+//   *_q30      timing-curve fractions p(i): value x 2^30, int32_t; a curve sums to exactly 2^30.
+//   ratio_q16  dimensionless ratios (thresholds, fractions of a peak): value x 65536.
+//
+// Sums of products of pixel_q7 derivatives are int64_t; the 3x3 solve uses i128.
+#pragma once
+
+#include <cstdint>
+
+namespace easecam::algo {
+
+// 128-bit integers (GCC/Clang on 64-bit targets) for the exact 3x3 solve.
+__extension__ typedef __int128 i128;
+__extension__ typedef unsigned __int128 u128;
+
+inline constexpr int kPixelFracBits = 7;
+inline constexpr int32_t kPixelOne = 1 << kPixelFracBits;  // one grey level in pixel_q7
+inline constexpr int kQ8 = 8;
+inline constexpr int32_t kOneQ8 = 1 << kQ8;
+inline constexpr int kQ30 = 30;
+inline constexpr int32_t kOneQ30 = 1 << kQ30;
+inline constexpr int32_t kOneQ16 = 1 << 16;
+
+// Rounded arithmetic right shift (round half away from zero), for signed values.
+constexpr int64_t round_shift(int64_t v, int bits) {
+    if (bits <= 0) return v;
+    const int64_t half = int64_t{1} << (bits - 1);
+    return v >= 0 ? (v + half) >> bits : -((-v + half) >> bits);
+}
+
+// Rounded division of signed 128-bit values (round half away from zero). d != 0.
+constexpr i128 round_div(i128 n, i128 d) {
+    if (d < 0) { n = -n; d = -d; }
+    return n >= 0 ? (n + d / 2) / d : -((-n + d / 2) / d);
+}
+
+// floor(sqrt(v)) for v >= 0, exact.
+constexpr uint64_t isqrt_u64(uint64_t v) {
+    if (v < 2) return v;
+    uint64_t r = 0;
+    uint64_t bit = uint64_t{1} << 62;
+    while (bit > v) bit >>= 2;
+    while (bit != 0) {
+        if (v >= r + bit) {
+            v -= r + bit;
+            r = (r >> 1) + bit;
+        } else {
+            r >>= 1;
+        }
+        bit >>= 2;
+    }
+    return r;
+}
+
+// floor(sqrt(v)) for 128-bit v >= 0, exact (used for eigenvalues of 64-bit normal matrices).
+constexpr u128 isqrt_u128(u128 v) {
+    if (v < 2) return v;
+    u128 r = 0;
+    u128 bit = u128{1} << 126;
+    while (bit > v) bit >>= 2;
+    while (bit != 0) {
+        if (v >= r + bit) {
+            v -= r + bit;
+            r = (r >> 1) + bit;
+        } else {
+            r >>= 1;
+        }
+        bit >>= 2;
+    }
+    return r;
+}
+
+// Length of the vector (x, y), same units as x and y, rounded down.
+constexpr int32_t hypot_q(int32_t x, int32_t y) {
+    const uint64_t xx = static_cast<uint64_t>(static_cast<int64_t>(x) * x);
+    const uint64_t yy = static_cast<uint64_t>(static_cast<int64_t>(y) * y);
+    return static_cast<int32_t>(isqrt_u64(xx + yy));
+}
+
+constexpr int32_t clamp_i32(int32_t v, int32_t lo, int32_t hi) {
+    return v < lo ? lo : (v > hi ? hi : v);
+}
+
+}  // namespace easecam::algo

@@ -1,0 +1,66 @@
+// Dense flow with an illumination term over the 5-frame stack, coarse-to-fine with warping.
+#pragma once
+
+#include <array>
+#include <cstdint>
+
+#include "easecam/algo/capacity.h"
+#include "easecam/algo/config.h"
+#include "easecam/algo/image.h"
+#include "easecam/algo/pyramid.h"
+
+namespace easecam::algo {
+
+// Flow of one level: u, v in px/frame x 256 at that level's scale, and the reliability index
+// (predicted standard error of the vector before correction, px x 256; kUnreliable if the
+// normal matrix was singular). Only pixels inside the last computed region are meaningful.
+struct FlowField {
+    ImageView<const int32_t> u_q8;
+    ImageView<const int32_t> v_q8;
+    ImageView<const int32_t> uncertainty_q8;
+    int width() const { return u_q8.width; }
+    int height() const { return u_q8.height; }
+};
+
+inline constexpr int32_t kUnreliable = INT32_MAX;
+
+class FlowPyramid {
+public:
+    void shape(int width, int height, int levels) {
+        u_.shape(width, height, levels);
+        v_.shape(width, height, levels);
+        unc_.shape(width, height, levels);
+    }
+    FlowField level(int l) const { return {u_.level(l), v_.level(l), unc_.level(l)}; }
+    ImageView<int32_t> u(int l) { return u_.level(l); }
+    ImageView<int32_t> v(int l) { return v_.level(l); }
+    ImageView<int32_t> uncertainty(int l) { return unc_.level(l); }
+
+private:
+    LevelPlanes<int32_t> u_;
+    LevelPlanes<int32_t> v_;
+    LevelPlanes<int32_t> unc_;
+};
+
+// Scratch planes for one level's derivatives (sized for level 0) and the running sums of the
+// normal equations. Owned by the engine so nothing is allocated per frame.
+struct FlowWorkspace {
+    static constexpr std::size_t kPlane = level_capacity_pixels(0);
+    std::array<int32_t, kPlane> smooth_t;   // temporally smoothed warped stack
+    std::array<int32_t, kPlane> deriv_t;    // temporal derivative of the warped stack
+    std::array<int32_t, kPlane> hx_s;       // x-prefiltered smooth_t
+    std::array<int32_t, kPlane> hdx_s;      // x-differentiated smooth_t
+    std::array<int32_t, kPlane> hx_t;       // x-prefiltered deriv_t
+    std::array<int32_t, kPlane> f, fx, fy, ft;
+    std::array<int32_t, kPlane> du, dv, unc;  // increments and reliability before correction
+    static constexpr int kTerms = 10;       // xx xy yy xf yf ff xt yt ft tt
+    std::array<std::array<int64_t, kMaxWidth>, kTerms> column_sums;
+};
+
+// Computes the flow at the centre frame of `ring` on levels levels-1 down to stop_level, only
+// inside `region` (full-resolution coordinates; grown by the margins the filters need and
+// clipped to the image). Level stop_level's flow is left in `flow`.
+void estimate_flow(const PyramidRing& ring, const FlowConfig& config, int levels, int stop_level,
+                   Rect region, FlowPyramid& flow, FlowWorkspace& work);
+
+}  // namespace easecam::algo

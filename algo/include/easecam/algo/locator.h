@@ -1,0 +1,34 @@
+// Finds where the hand is: the strongest coherent motion in a coarse full-frame flow field.
+// "Coherent" means the vectors in a window-sized box add up: the score of a box is the length
+// of the mean flow vector in it, so noise (random directions) cancels and a moving hand wins.
+#pragma once
+
+#include <array>
+#include <cstdint>
+
+#include "easecam/algo/capacity.h"
+#include "easecam/algo/flow.h"
+#include "easecam/algo/image.h"
+#include "easecam/algo/pyramid.h"
+
+namespace easecam::algo {
+
+struct LocatorResult {
+    int32_t score_q8 = 0;  // mean coherent speed in the best box, full-resolution px/frame x 256
+    PointQ8 position;      // centre of the best box, full-resolution coordinates
+};
+
+class Locator {
+public:
+    // level: the pyramid level whose flow is searched; box in full-resolution pixels.
+    void configure(int level, int box_w, int box_h);
+    LocatorResult evaluate(const FlowField& field) const;
+    int level() const { return level_; }
+
+private:
+    int level_ = 2;
+    int box_w_ = 8;  // at `level_`
+    int box_h_ = 8;
+};
+
+}  // namespace easecam::algo

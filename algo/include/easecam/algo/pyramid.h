@@ -1,0 +1,83 @@
+// Gaussian pyramid of one frame (pixel_q7 levels) and the ring of the last five frames.
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+
+#include "easecam/algo/capacity.h"
+#include "easecam/algo/image.h"
+
+namespace easecam::algo {
+
+// Capacity of level l: ceil(kMax / 2^l), the size a kMax-sized frame has at that level.
+constexpr int level_capacity_w(int l) { return (kMaxWidth + (1 << l) - 1) >> l; }
+constexpr int level_capacity_h(int l) { return (kMaxHeight + (1 << l) - 1) >> l; }
+constexpr std::size_t level_capacity_pixels(int l) {
+    return static_cast<std::size_t>(level_capacity_w(l)) * level_capacity_h(l);
+}
+constexpr std::size_t pyramid_capacity_pixels() {
+    std::size_t n = 0;
+    for (int l = 0; l < kMaxLevels; ++l) n += level_capacity_pixels(l);
+    return n;
+}
+
+// Storage for one value per pixel on every pyramid level, each level packed (stride = width).
+template <class T>
+class LevelPlanes {
+public:
+    void shape(int width, int height, int levels) {
+        levels_ = levels;
+        std::size_t off = 0;
+        for (int l = 0; l < levels; ++l) {
+            w_[l] = l == 0 ? width : (w_[l - 1] + 1) / 2;
+            h_[l] = l == 0 ? height : (h_[l - 1] + 1) / 2;
+            off_[l] = off;
+            off += level_capacity_pixels(l);
+        }
+    }
+    ImageView<T> level(int l) { return {data_.data() + off_[l], w_[l], h_[l], w_[l]}; }
+    ImageView<const T> level(int l) const { return {data_.data() + off_[l], w_[l], h_[l], w_[l]}; }
+    int levels() const { return levels_; }
+
+private:
+    std::array<T, pyramid_capacity_pixels()> data_{};
+    std::array<int, kMaxLevels> w_{};
+    std::array<int, kMaxLevels> h_{};
+    std::array<std::size_t, kMaxLevels> off_{};
+    int levels_ = 0;
+};
+
+// Scratch row used while reducing a level (vertical pass of the separable low-pass).
+using ReduceRow = std::array<int32_t, kMaxWidth>;
+
+// One frame's pyramid. Level 0 is the frame in pixel_q7; level l+1 is level l low-passed with
+// the binomial [1 4 6 4 1]/16 in x and y (a close Gaussian, sigma ~1, that removes what the 2x
+// decimation would alias) and decimated by 2. Borders replicate the edge pixel.
+class Pyramid {
+public:
+    void build(const GrayFrame& frame, int levels, ReduceRow& scratch);
+    ImageView<const int16_t> level(int l) const { return planes_.level(l); }
+    int levels() const { return planes_.levels(); }
+
+private:
+    LevelPlanes<int16_t> planes_;
+};
+
+// The last kStackFrames pyramids; at(k) is frame t+k for k = -2..2 around the centre t.
+class PyramidRing {
+public:
+    void reset() { count_ = 0; head_ = 0; }
+    // Builds the newest frame's pyramid in place of the oldest one.
+    void push(const GrayFrame& frame, int levels);
+    bool full() const { return count_ >= kStackFrames; }
+    const Pyramid& at(int k) const;
+
+private:
+    std::array<Pyramid, kStackFrames> frames_;
+    ReduceRow scratch_{};
+    int head_ = 0;   // index of the newest
+    int count_ = 0;
+};
+
+}  // namespace easecam::algo

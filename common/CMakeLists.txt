@@ -1,0 +1,7 @@
+# common/: formats and types shared by firmware, hal and host_tool (never by algo): the result
+# type, the Y4M reader/writer, the take store's on-disk format.
+file(GLOB EASECAM_COMMON_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+add_library(easecam_common STATIC ${EASECAM_COMMON_SOURCES})
+target_include_directories(easecam_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(easecam_common PUBLIC easecam_algo)
+easecam_target_warnings(easecam_common)

@@ -1,0 +1,19 @@
+# host_tool/: the operator's program `easecam`. The commands live in a library so the tests can
+# call them in-process; main.cpp only wires CLI11 to them.
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json REQUIRED)
+find_package(Eigen3 REQUIRED NO_MODULE)
+
+file(GLOB EASECAM_HOST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+list(REMOVE_ITEM EASECAM_HOST_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/src/main.cpp)
+add_library(easecam_host STATIC ${EASECAM_HOST_SOURCES})
+target_include_directories(easecam_host PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(easecam_host PUBLIC easecam_common easecam_algo CLI11::CLI11
+                      nlohmann_json::nlohmann_json Eigen3::Eigen)
+easecam_target_warnings(easecam_host)
+
+add_executable(easecam src/main.cpp)
+target_link_libraries(easecam PRIVATE easecam_host)
+easecam_target_warnings(easecam)
+target_compile_definitions(easecam PRIVATE EASECAM_VERSION="${PROJECT_VERSION}")
+install(TARGETS easecam RUNTIME DESTINATION bin)

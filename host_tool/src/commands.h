@@ -1,0 +1,21 @@
+// Each subcommand of `easecam` registers itself on the CLI11 app through one of these.
+// A command's callback returns the process exit code (see docs/cli.md):
+//   0 success, 1 the operation failed (message on stderr), 2 bad usage or bad input file.
+#pragma once
+
+#include <CLI/CLI.hpp>
+
+namespace easecam::host {
+
+inline constexpr int kExitOk = 0;
+inline constexpr int kExitFailure = 1;
+inline constexpr int kExitUsage = 2;
+
+// Where a command stores its exit code; main() returns it.
+struct CommandResult {
+    int exit_code = kExitOk;
+};
+
+void register_extract(CLI::App& app, CommandResult& result);
+
+}  // namespace easecam::host

@@ -1,0 +1,24 @@
+// easecam: the operator's host tool. See `easecam --help` and docs/cli.md.
+#include <cstdio>
+
+#include "commands.h"
+
+int main(int argc, char** argv) {
+    CLI::App app{"easecam: gesture timing curves from the easecam appliance or a video file"};
+    app.require_subcommand(1);
+    app.set_version_flag("--version", EASECAM_VERSION);
+    easecam::host::CommandResult result;
+    try {
+        app.parse(argc, argv);
+    } catch (const CLI::CallForHelp& e) {
+        return app.exit(e);
+    } catch (const CLI::CallForAllHelp& e) {
+        return app.exit(e);
+    } catch (const CLI::CallForVersion& e) {
+        return app.exit(e);
+    } catch (const CLI::ParseError& e) {
+        app.exit(e);
+        return easecam::host::kExitUsage;
+    }
+    return result.exit_code;
+}

@@ -1,0 +1,34 @@
+# tests/: CppUTest suites (run by ctest), purity checks on algo/, benchmarks and tools.
+# Debian's CppUTestConfig.cmake points at a wrong include dir; its pkg-config file is right.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(CPPUTEST REQUIRED IMPORTED_TARGET cpputest)
+find_package(Eigen3 REQUIRED NO_MODULE)
+
+# easecam_add_test(NAME SOURCES... LIBS... [LABELS...] [DATA_DIR])
+#   One CppUTest executable registered as one ctest test named NAME.
+function(easecam_add_test name)
+  cmake_parse_arguments(T "" "" "SOURCES;LIBS;LABELS" ${ARGN})
+  add_executable(${name} ${T_SOURCES} ${CMAKE_CURRENT_SOURCE_DIR}/support/test_main.cpp)
+  target_link_libraries(${name} PRIVATE ${T_LIBS} PkgConfig::CPPUTEST)
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_compile_definitions(${name} PRIVATE
+    EASECAM_SHARED_DATA="${CMAKE_SOURCE_DIR}/../shared/data"
+    EASECAM_BUILD_DIR="${CMAKE_BINARY_DIR}")
+  easecam_target_warnings(${name})
+  add_test(NAME ${name} COMMAND ${name} -c)
+  if(T_LABELS)
+    set_tests_properties(${name} PROPERTIES LABELS "${T_LABELS}")
+  endif()
+endfunction()
+
+file(GLOB EASECAM_TEST_SUPPORT CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/support/*.cpp)
+list(REMOVE_ITEM EASECAM_TEST_SUPPORT ${CMAKE_CURRENT_SOURCE_DIR}/support/test_main.cpp)
+add_library(easecam_test_support STATIC ${EASECAM_TEST_SUPPORT} ${CMAKE_CURRENT_SOURCE_DIR}/support/anchor.cpp)
+target_include_directories(easecam_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(easecam_test_support PUBLIC easecam_algo easecam_common)
+easecam_target_warnings(easecam_test_support)
+
+easecam_add_test(algo_unit_tests
+  SOURCES unit/test_fixed_point.cpp unit/test_config.cpp
+  LIBS easecam_algo easecam_test_support
+  LABELS unit algo)
