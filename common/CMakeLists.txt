@@ -3,5 +3,6 @@
 file(GLOB EASECAM_COMMON_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 add_library(easecam_common STATIC ${EASECAM_COMMON_SOURCES})
 target_include_directories(easecam_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(easecam_common PUBLIC easecam_algo)
+find_package(nlohmann_json REQUIRED)
+target_link_libraries(easecam_common PUBLIC easecam_algo nlohmann_json::nlohmann_json)
 easecam_target_warnings(easecam_common)

@@ -6,7 +6,7 @@ find_package(Eigen3 REQUIRED NO_MODULE)
 
 file(GLOB EASECAM_HOST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 list(REMOVE_ITEM EASECAM_HOST_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/src/main.cpp)
-add_library(easecam_host STATIC ${EASECAM_HOST_SOURCES})
+add_library(easecam_host STATIC ${EASECAM_HOST_SOURCES} ${CMAKE_CURRENT_SOURCE_DIR}/src/commands.h)
 target_include_directories(easecam_host PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(easecam_host PUBLIC easecam_common easecam_algo CLI11::CLI11
                       nlohmann_json::nlohmann_json Eigen3::Eigen)

@@ -1,11 +1,11 @@
-// The JSON shape shared by `easecam extract --json` and `easecam show --json` (docs/cli.md).
+// The JSON shape (nlohmann::json) shared by `easecam extract --json` and `easecam show --json` (docs/cli.md).
 #pragma once
 
 #include <nlohmann/json.hpp>
 
 #include "easecam/algo/analysis.h"
 
-namespace easecam::host {
+namespace easecam {
 
 struct StreamFacts {
     double fps = 0;
@@ -22,4 +22,4 @@ nlohmann::json analysis_to_json(const algo::TakeAnalysis& a, const algo::EngineC
 double q8_to_double(int32_t v);
 double q30_to_double(int32_t v);
 
-}  // namespace easecam::host
+}  // namespace easecam

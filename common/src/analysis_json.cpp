@@ -1,8 +1,8 @@
-#include "analysis_json.h"
+#include "easecam/common/analysis_json.h"
 
 #include "easecam/algo/fixed_point.h"
 
-namespace easecam::host {
+namespace easecam {
 
 double q8_to_double(int32_t v) { return static_cast<double>(v) / algo::kOneQ8; }
 double q30_to_double(int32_t v) { return static_cast<double>(v) / algo::kOneQ30; }
@@ -49,4 +49,4 @@ nlohmann::json analysis_to_json(const algo::TakeAnalysis& a, const algo::EngineC
     return j;
 }
 
-}  // namespace easecam::host
+}  // namespace easecam
