@@ -40,6 +40,8 @@ Status validate(const EngineConfig& c) {
         return {StatusCode::kInvalidArgument, "window must be at least 8x8 pixels"};
     if (t.window_w > c.width || t.window_h > c.height)
         return {StatusCode::kInvalidArgument, "window larger than the frame"};
+    if (t.speed_cell < 0 || t.speed_cell > 64)
+        return {StatusCode::kInvalidArgument, "speed cell must be 0 (automatic) or 1..64 pixels"};
     if (t.marker_given && (t.marker.x_q8 < 0 || t.marker.y_q8 < 0 ||
                            t.marker.x_q8 > (c.width - 1) * kOneQ8 ||
                            t.marker.y_q8 > (c.height - 1) * kOneQ8))
@@ -58,6 +60,17 @@ void resolve_window_size(const EngineConfig& c, int& window_w, int& window_h) {
     if (h > c.height) h = c.height;
     window_w = w;
     window_h = h;
+}
+
+int resolve_speed_cell(const EngineConfig& c) {
+    if (c.tracker.speed_cell > 0) return c.tracker.speed_cell;
+    // Per-pixel flow estimates share most of their L x M data with their neighbours, so the 9
+    // largest of thousands of pixels are the noise tail, not the hand. Cells of a sixth of the
+    // window still resolve the fastest part of a hand (fingers) and average that tail away.
+    int w = 0, h = 0;
+    resolve_window_size(c, w, h);
+    const int cell = (w < h ? w : h) / 6;
+    return cell < 4 ? 4 : (cell & ~1);
 }
 
 int resolve_levels(const EngineConfig& c) {

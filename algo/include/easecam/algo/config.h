@@ -36,6 +36,9 @@ struct TrackerConfig {
     bool marker_given = false; // true: start the marker at `marker` instead of placing it
     PointQ8 marker;            // the given marker (frame coordinates)
     bool window_fixed = false; // true: the window never moves (the marker still reports flow)
+    // Speeds are sampled as the mean flow of C x C cells (half-overlapping) of the window; 0 =
+    // automatic (window width / 6, at least 4), 1 = every pixel (the paper's literal rule).
+    int speed_cell = 0;
 };
 
 struct EngineConfig {
@@ -50,6 +53,9 @@ Status validate(const EngineConfig& config);
 
 // Window size actually used for a frame size and configuration (resolves the automatic size).
 void resolve_window_size(const EngineConfig& config, int& window_w, int& window_h);
+
+// Cell size actually used for speed samples (resolves speed_cell = 0).
+int resolve_speed_cell(const EngineConfig& config);
 
 // Pyramid levels actually used (resolves levels = 0).
 int resolve_levels(const EngineConfig& config);

@@ -48,6 +48,11 @@ public:
     // Feeds the next frame (must match the configured size). Per-frame path.
     Status push(const GrayFrame& frame, FrameOutput& out);
 
+    // Pass 1 of the take analysis: feeds a frame and reports the locator's best box (score in
+    // px/frame x 256 and its centre) for the stack centred two frames back, without tracking.
+    // Score 0 until the ring is full. Per-frame path.
+    Status push_locate(const GrayFrame& frame, int32_t& score_q8, PointQ8& position);
+
     // Places the marker now (a fixed marker given after configure, or from the locator).
     void place_marker(PointQ8 marker);
 
@@ -60,7 +65,6 @@ public:
     static constexpr std::size_t footprint_bytes();
 
 private:
-    void track(FrameOutput& out);
     int32_t window_speed(const Rect& window, FlowQ8& marker_flow, int32_t& reliable_permille);
     Rect window_at(PointQ8 marker) const;
 
@@ -68,6 +72,7 @@ private:
     int window_w_ = 0;
     int window_h_ = 0;
     int levels_ = 1;
+    int speed_cell_ = 1;
     int32_t pushed_ = 0;
     bool marker_placed_ = false;
     PointQ8 marker_{};

@@ -18,6 +18,12 @@ struct ImageView {
     bool empty() const { return data == nullptr || width <= 0 || height <= 0; }
 };
 
+// The read-only view of the same pixels.
+template <class T>
+ImageView<const T> as_const(ImageView<T> v) {
+    return {v.data, v.width, v.height, v.stride};
+}
+
 // An 8-bit grayscale (luma) frame as delivered by a camera or a file reader.
 using GrayFrame = ImageView<const uint8_t>;
 

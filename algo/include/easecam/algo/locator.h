@@ -22,10 +22,13 @@ class Locator {
 public:
     // level: the pyramid level whose flow is searched; box in full-resolution pixels.
     void configure(int level, int box_w, int box_h);
-    LocatorResult evaluate(const FlowField& field) const;
+    LocatorResult evaluate(const FlowField& field);
     int level() const { return level_; }
 
 private:
+    // Column sums of u and v over the box height, one row of the searched level.
+    std::array<int64_t, level_capacity_w(1)> col_u_{};
+    std::array<int64_t, level_capacity_w(1)> col_v_{};
     int level_ = 2;
     int box_w_ = 8;  // at `level_`
     int box_h_ = 8;

@@ -1,0 +1,462 @@
+// Dense flow with an illumination term (SPEC §3.4), solved exactly in integers.
+//
+// Per level, coarse to fine, and per warping iteration:
+//  1. warp the stack: frame t+k is sampled at x + k*d(x), d the current flow (bilinear, Q8
+//     positions), so only a small residual motion is left for the gradient constraint;
+//  2. derivatives of the warped stack with matched 5-tap filters (Farid & Simoncelli 2004):
+//     prefilter p = [9 64 110 64 9]/256 and derivative d = [-28 -72 0 72 28]/256, the integer
+//     forms of their 5-tap pair. A derivative taken with its matched prefilter in the other
+//     dimensions has the same frequency response as the signal it is compared with, which keeps
+//     the gradient direction right for sub-pixel and high-frequency motion (central differences
+//     bias it). N = 3 uses the binomial pair [1 2 1]/4, [-1 0 1]/2 in time;
+//  3. per pixel, the normal equations of E = sum (fx*u + fy*v + ft - f*w)^2 over L x M pixels,
+//     solved exactly (Cramer's rule in 128-bit integers) for the increment (du, dv, w);
+//  4. reliability: the predicted standard error of (du, dv) from the residual and the smallest
+//     eigenvalue of the (u, v) normal matrix once w is eliminated; vectors above the limit are
+//     replaced by the mean of reliable neighbours (5x5), or keep the coarser estimate.
+#include "easecam/algo/flow.h"
+
+#include "easecam/algo/fixed_point.h"
+
+namespace easecam::algo {
+
+namespace {
+
+struct Taps {
+    int half;          // taps run -half..half
+    int32_t p[5];      // prefilter, sums to 256
+    int32_t d[5];      // derivative, sum k*d[k] = 256
+};
+constexpr Taps kTaps5 = {2, {9, 64, 110, 64, 9}, {-28, -72, 0, 72, 28}};
+constexpr Taps kTaps3 = {1, {64, 128, 64, 0, 0}, {-128, 0, 128, 0, 0}};
+
+inline int clampi(int v, int lo, int hi) { return v < lo ? lo : (v > hi ? hi : v); }
+
+struct Box {
+    int x0 = 0, y0 = 0, x1 = 0, y1 = 0;  // [x0, x1) x [y0, y1)
+    int w() const { return x1 - x0; }
+    int h() const { return y1 - y0; }
+};
+
+// Catmull-Rom cubic weights for a fraction t/256, in Q10, summing to exactly 1024. A cubic
+// keeps the warped frames as sharp as the unwarped centre frame; bilinear interpolation would
+// blur them by an amount that depends on the fraction, which reads as motion.
+struct CubicWeights {
+    int16_t w[256][4];
+};
+constexpr CubicWeights make_cubic_weights() {
+    CubicWeights cw{};
+    for (int i = 0; i < 256; ++i) {
+        const int64_t t = i;                      // Q8
+        const int64_t t2 = t * t, t3 = t2 * t;    // Q16, Q24
+        // 2*w in Q24: w-1 = (-t^3 + 2t^2 - t)/2, w1 = (-3t^3 + 4t^2 + t)/2, w2 = (t^3 - t^2)/2.
+        const int64_t a = -t3 + 2 * (t2 << 8) - (t << 16);
+        const int64_t c = -3 * t3 + 4 * (t2 << 8) + (t << 16);
+        const int64_t d = t3 - (t2 << 8);
+        // Q24 x 2 -> Q10: divide by 2^15 with rounding.
+        auto q10 = [](int64_t v) { return static_cast<int16_t>(v >= 0 ? (v + (1 << 14)) >> 15 : -((-v + (1 << 14)) >> 15)); };
+        cw.w[i][0] = q10(a);
+        cw.w[i][2] = q10(c);
+        cw.w[i][3] = q10(d);
+        cw.w[i][1] = static_cast<int16_t>(1024 - cw.w[i][0] - cw.w[i][2] - cw.w[i][3]);
+    }
+    return cw;
+}
+constexpr CubicWeights kCubic = make_cubic_weights();
+
+// Cubic sample of a pixel_q7 level at a Q8 position, clamped to the image.
+inline int32_t sample_q7(ImageView<const int16_t> img, int32_t xq, int32_t yq) {
+    xq = clamp_i32(xq, 0, (img.width - 1) << kQ8);
+    yq = clamp_i32(yq, 0, (img.height - 1) << kQ8);
+    const int ix = xq >> kQ8, iy = yq >> kQ8;
+    const int16_t* wx = kCubic.w[xq & 0xff];
+    const int16_t* wy = kCubic.w[yq & 0xff];
+    int xs[4];
+    for (int i = 0; i < 4; ++i) xs[i] = clampi(ix - 1 + i, 0, img.width - 1);
+    int32_t acc = 0;
+    for (int j = 0; j < 4; ++j) {
+        const int16_t* r = img.row(clampi(iy - 1 + j, 0, img.height - 1));
+        const int32_t h = r[xs[0]] * wx[0] + r[xs[1]] * wx[1] + r[xs[2]] * wx[2] + r[xs[3]] * wx[3];
+        acc += ((h + 512) >> 10) * wy[j];
+    }
+    return (acc + 512) >> 10;
+}
+
+// Bilinear sample of a flow plane at a level-of-its-own position (x/2, y/2 from the finer
+// level), clamped to the rectangle where that plane is valid.
+inline int32_t upsample_q8(ImageView<const int32_t> plane, const Box& valid, int x, int y) {
+    const int cx = clampi(x >> 1, valid.x0, valid.x1 - 1);
+    const int cy = clampi(y >> 1, valid.y0, valid.y1 - 1);
+    const int cx1 = (x & 1) && cx + 1 < valid.x1 ? cx + 1 : cx;
+    const int cy1 = (y & 1) && cy + 1 < valid.y1 ? cy + 1 : cy;
+    const int32_t s = plane.at(cx, cy) + plane.at(cx1, cy) + plane.at(cx, cy1) + plane.at(cx1, cy1);
+    return s / 2;  // mean of four, times two for the finer scale
+}
+
+inline int bit_length(uint64_t v) {
+    int n = 0;
+    while (v) {
+        ++n;
+        v >>= 1;
+    }
+    return n;
+}
+
+inline uint64_t abs_u64(int64_t v) { return v < 0 ? static_cast<uint64_t>(-v) : static_cast<uint64_t>(v); }
+
+enum Term { kXX, kXY, kYY, kXF, kYF, kFF, kXT, kYT, kFT, kTT };
+
+struct Solution {
+    int32_t du_q8;
+    int32_t dv_q8;
+    int32_t unc_q8;
+};
+
+// Solves the 3x3 (or 2x2 without w) normal equations of one pixel exactly.
+Solution solve_pixel(const int64_t* sums_in, int n, const FlowConfig& cfg) {
+    // Normalise so the largest sum is below 2^30: the 3x3 determinant then fits in 128 bits
+    // with room for the Q8/Q24 scaling. The same shift on every sum leaves the solution exact
+    // up to the dropped low bits.
+    uint64_t mx = 0;
+    for (int i = 0; i < 10; ++i) {
+        const uint64_t a = abs_u64(sums_in[i]);
+        if (a > mx) mx = a;
+    }
+    const int shift = bit_length(mx) > 30 ? bit_length(mx) - 30 : 0;
+    int64_t s[10];
+    for (int i = 0; i < 10; ++i) s[i] = sums_in[i] >> shift;
+    const i128 noise = (static_cast<i128>(cfg.constraint_noise_q7) * cfg.constraint_noise_q7 * n) >> shift;
+
+    const Solution bad{0, 0, kUnreliable};
+    i128 du_num, dv_num, det, wq24 = 0;
+    i128 m11, m12, m22;  // the (u, v) normal matrix with w eliminated
+    if (cfg.illumination_term) {
+        // A = [[xx, xy, -xf], [xy, yy, -yf], [-xf, -yf, ff]], A x = b, b = [-xt, -yt, ft].
+        const i128 a11 = s[kXX], a12 = s[kXY], a13 = -s[kXF];
+        const i128 a22 = s[kYY], a23 = -s[kYF], a33 = s[kFF];
+        const i128 b1 = -s[kXT], b2 = -s[kYT], b3 = s[kFT];
+        const i128 c11 = a22 * a33 - a23 * a23;
+        const i128 c12 = a13 * a23 - a12 * a33;
+        const i128 c13 = a12 * a23 - a13 * a22;
+        det = a11 * c11 + a12 * c12 + a13 * c13;
+        if (det <= 0 || a33 <= 0) return bad;
+        const i128 c22 = a11 * a33 - a13 * a13;
+        const i128 c23 = a12 * a13 - a11 * a23;
+        const i128 c33 = a11 * a22 - a12 * a12;
+        // x = adj(A) b / det (A symmetric, so adj is the cofactor matrix).
+        du_num = c11 * b1 + c12 * b2 + c13 * b3;
+        dv_num = c12 * b1 + c22 * b2 + c23 * b3;
+        const i128 w_num = c13 * b1 + c23 * b2 + c33 * b3;
+        wq24 = round_div(w_num * (i128{1} << 24), det);
+        m11 = a11 - round_div(a13 * a13, a33);
+        m12 = a12 - round_div(a13 * a23, a33);
+        m22 = a22 - round_div(a23 * a23, a33);
+    } else {
+        m11 = s[kXX];
+        m12 = s[kXY];
+        m22 = s[kYY];
+        det = m11 * m22 - m12 * m12;
+        if (det <= 0) return bad;
+        const i128 b1 = -s[kXT], b2 = -s[kYT];
+        du_num = m22 * b1 - m12 * b2;
+        dv_num = m11 * b2 - m12 * b1;
+    }
+    const i128 du = round_div(du_num * kOneQ8, det);
+    const i128 dv = round_div(dv_num * kOneQ8, det);
+    // Increments beyond 4 px at one level are outside what one warp can recover.
+    constexpr i128 kMaxStep = 4 * kOneQ8;
+    if (du > kMaxStep || du < -kMaxStep || dv > kMaxStep || dv < -kMaxStep) return bad;
+
+    // Residual at the minimum: E = tt + x.c with c = [xt, yt, -ft] (and A x = -c).
+    i128 e = static_cast<i128>(s[kTT]) + (du * s[kXT] + dv * s[kYT]) / kOneQ8;
+    if (cfg.illumination_term) e -= (wq24 * s[kFT]) >> 24;
+    if (e < 0) e = 0;
+    // Smallest eigenvalue of [[m11, m12], [m12, m22]].
+    const i128 half_tr = (m11 + m22) / 2;
+    const i128 half_diff = (m11 - m22) / 2;
+    const i128 disc = half_diff * half_diff + m12 * m12;
+    const i128 lmin = half_tr - static_cast<i128>(isqrt_u128(static_cast<u128>(disc)));
+    if (lmin <= 0) return bad;
+    // Predicted variance of the worst direction: sigma^2 / lmin, sigma^2 = (E + n*noise^2) / n.
+    const i128 var_q16 = ((e + noise) << 16) / (lmin * n);
+    if (var_q16 > (i128{1} << 40)) return {static_cast<int32_t>(du), static_cast<int32_t>(dv), kUnreliable - 1};
+    const int32_t unc = static_cast<int32_t>(isqrt_u64(static_cast<uint64_t>(var_q16)));
+    return {static_cast<int32_t>(du), static_cast<int32_t>(dv), unc};
+}
+
+struct LevelContext {
+    const PyramidRing* ring;
+    const FlowConfig* cfg;
+    const Taps* taps_t;
+    int level;
+    Box a;  // working rectangle at this level
+};
+
+// Steps 1 and 2: warped stack, temporal filters, then the separable spatial filters.
+void derivatives(const LevelContext& c, FlowWorkspace& w) {
+    const Box& a = c.a;
+    const int aw = a.w();
+    const Taps& tt = *c.taps_t;
+    ImageView<const int16_t> img[5];
+    for (int k = -tt.half; k <= tt.half; ++k) img[k + tt.half] = c.ring->at(k).level(c.level);
+    for (int y = a.y0; y < a.y1; ++y) {
+        int32_t* srow = w.smooth_t.data() + static_cast<long>(y - a.y0) * aw;
+        int32_t* trow = w.deriv_t.data() + static_cast<long>(y - a.y0) * aw;
+        const int32_t* urow = w.warp_u.data() + static_cast<long>(y - a.y0) * aw - a.x0;
+        const int32_t* vrow = w.warp_v.data() + static_cast<long>(y - a.y0) * aw - a.x0;
+        for (int x = a.x0; x < a.x1; ++x) {
+            const int32_t xq = x << kQ8, yq = y << kQ8;
+            int32_t sa = 0, ta = 0;
+            for (int k = -tt.half; k <= tt.half; ++k) {
+                const int32_t smp = k == 0 ? img[tt.half].at(x, y)
+                                           : sample_q7(img[k + tt.half], xq + k * urow[x], yq + k * vrow[x]);
+                sa += tt.p[k + tt.half] * smp;
+                ta += tt.d[k + tt.half] * smp;
+            }
+            srow[x - a.x0] = (sa + 128) >> 8;
+            trow[x - a.x0] = ta >= 0 ? (ta + 128) >> 8 : -((-ta + 128) >> 8);
+        }
+    }
+    const Taps& sp = kTaps5;
+    const int ah = a.h();
+    // Horizontal pass (replicating the working rectangle's edge).
+    for (int y = 0; y < ah; ++y) {
+        const int32_t* srow = w.smooth_t.data() + static_cast<long>(y) * aw;
+        const int32_t* trow = w.deriv_t.data() + static_cast<long>(y) * aw;
+        int32_t* o1 = w.hx_s.data() + static_cast<long>(y) * aw;
+        int32_t* o2 = w.hdx_s.data() + static_cast<long>(y) * aw;
+        int32_t* o3 = w.hx_t.data() + static_cast<long>(y) * aw;
+        for (int x = 0; x < aw; ++x) {
+            int64_t ps = 0, ds = 0, pt = 0;
+            for (int i = -2; i <= 2; ++i) {
+                const int xi = clampi(x + i, 0, aw - 1);
+                ps += sp.p[i + 2] * srow[xi];
+                ds += sp.d[i + 2] * srow[xi];
+                pt += sp.p[i + 2] * trow[xi];
+            }
+            o1[x] = static_cast<int32_t>(round_shift(ps, 8));
+            o2[x] = static_cast<int32_t>(round_shift(ds, 8));
+            o3[x] = static_cast<int32_t>(round_shift(pt, 8));
+        }
+    }
+    // Vertical pass.
+    for (int y = 0; y < ah; ++y) {
+        const int32_t* r1[5];
+        const int32_t* r2[5];
+        const int32_t* r3[5];
+        for (int j = -2; j <= 2; ++j) {
+            const long off = static_cast<long>(clampi(y + j, 0, ah - 1)) * aw;
+            r1[j + 2] = w.hx_s.data() + off;
+            r2[j + 2] = w.hdx_s.data() + off;
+            r3[j + 2] = w.hx_t.data() + off;
+        }
+        int32_t* of = w.f.data() + static_cast<long>(y) * aw;
+        int32_t* ofx = w.fx.data() + static_cast<long>(y) * aw;
+        int32_t* ofy = w.fy.data() + static_cast<long>(y) * aw;
+        int32_t* oft = w.ft.data() + static_cast<long>(y) * aw;
+        for (int x = 0; x < aw; ++x) {
+            int64_t f = 0, fx = 0, fy = 0, ft = 0;
+            for (int j = 0; j < 5; ++j) {
+                f += sp.p[j] * r1[j][x];
+                fy += sp.d[j] * r1[j][x];
+                fx += sp.p[j] * r2[j][x];
+                ft += sp.p[j] * r3[j][x];
+            }
+            of[x] = static_cast<int32_t>(round_shift(f, 8));
+            ofx[x] = static_cast<int32_t>(round_shift(fx, 8));
+            ofy[x] = static_cast<int32_t>(round_shift(fy, 8));
+            oft[x] = static_cast<int32_t>(round_shift(ft, 8));
+        }
+    }
+}
+
+// The flow the stack is warped with: the current estimate smoothed with the binomial
+// [1 4 6 4 1]/16 in x and y. Warping with a rough field would put the roughness's own
+// derivatives into fx, fy and ft and make each iteration noisier than the last; solving for
+// the increment over a smooth warp keeps the iterations converging.
+void smooth_warp(const LevelContext& c, ImageView<const int32_t> u, ImageView<const int32_t> v,
+                 FlowWorkspace& w) {
+    const Box& a = c.a;
+    const int aw = a.w(), ah = a.h();
+    static constexpr int32_t k[5] = {1, 4, 6, 4, 1};
+    for (int pass = 0; pass < 2; ++pass) {
+        ImageView<const int32_t> src = pass == 0 ? u : v;
+        int32_t* tmp = w.hx_s.data();
+        int32_t* out = pass == 0 ? w.warp_u.data() : w.warp_v.data();
+        for (int y = 0; y < ah; ++y) {
+            const int32_t* r = src.row(a.y0 + y);
+            for (int x = 0; x < aw; ++x) {
+                int64_t acc = 0;
+                for (int i = -2; i <= 2; ++i) acc += k[i + 2] * r[a.x0 + clampi(x + i, 0, aw - 1)];
+                tmp[y * aw + x] = static_cast<int32_t>(round_shift(acc, 4));
+            }
+        }
+        for (int y = 0; y < ah; ++y)
+            for (int x = 0; x < aw; ++x) {
+                int64_t acc = 0;
+                for (int j = -2; j <= 2; ++j) acc += k[j + 2] * tmp[clampi(y + j, 0, ah - 1) * aw + x];
+                out[y * aw + x] = static_cast<int32_t>(round_shift(acc, 4));
+            }
+    }
+}
+
+// Adds (sign = +1) or removes (-1) one row's products to the column sums.
+void accumulate_row(FlowWorkspace& w, int row, int aw, int sign) {
+    const long off = static_cast<long>(row) * aw;
+    const int32_t* f = w.f.data() + off;
+    const int32_t* fx = w.fx.data() + off;
+    const int32_t* fy = w.fy.data() + off;
+    const int32_t* ft = w.ft.data() + off;
+    auto& cs = w.column_sums;
+    for (int x = 0; x < aw; ++x) {
+        const int64_t a = fx[x], b = fy[x], g = f[x], t = ft[x];
+        const std::size_t i = static_cast<std::size_t>(x);
+        cs[kXX][i] += sign * a * a;
+        cs[kXY][i] += sign * a * b;
+        cs[kYY][i] += sign * b * b;
+        cs[kXF][i] += sign * a * g;
+        cs[kYF][i] += sign * b * g;
+        cs[kFF][i] += sign * g * g;
+        cs[kXT][i] += sign * a * t;
+        cs[kYT][i] += sign * b * t;
+        cs[kFT][i] += sign * g * t;
+        cs[kTT][i] += sign * t * t;
+    }
+}
+
+// Step 3: box sums of the products over L x M, and the per-pixel solve into du, dv, unc.
+void solve_level(const LevelContext& c, FlowWorkspace& w) {
+    const int aw = c.a.w(), ah = c.a.h();
+    const int rl = c.cfg->nbhd_l / 2, rm = c.cfg->nbhd_m / 2;
+    for (auto& col : w.column_sums)
+        for (int x = 0; x < aw; ++x) col[static_cast<std::size_t>(x)] = 0;
+    for (int y = 0; y <= rm && y < ah; ++y) accumulate_row(w, y, aw, +1);
+    for (int y = 0; y < ah; ++y) {
+        if (y > 0) {
+            if (y + rm < ah) accumulate_row(w, y + rm, aw, +1);
+            if (y - rm - 1 >= 0) accumulate_row(w, y - rm - 1, aw, -1);
+        }
+        const int rows = (y + rm < ah ? y + rm : ah - 1) - (y - rm > 0 ? y - rm : 0) + 1;
+        int64_t box[FlowWorkspace::kTerms] = {};
+        for (int x = 0; x <= rl && x < aw; ++x)
+            for (int k = 0; k < FlowWorkspace::kTerms; ++k) box[k] += w.column_sums[static_cast<std::size_t>(k)][static_cast<std::size_t>(x)];
+        for (int x = 0; x < aw; ++x) {
+            if (x > 0) {
+                if (x + rl < aw)
+                    for (int k = 0; k < FlowWorkspace::kTerms; ++k) box[k] += w.column_sums[static_cast<std::size_t>(k)][static_cast<std::size_t>(x + rl)];
+                if (x - rl - 1 >= 0)
+                    for (int k = 0; k < FlowWorkspace::kTerms; ++k) box[k] -= w.column_sums[static_cast<std::size_t>(k)][static_cast<std::size_t>(x - rl - 1)];
+            }
+            const int cols = (x + rl < aw ? x + rl : aw - 1) - (x - rl > 0 ? x - rl : 0) + 1;
+            const Solution s = solve_pixel(box, rows * cols, *c.cfg);
+            const long i = static_cast<long>(y) * aw + x;
+            w.du[static_cast<std::size_t>(i)] = s.du_q8;
+            w.dv[static_cast<std::size_t>(i)] = s.dv_q8;
+            w.unc[static_cast<std::size_t>(i)] = s.unc_q8;
+        }
+    }
+}
+
+// Step 4: apply reliable increments; replace unreliable vectors from reliable neighbours.
+void correct_level(const LevelContext& c, FlowWorkspace& w, ImageView<int32_t> u, ImageView<int32_t> v,
+                   ImageView<int32_t> unc) {
+    const Box& a = c.a;
+    const int aw = a.w(), ah = a.h();
+    const int32_t limit = c.cfg->max_uncertainty_q8;
+    // Totals of reliable pixels into du/dv (in place); unreliable keep their increment unused.
+    for (int y = 0; y < ah; ++y)
+        for (int x = 0; x < aw; ++x) {
+            const std::size_t i = static_cast<std::size_t>(y * aw + x);
+            unc.at(a.x0 + x, a.y0 + y) = w.unc[i];
+            if (w.unc[i] <= limit) {
+                w.du[i] += w.warp_u[i];
+                w.dv[i] += w.warp_v[i];
+            }
+        }
+    for (int y = 0; y < ah; ++y)
+        for (int x = 0; x < aw; ++x) {
+            const std::size_t i = static_cast<std::size_t>(y * aw + x);
+            if (w.unc[i] <= limit) continue;
+            int64_t su = 0, sv = 0;
+            int n = 0;
+            for (int j = -2; j <= 2; ++j) {
+                const int yy = y + j;
+                if (yy < 0 || yy >= ah) continue;
+                for (int k = -2; k <= 2; ++k) {
+                    const int xx = x + k;
+                    if (xx < 0 || xx >= aw) continue;
+                    const std::size_t q = static_cast<std::size_t>(yy * aw + xx);
+                    if (w.unc[q] > limit) continue;
+                    su += w.du[q];
+                    sv += w.dv[q];
+                    ++n;
+                }
+            }
+            if (n > 0) {
+                u.at(a.x0 + x, a.y0 + y) = static_cast<int32_t>(su >= 0 ? (su + n / 2) / n : -((-su + n / 2) / n));
+                v.at(a.x0 + x, a.y0 + y) = static_cast<int32_t>(sv >= 0 ? (sv + n / 2) / n : -((-sv + n / 2) / n));
+            } else {  // no reliable neighbour: keep the (smoothed) previous estimate
+                u.at(a.x0 + x, a.y0 + y) = w.warp_u[i];
+                v.at(a.x0 + x, a.y0 + y) = w.warp_v[i];
+            }
+        }
+    for (int y = 0; y < ah; ++y)
+        for (int x = 0; x < aw; ++x) {
+            const std::size_t i = static_cast<std::size_t>(y * aw + x);
+            if (w.unc[i] <= limit) {
+                u.at(a.x0 + x, a.y0 + y) = w.du[i];
+                v.at(a.x0 + x, a.y0 + y) = w.dv[i];
+            }
+        }
+}
+
+Box level_box(Rect region, int level, int margin, int lw, int lh, bool full) {
+    if (full) return {0, 0, lw, lh};
+    const int s = 1 << level;
+    Box b;
+    b.x0 = clampi((region.x >> level) - margin, 0, lw);
+    b.y0 = clampi((region.y >> level) - margin, 0, lh);
+    b.x1 = clampi(((region.x + region.w + s - 1) >> level) + margin, 0, lw);
+    b.y1 = clampi(((region.y + region.h + s - 1) >> level) + margin, 0, lh);
+    if (b.x1 <= b.x0) b.x1 = b.x0 + 1 <= lw ? b.x0 + 1 : lw;
+    if (b.y1 <= b.y0) b.y1 = b.y0 + 1 <= lh ? b.y0 + 1 : lh;
+    return b;
+}
+
+}  // namespace
+
+void estimate_flow(const PyramidRing& ring, const FlowConfig& config, int levels, int stop_level,
+                   Rect region, FlowPyramid& flow, FlowWorkspace& work) {
+    const Taps& taps_t = config.nbhd_n == 3 ? kTaps3 : kTaps5;
+    const int rb = (config.nbhd_l > config.nbhd_m ? config.nbhd_l : config.nbhd_m) / 2;
+    const ImageView<const int16_t> l0 = ring.at(0).level(0);
+    const bool full = region.x <= 0 && region.y <= 0 && region.w >= l0.width && region.h >= l0.height;
+    Box coarser{};
+    for (int l = levels - 1; l >= stop_level; --l) {
+        const ImageView<const int16_t> img = ring.at(0).level(l);
+        const int iters = l == levels - 1 ? config.iterations_coarsest : config.iterations;
+        const int margin = 2 + (rb + 2) * iters;
+        LevelContext c{&ring, &config, &taps_t, l, level_box(region, l, margin, img.width, img.height, full)};
+        ImageView<int32_t> u = flow.u(l), v = flow.v(l), unc = flow.uncertainty(l);
+        // Initial estimate: zero at the coarsest level, else twice the coarser flow.
+        for (int y = c.a.y0; y < c.a.y1; ++y)
+            for (int x = c.a.x0; x < c.a.x1; ++x) {
+                if (l == levels - 1) {
+                    u.at(x, y) = 0;
+                    v.at(x, y) = 0;
+                } else {
+                    u.at(x, y) = upsample_q8(as_const(flow.u(l + 1)), coarser, x, y);
+                    v.at(x, y) = upsample_q8(as_const(flow.v(l + 1)), coarser, x, y);
+                }
+            }
+        for (int it = 0; it < iters; ++it) {
+            smooth_warp(c, as_const(u), as_const(v), work);
+            derivatives(c, work);
+            solve_level(c, work);
+            correct_level(c, work, u, v, unc);
+        }
+        coarser = c.a;
+    }
+}
+
+}  // namespace easecam::algo

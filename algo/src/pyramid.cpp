@@ -1,0 +1,59 @@
+#include "easecam/algo/pyramid.h"
+
+#include "easecam/algo/fixed_point.h"
+
+namespace easecam::algo {
+
+namespace {
+
+// Binomial [1 4 6 4 1]/16: the 5-tap Burt-Adelson kernel; its stop band covers what a 2x
+// decimation folds back, and it is exact in integers.
+constexpr int32_t kReduce[5] = {1, 4, 6, 4, 1};
+
+inline int clampi(int v, int lo, int hi) { return v < lo ? lo : (v > hi ? hi : v); }
+
+void reduce_level(ImageView<const int16_t> src, ImageView<int16_t> dst, ReduceRow& row) {
+    for (int y = 0; y < dst.height; ++y) {
+        const int cy = 2 * y;
+        const int16_t* r[5];
+        for (int j = 0; j < 5; ++j) r[j] = src.row(clampi(cy + j - 2, 0, src.height - 1));
+        for (int x = 0; x < src.width; ++x) {
+            row[static_cast<std::size_t>(x)] = r[0][x] + 4 * r[1][x] + 6 * r[2][x] + 4 * r[3][x] + r[4][x];
+        }
+        int16_t* out = dst.row(y);
+        const int last = src.width - 1;
+        for (int x = 0; x < dst.width; ++x) {
+            const int cx = 2 * x;
+            int32_t acc = 0;
+            for (int i = 0; i < 5; ++i) acc += kReduce[i] * row[static_cast<std::size_t>(clampi(cx + i - 2, 0, last))];
+            out[x] = static_cast<int16_t>((acc + 128) >> 8);
+        }
+    }
+}
+
+}  // namespace
+
+void Pyramid::build(const GrayFrame& frame, int levels, ReduceRow& scratch) {
+    planes_.shape(frame.width, frame.height, levels);
+    ImageView<int16_t> l0 = planes_.level(0);
+    for (int y = 0; y < frame.height; ++y) {
+        const uint8_t* in = frame.row(y);
+        int16_t* out = l0.row(y);
+        for (int x = 0; x < frame.width; ++x) out[x] = static_cast<int16_t>(in[x] << kPixelFracBits);
+    }
+    for (int l = 1; l < levels; ++l) reduce_level(as_const(planes_.level(l - 1)), planes_.level(l), scratch);
+}
+
+void PyramidRing::push(const GrayFrame& frame, int levels) {
+    head_ = (head_ + 1) % kStackFrames;
+    frames_[static_cast<std::size_t>(head_)].build(frame, levels, scratch_);
+    if (count_ < kStackFrames) ++count_;
+}
+
+const Pyramid& PyramidRing::at(int k) const {
+    // Centre = newest - 2; k in -2..2.
+    const int idx = ((head_ - 2 + k) % kStackFrames + kStackFrames) % kStackFrames;
+    return frames_[static_cast<std::size_t>(idx)];
+}
+
+}  // namespace easecam::algo

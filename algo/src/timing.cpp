@@ -1,0 +1,223 @@
+// Rest offset, gesture segments and timing curves (SPEC §3 steps 5-6).
+//
+// How p(i) is formed from speeds. The flow gives a velocity *at* frame t (the 5-frame stencil is
+// centred on t); the operator's p(i) is the fraction of the move made *between* frames ts+i-1
+// and ts+i. So each interval's displacement is the integral of V over it, estimated with the
+// four-point rule (-V(t-2) + 13 V(t-1) + 13 V(t) - V(t+1)) / 24, exact for a cubic speed profile,
+// falling back to the trapezoid (V(t-1) + V(t)) / 2 where a neighbour is undefined; p is the
+// displacement divided by the total. Frames without a speed (the first and last two of a take)
+// count as V = 0.
+#include "easecam/algo/timing.h"
+
+#include <array>
+
+#include "easecam/algo/capacity.h"
+#include "easecam/algo/fixed_point.h"
+
+namespace easecam::algo {
+
+namespace {
+
+int32_t offset_free(const SpeedSeries& s, int t, int32_t offset_q8) {
+    if (!s.defined(t)) return 0;
+    const int32_t v = s.speed_q8[static_cast<std::size_t>(t)] - offset_q8;
+    return v > 0 ? v : 0;
+}
+
+// In-place insertion sort for the small selections below (n <= kMaxTakeFrames, run once per
+// take, not per frame). Shell gaps keep it fast enough for a 7200-frame take.
+void sort_i32(int32_t* a, int n) {
+    static constexpr int kGaps[] = {1750, 701, 301, 132, 57, 23, 10, 4, 1};
+    for (int gap : kGaps) {
+        for (int i = gap; i < n; ++i) {
+            const int32_t v = a[i];
+            int j = i;
+            while (j >= gap && a[j - gap] > v) {
+                a[j] = a[j - gap];
+                j -= gap;
+            }
+            a[j] = v;
+        }
+    }
+}
+
+struct RestStats {
+    int32_t level_q8 = 0;   // median speed at rest
+    int32_t spread_q8 = 0;  // robust spread (1.5 x median absolute deviation)
+    int count = 0;
+};
+
+// Median and spread of the defined speeds for which `keep(t)` holds.
+template <class Keep>
+RestStats rest_stats(const SpeedSeries& s, Keep keep) {
+    std::array<int32_t, kMaxTakeFrames> buf;
+    int n = 0;
+    for (int t = 0; t < s.size() && n < kMaxTakeFrames; ++t)
+        if (s.defined(t) && keep(t)) buf[static_cast<std::size_t>(n++)] = s.speed_q8[static_cast<std::size_t>(t)];
+    RestStats r;
+    r.count = n;
+    if (n == 0) return r;
+    sort_i32(buf.data(), n);
+    r.level_q8 = buf[static_cast<std::size_t>(n / 2)];
+    for (int i = 0; i < n; ++i) {
+        const int32_t d = buf[static_cast<std::size_t>(i)] - r.level_q8;
+        buf[static_cast<std::size_t>(i)] = d < 0 ? -d : d;
+    }
+    sort_i32(buf.data(), n);
+    r.spread_q8 = buf[static_cast<std::size_t>(n / 2)] * 3 / 2;
+    return r;
+}
+
+// A first rest estimate from the slowest fifth of the take (a take is mostly rest and eases).
+RestStats initial_rest(const SpeedSeries& s) {
+    std::array<int32_t, kMaxTakeFrames> buf;
+    int n = 0;
+    for (int t = 0; t < s.size() && n < kMaxTakeFrames; ++t)
+        if (s.defined(t)) buf[static_cast<std::size_t>(n++)] = s.speed_q8[static_cast<std::size_t>(t)];
+    if (n == 0) return {};
+    sort_i32(buf.data(), n);
+    const int32_t cut = buf[static_cast<std::size_t>(n / 5)];
+    return rest_stats(s, [&](int t) { return s.speed_q8[static_cast<std::size_t>(t)] <= cut; });
+}
+
+// Minimum peak of a gesture: below this there is no gesture to speak of.
+constexpr int32_t kMinPeakQ8 = 51;  // 0.2 px/frame
+
+int find_gestures_with(const SpeedSeries& s, int32_t offset_q8, int32_t spread_q8, std::span<Segment> out) {
+    const int n = s.size();
+    int32_t peak = 0;
+    for (int t = 0; t < n; ++t) {
+        const int32_t v = offset_free(s, t, offset_q8);
+        if (v > peak) peak = v;
+    }
+    if (peak < kMinPeakQ8) return 0;
+    // A core is where V clearly exceeds rest; it is then widened to where V falls back to rest.
+    int32_t hi = peak / 8;
+    if (hi < 3 * spread_q8) hi = 3 * spread_q8;
+    if (hi >= peak) hi = peak / 2;
+    int32_t lo = peak / 32;
+    if (lo < spread_q8) lo = spread_q8;
+    if (lo >= hi) lo = hi / 2;
+    std::array<Segment, kMaxGestures> found{};
+    int count = 0;
+    int t = 0;
+    while (t < n && count < kMaxGestures) {
+        if (offset_free(s, t, offset_q8) <= hi) {
+            ++t;
+            continue;
+        }
+        int a = t, b = t;
+        while (b + 1 < n && offset_free(s, b + 1, offset_q8) > hi) ++b;
+        while (a > 0 && offset_free(s, a, offset_q8) > lo) --a;
+        while (b < n - 1 && offset_free(s, b, offset_q8) > lo) ++b;
+        Segment g{a, b};
+        if (count > 0 && g.ts <= found[static_cast<std::size_t>(count - 1)].te) {
+            found[static_cast<std::size_t>(count - 1)].te = g.te;  // overlapping: one gesture
+        } else if (g.te > g.ts) {
+            found[static_cast<std::size_t>(count++)] = g;
+        }
+        t = b + 1;
+    }
+    // Merge gestures separated by a short pause (a two-stage move is one gesture).
+    int m = 0;
+    for (int i = 0; i < count; ++i) {
+        if (m > 0) {
+            Segment& prev = found[static_cast<std::size_t>(m - 1)];
+            const Segment& cur = found[static_cast<std::size_t>(i)];
+            const int gap = cur.ts - prev.te;
+            if (gap * 3 <= prev.frames() + cur.frames()) {
+                prev.te = cur.te;
+                continue;
+            }
+        }
+        found[static_cast<std::size_t>(m++)] = found[static_cast<std::size_t>(i)];
+    }
+    const int written = m < static_cast<int>(out.size()) ? m : static_cast<int>(out.size());
+    for (int i = 0; i < written; ++i) out[static_cast<std::size_t>(i)] = found[static_cast<std::size_t>(i)];
+    return written;
+}
+
+int64_t distance_q8(const SpeedSeries& s, int32_t offset_q8, Segment g) {
+    int64_t d = 0;
+    for (int t = g.ts + 1; t <= g.te; ++t) d += offset_free(s, t, offset_q8);
+    return d;
+}
+
+}  // namespace
+
+Status estimate_rest_offset(const SpeedSeries& s, int32_t& offset_q8) {
+    RestStats r = initial_rest(s);
+    if (r.count < 3) return {StatusCode::kNotReady, "too few speed samples to estimate the rest offset"};
+    // Refine: the rest is everything outside the gestures found with the first estimate, with a
+    // two-frame guard band.
+    std::array<Segment, kMaxGestures> g{};
+    const int ng = find_gestures_with(s, r.level_q8, r.spread_q8, g);
+    const RestStats refined = rest_stats(s, [&](int t) {
+        for (int i = 0; i < ng; ++i)
+            if (t >= g[static_cast<std::size_t>(i)].ts - 2 && t <= g[static_cast<std::size_t>(i)].te + 2) return false;
+        return true;
+    });
+    offset_q8 = refined.count >= 5 ? refined.level_q8 : r.level_q8;
+    return Status::ok();
+}
+
+int find_gestures(const SpeedSeries& s, int32_t offset_q8, std::span<Segment> out) {
+    // Rest spread measured around the given offset.
+    const RestStats r = rest_stats(s, [&](int t) {
+        return s.speed_q8[static_cast<std::size_t>(t)] <= offset_q8 + offset_q8 / 2 + 26;
+    });
+    return find_gestures_with(s, offset_q8, r.spread_q8, out);
+}
+
+Status find_main_gesture(const SpeedSeries& s, int32_t offset_q8, Segment& segment) {
+    std::array<Segment, kMaxGestures> g{};
+    const int n = find_gestures(s, offset_q8, g);
+    if (n == 0) return {StatusCode::kNotFound, "no gesture found: the speed never rises clearly above rest"};
+    int best = 0;
+    int64_t best_d = -1;
+    for (int i = 0; i < n; ++i) {
+        const int64_t d = distance_q8(s, offset_q8, g[static_cast<std::size_t>(i)]);
+        if (d > best_d) {
+            best_d = d;
+            best = i;
+        }
+    }
+    segment = g[static_cast<std::size_t>(best)];
+    return Status::ok();
+}
+
+Status timing_curve(const SpeedSeries& s, int32_t offset_q8, Segment seg, std::span<int32_t> p_q30) {
+    if (seg.ts < 0 || seg.te >= s.size() || seg.te <= seg.ts)
+        return {StatusCode::kInvalidArgument, "segment must satisfy 0 <= ts < te < frames"};
+    const int f = seg.frames();
+    if (static_cast<int>(p_q30.size()) < f) return {StatusCode::kCapacityExceeded, "timing buffer too small"};
+    // Interval displacements x 24 (Q8 px), into p_q30 as scratch first.
+    int64_t total = 0;
+    std::array<int64_t, kMaxTakeFrames> d{};
+    for (int i = 1; i <= f; ++i) {
+        const int t = seg.ts + i;
+        const int64_t a = offset_free(s, t - 1, offset_q8), b = offset_free(s, t, offset_q8);
+        int64_t di;
+        if (s.defined(t - 2) && s.defined(t + 1) && s.defined(t - 1) && s.defined(t))
+            di = -offset_free(s, t - 2, offset_q8) + 13 * a + 13 * b - offset_free(s, t + 1, offset_q8);
+        else
+            di = 12 * (a + b);
+        if (di < 0) di = 0;
+        d[static_cast<std::size_t>(i - 1)] = di;
+        total += di;
+    }
+    if (total <= 0) return {StatusCode::kNotFound, "no motion inside the segment"};
+    // Cumulative rounding: p(i) = round(C_i 2^30 / C) - round(C_{i-1} 2^30 / C) is never
+    // negative and the curve sums to exactly 2^30.
+    int64_t cum = 0;
+    int64_t prev = 0;
+    for (int i = 0; i < f; ++i) {
+        cum += d[static_cast<std::size_t>(i)];
+        const int64_t r = static_cast<int64_t>(round_div(static_cast<i128>(cum) << kQ30, total));
+        p_q30[static_cast<std::size_t>(i)] = static_cast<int32_t>(r - prev);
+        prev = r;
+    }
+    return Status::ok();
+}
+
+}  // namespace easecam::algo
