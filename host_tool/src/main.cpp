@@ -8,6 +8,7 @@ int main(int argc, char** argv) {
     app.require_subcommand(1);
     app.set_version_flag("--version", EASECAM_VERSION);
     easecam::host::CommandResult result;
+    easecam::host::register_extract(app, result);
     try {
         app.parse(argc, argv);
     } catch (const CLI::CallForHelp& e) {

@@ -1,0 +1,123 @@
+// easecam extract VIDEO.y4m: the offline analysis, the same algo/ code the appliance runs.
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <memory>
+
+#include "commands.h"
+#include "easecam/algo/analysis.h"
+#include "easecam/common/analysis_json.h"
+#include "easecam/common/y4m.h"
+#include "engine_options.h"
+#include "text_format.h"
+
+namespace easecam::host {
+
+namespace {
+
+struct ExtractArgs {
+    std::string video;
+    bool json = false;
+    std::string output;
+    EngineOptions engine;
+};
+
+void print_summary(std::FILE* out, const std::string& path, const media::Y4mInfo& info,
+                   const algo::TakeAnalysis& a) {
+    std::fprintf(out, "%s: %dx%d, %.3f fps, %d frames (%.2f s)\n", path.c_str(), info.width, info.height,
+                 info.fps(), a.frames, a.frames / info.fps());
+    if (a.marker_automatic) {
+        if (a.marker_frame >= 0)
+            std::fprintf(out, "marker: placed automatically at (%.1f, %.1f), motion starts near frame %d\n",
+                         q8_to_double(a.marker[0].x_q8), q8_to_double(a.marker[0].y_q8), a.marker_frame);
+        else
+            std::fprintf(out, "marker: no coherent motion found; window left at the image centre\n");
+    }
+    double peak = 0;
+    for (int t = 0; t < a.frames; ++t)
+        if (a.speed_valid[static_cast<std::size_t>(t)] && q8_to_double(a.speed_q8[static_cast<std::size_t>(t)]) > peak)
+            peak = q8_to_double(a.speed_q8[static_cast<std::size_t>(t)]);
+    std::fprintf(out, "speed: peak %.2f px/frame, rest offset %.3f px/frame (%s)\n", peak, q8_to_double(a.offset_q8),
+                 a.offset_automatic ? "automatic" : "given");
+    std::fprintf(out, "speed  %s\n", sparkline(a).c_str());
+    if (!a.segment_found) {
+        std::fprintf(out, "segment: none (no gesture rises clearly above rest)\n");
+        return;
+    }
+    std::fprintf(out, "segment: frames %d..%d (%d frames, %.2f s)%s\n", a.segment.ts, a.segment.te,
+                 a.segment.frames(), a.segment.frames() / info.fps(),
+                 a.gesture_count > 1 ? " — the largest of several gestures" : "");
+    std::fprintf(out, "timing p(i), i = 1..%d:\n", a.timing_count);
+    for (int i = 0; i < a.timing_count; ++i)
+        std::fprintf(out, "%s%.4f", i % 10 == 0 ? (i ? "\n  " : "  ") : " ", q30_to_double(a.timing_q30[static_cast<std::size_t>(i)]));
+    std::fprintf(out, "\n");
+}
+
+int run_extract(const ExtractArgs& args) {
+    auto source = media::Y4mFileSource::open(args.video);
+    if (!source) {
+        std::fprintf(stderr, "easecam extract: %s\n", source.error().message.c_str());
+        return kExitUsage;
+    }
+    const media::Y4mInfo info = source->info();
+    auto config = make_analysis_config(args.engine, info.width, info.height);
+    if (!config) {
+        std::fprintf(stderr, "easecam extract: %s\n", config.error().message.c_str());
+        return kExitUsage;
+    }
+    if (source->frame_count() < algo::kStackFrames) {
+        std::fprintf(stderr, "easecam extract: '%s' has %d frames; at least %d are needed\n", args.video.c_str(),
+                     source->frame_count(), algo::kStackFrames);
+        return kExitUsage;
+    }
+    if (config->segment_given && config->segment.te >= source->frame_count()) {
+        std::fprintf(stderr, "easecam extract: --te %d is past the last frame (%d)\n", config->segment.te,
+                     source->frame_count() - 1);
+        return kExitUsage;
+    }
+    auto engine = std::make_unique<algo::SpeedEngine>();
+    auto analysis = std::make_unique<algo::TakeAnalysis>();
+    if (algo::Status s = algo::analyse_take(*engine, source.value(), config.value(), *analysis); !s) {
+        const std::string detail = source->last_error().empty() ? "" : " (" + source->last_error() + ")";
+        std::fprintf(stderr, "easecam extract: %s%s\n", s.message(), detail.c_str());
+        return s.code() == algo::StatusCode::kSourceFailed ? kExitFailure : kExitUsage;
+    }
+    const StreamFacts facts{info.fps(), info.width, info.height};
+    std::string text;
+    if (args.json) text = analysis_to_json(*analysis, config->engine, facts).dump() + "\n";
+    if (!args.output.empty()) {
+        std::ofstream f(args.output);
+        if (args.json) f << text;
+        if (!f) {
+            std::fprintf(stderr, "easecam extract: cannot write '%s'\n", args.output.c_str());
+            return kExitFailure;
+        }
+        if (!args.json) {
+            f.close();
+            std::FILE* out = std::fopen(args.output.c_str(), "w");
+            if (!out) return kExitFailure;
+            print_summary(out, args.video, info, *analysis);
+            std::fclose(out);
+        }
+        return kExitOk;
+    }
+    if (args.json)
+        std::fwrite(text.data(), 1, text.size(), stdout);
+    else
+        print_summary(stdout, args.video, info, *analysis);
+    return kExitOk;
+}
+
+}  // namespace
+
+void register_extract(CLI::App& app, CommandResult& result) {
+    auto args = std::make_shared<ExtractArgs>();
+    CLI::App* cmd = app.add_subcommand("extract", "Analyse a gesture video (Y4M) offline: speed, marker, segment, timing curve");
+    cmd->add_option("video", args->video, "YUV4MPEG2 file (8-bit mono, or the luma of 4:2:0/4:2:2/4:4:4)")->required();
+    cmd->add_flag("--json", args->json, "Print one JSON object instead of the summary (keys in docs/cli.md)");
+    cmd->add_option("-o,--output", args->output, "Write to FILE instead of standard output");
+    add_engine_options(*cmd, args->engine);
+    cmd->callback([args, &result] { result.exit_code = run_extract(*args); });
+}
+
+}  // namespace easecam::host

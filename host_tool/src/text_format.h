@@ -1,0 +1,16 @@
+// Small text renderings for terminals: sparklines of speed series.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "easecam/algo/analysis.h"
+
+namespace easecam::host {
+
+// A sparkline (Unicode block characters) of values, `width` characters wide.
+std::string sparkline(const std::vector<double>& values, int width = 60);
+// The sparkline of an analysis' speed series (undefined speeds count as 0).
+std::string sparkline(const algo::TakeAnalysis& a, int width = 60);
+
+}  // namespace easecam::host
