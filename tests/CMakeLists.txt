@@ -32,3 +32,8 @@ easecam_add_test(algo_unit_tests
   SOURCES unit/test_fixed_point.cpp unit/test_config.cpp
   LIBS easecam_algo easecam_test_support
   LABELS unit algo)
+
+easecam_add_test(support_unit_tests
+  SOURCES unit/test_synth.cpp
+  LIBS easecam_test_support easecam_common
+  LABELS unit)
