@@ -37,3 +37,11 @@ easecam_add_test(support_unit_tests
   SOURCES unit/test_synth.cpp
   LIBS easecam_test_support easecam_common
   LABELS unit)
+
+# easecam_synth: renders a synthetic gesture to Y4M + truth JSON (tests/tools/).
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json REQUIRED)
+add_executable(easecam_synth tools/easecam_synth.cpp)
+target_link_libraries(easecam_synth PRIVATE easecam_test_support easecam_common CLI11::CLI11
+                      nlohmann_json::nlohmann_json)
+easecam_target_warnings(easecam_synth)
