@@ -33,10 +33,6 @@ easecam_add_test(algo_unit_tests
   LIBS easecam_algo easecam_test_support
   LABELS unit algo)
 
-easecam_add_test(support_unit_tests
-  SOURCES unit/test_synth.cpp
-  LIBS easecam_test_support easecam_common
-  LABELS unit)
 
 # easecam_synth: renders a synthetic gesture to Y4M + truth JSON (tests/tools/).
 find_package(CLI11 REQUIRED)
@@ -45,3 +41,11 @@ add_executable(easecam_synth tools/easecam_synth.cpp)
 target_link_libraries(easecam_synth PRIVATE easecam_test_support easecam_common CLI11::CLI11
                       nlohmann_json::nlohmann_json)
 easecam_target_warnings(easecam_synth)
+
+# The synthetic generator, its tool, and the Y4M reader/writer of common/.
+easecam_add_test(support_unit_tests
+  SOURCES unit/test_synth.cpp unit/test_synth_tool.cpp unit/test_y4m.cpp
+  LIBS easecam_test_support easecam_common nlohmann_json::nlohmann_json
+  LABELS unit)
+target_compile_definitions(support_unit_tests PRIVATE EASECAM_SYNTH_TOOL="$<TARGET_FILE:easecam_synth>")
+add_dependencies(support_unit_tests easecam_synth)

@@ -47,7 +47,9 @@ bool parse_int(std::string_view s, int& out) {
 
 Expected<Y4mInfo> parse_header(const std::string& line, const std::string& path) {
     constexpr std::string_view kMagic = "YUV4MPEG2";
-    if (line.compare(0, kMagic.size(), kMagic) != 0)
+    // The signature is a whole token: "YUV4MPEG2X" is not a Y4M header.
+    if (line.compare(0, kMagic.size(), kMagic) != 0 ||
+        (line.size() > kMagic.size() && line[kMagic.size()] != ' '))
         return make_error("'" + path + "' is not a Y4M file (no YUV4MPEG2 signature)");
     Y4mInfo info;
     bool have_w = false, have_h = false;
@@ -128,7 +130,10 @@ Expected<Y4mReader> Y4mReader::open(const std::string& path) {
     if (!r.file_) return io_error("cannot open", path);
     std::string line;
     bool too_long = false;
-    if (!read_line(r.file_.get(), line, too_long)) return make_error("'" + path + "' is empty");
+    if (!read_line(r.file_.get(), line, too_long)) {
+        if (std::ferror(r.file_.get())) return io_error("cannot read", path);  // e.g. a directory
+        return make_error("'" + path + "' is empty");
+    }
     if (too_long) return make_error("'" + path + "': Y4M header line too long");
     auto info = parse_header(line, path);
     if (!info) return info.error();
@@ -140,7 +145,9 @@ Expected<Y4mReader> Y4mReader::open(const std::string& path) {
 Status Y4mReader::read_frame_header() {
     std::string line;
     bool too_long = false;
-    if (!read_line(file_.get(), line, too_long) || too_long || line.compare(0, 5, "FRAME") != 0)
+    // "FRAME", optionally followed by parameters after a space.
+    if (!read_line(file_.get(), line, too_long) || too_long || line.compare(0, 5, "FRAME") != 0 ||
+        (line.size() > 5 && line[5] != ' '))
         return make_error("'" + path_ + "': frame " + std::to_string(next_) +
                           " does not start with a FRAME line (corrupt or truncated file)");
     return {};
@@ -149,25 +156,52 @@ Status Y4mReader::read_frame_header() {
 Expected<bool> Y4mReader::read_frame(std::span<uint8_t> luma) {
     if (luma.size() < info_.luma_bytes())
         return make_error("Y4M read: buffer smaller than one frame of '" + path_ + "'");
-    const int c = std::fgetc(file_.get());
+    if (next_ < 0)
+        return make_error("'" + path_ + "': read after a failed read needs a seek first");
+    auto got = read_frame_here(luma);
+    // A failed read leaves the file somewhere inside a frame: mark the position unknown so that
+    // the next read (e.g. Y4mFileSource retrying the same index) seeks instead of reading junk.
+    if (!got) next_ = -1;
+    return got;
+}
+
+Expected<bool> Y4mReader::read_frame_here(std::span<uint8_t> luma) {
+    std::FILE* f = file_.get();
+    const int c = std::fgetc(f);
     if (c == EOF) {
-        if (std::ferror(file_.get())) return io_error("cannot read", path_);
+        if (std::ferror(f)) return io_error("cannot read", path_);
         return false;
     }
-    std::ungetc(c, file_.get());
+    std::ungetc(c, f);
     if (Status s = read_frame_header(); !s) return s.error();
+    const std::string truncated =
+        "'" + path_ + "': frame " + std::to_string(next_) + " is truncated";
     const std::size_t n = info_.luma_bytes();
-    if (std::fread(luma.data(), 1, n, file_.get()) != n)
-        return make_error("'" + path_ + "': frame " + std::to_string(next_) + " is truncated");
+    if (std::fread(luma.data(), 1, n, f) != n) {
+        if (std::ferror(f)) return io_error("cannot read", path_);
+        return make_error(truncated);
+    }
     const std::size_t skip = info_.chroma_bytes();
-    if (skip > 0 && std::fseek(file_.get(), static_cast<long>(skip), SEEK_CUR) != 0)
-        return io_error("cannot seek in", path_);
-    // fseek past the end succeeds; check that the chroma was really there.
     if (skip > 0) {
-        const long pos = std::ftell(file_.get());
         struct stat st {};
-        if (fstat(fileno(file_.get()), &st) == 0 && S_ISREG(st.st_mode) && pos > st.st_size)
-            return make_error("'" + path_ + "': frame " + std::to_string(next_) + " is truncated");
+        const bool regular = fstat(fileno(f), &st) == 0 && S_ISREG(st.st_mode);
+        if (regular) {
+            // fseek past the end succeeds; check that the chroma was really there.
+            if (std::fseek(f, static_cast<long>(skip), SEEK_CUR) != 0)
+                return io_error("cannot seek in", path_);
+            if (std::ftell(f) > st.st_size) return make_error(truncated);
+        } else {
+            // Pipes cannot seek: read the chroma and drop it.
+            char scratch[4096];
+            for (std::size_t left = skip; left > 0;) {
+                const std::size_t chunk = left < sizeof scratch ? left : sizeof scratch;
+                if (std::fread(scratch, 1, chunk, f) != chunk) {
+                    if (std::ferror(f)) return io_error("cannot read", path_);
+                    return make_error(truncated);
+                }
+                left -= chunk;
+            }
+        }
     }
     ++next_;
     return true;

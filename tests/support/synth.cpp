@@ -268,9 +268,9 @@ public:
     explicit Trajectory(const GestureSpec& spec)
         : spec_(spec), tremor_(make_tremor(spec)) {
         const double k = spec.hand_scale * spec.height / 120.0;
-        start_x_ = spec.start_x ? *spec.start_x : spec.width / 2.0 - spec.dx / 2;
+        start_x_ = spec.start_x ? *spec.start_x : (spec.width - 1) / 2.0 - spec.dx / 2;
         // The fingers reach further up than the palm down: sit the palm a little low.
-        start_y_ = spec.start_y ? *spec.start_y : spec.height / 2.0 - spec.dy / 2 + 8 * k;
+        start_y_ = spec.start_y ? *spec.start_y : (spec.height - 1) / 2.0 - spec.dy / 2 + 8 * k;
         ts_ = spec.rest_before;
         te_ = spec.rest_before + spec.move_frames;
     }
@@ -435,7 +435,7 @@ std::vector<double> illumination_gain(const Illumination& light, int width, int 
     const double shadow_theta = rng.uniform(0, 2 * kPi);
     const double spot_phase = rng.uniform(0, 2 * kPi);
     const double span = std::max(1, frames - 1);
-    const double cx = width / 2.0, cy = height / 2.0;
+    const double cx = (width - 1) / 2.0, cy = (height - 1) / 2.0;
 
     if (light.gain_change_per_frame > 0) {
         // log gain = B sin(W t + phase(x, y)): between frames t and t+1 it changes by
@@ -448,7 +448,7 @@ std::vector<double> illumination_gain(const Illumination& light, int width, int 
         for (int j = 0; j < height; ++j)
             for (int i = 0; i < width; ++i)
                 gain[std::size_t(j) * width + i] *=
-                    std::exp(b * std::sin(omega * t + kx * (i + 0.5) + ky * (j + 0.5) + wave_phase));
+                    std::exp(b * std::sin(omega * t + kx * i + ky * j + wave_phase));
     }
     if (light.moving_shadow) {
         const double nx = std::cos(shadow_theta), ny = std::sin(shadow_theta);
@@ -457,7 +457,7 @@ std::vector<double> illumination_gain(const Illumination& light, int width, int 
         const double centre = -(extent / 2 + half + soft) + (extent + 2 * (half + soft)) * t / span;
         for (int j = 0; j < height; ++j)
             for (int i = 0; i < width; ++i) {
-                const double d = (i + 0.5 - cx) * nx + (j + 0.5 - cy) * ny - centre;
+                const double d = (i - cx) * nx + (j - cy) * ny - centre;
                 const double band = 1 - smoothstep(half - soft, half + soft, std::abs(d));
                 gain[std::size_t(j) * width + i] *= 1 - 0.45 * band;
             }
@@ -468,7 +468,7 @@ std::vector<double> illumination_gain(const Illumination& light, int width, int 
         const double sigma = 0.12 * (width + height) / 2;
         for (int j = 0; j < height; ++j)
             for (int i = 0; i < width; ++i) {
-                const double r2 = (i + 0.5 - sx) * (i + 0.5 - sx) + (j + 0.5 - sy) * (j + 0.5 - sy);
+                const double r2 = (i - sx) * (i - sx) + (j - sy) * (j - sy);
                 gain[std::size_t(j) * width + i] *= 1 + 0.6 * std::exp(-r2 / (2 * sigma * sigma));
             }
     }
@@ -519,7 +519,7 @@ Gesture render_gesture(const GestureSpec& spec_in) {
     std::vector<double> bg_pixel(std::size_t(w) * h, kBackgroundMean);
     if (spec.textured_background) {
         bg_sub = render_waves(background_waves(spec.seed, Stream::kBackground, h),
-                              kBackgroundMean, sw, sh, 0, 0, 1.0 / kSub);
+                              kBackgroundMean, sw, sh, -0.5, -0.5, 1.0 / kSub);
         for (int j = 0; j < h; ++j)
             for (int i = 0; i < w; ++i) {
                 double sum = 0;
@@ -554,16 +554,16 @@ Gesture render_gesture(const GestureSpec& spec_in) {
             ymin = std::min(ymin, hy[s] + hand.y_min());
             ymax = std::max(ymax, hy[s] + hand.y_max());
         }
-        const int i0 = std::max(0, int(std::floor(xmin))), i1 = std::min(w, int(std::ceil(xmax)) + 1);
-        const int j0 = std::max(0, int(std::floor(ymin))), j1 = std::min(h, int(std::ceil(ymax)) + 1);
+        const int i0 = std::max(0, int(std::floor(xmin))), i1 = std::min(w, int(std::ceil(xmax)) + 2);
+        const int j0 = std::max(0, int(std::floor(ymin))), j1 = std::min(h, int(std::ceil(ymax)) + 2);
         for (int j = j0; j < j1; ++j) {
             for (int i = i0; i < i1; ++i) {
                 double sum = 0;
                 bool touched = false;
                 for (int b = 0; b < kSub; ++b) {
-                    const double sy = j + (b + 0.5) / kSub;
+                    const double sy = j - 0.5 + (b + 0.5) / kSub;
                     for (int a = 0; a < kSub; ++a) {
-                        const double sx = i + (a + 0.5) / kSub;
+                        const double sx = i - 0.5 + (a + 0.5) / kSub;
                         double alpha = 0, lum = 0;
                         for (int s = 0; s < blur_steps; ++s) {
                             double al, lu;
@@ -594,7 +594,7 @@ std::vector<Frame> render_translation(const TranslationSpec& spec) {
     for (int t = 0; t < spec.frames; ++t) {
         // Frame t shows the texture moved by (u t, v t): sample it at (x - u t, y - v t).
         const auto radiance = render_waves(waves, kBackgroundMean, spec.width, spec.height,
-                                           -spec.u * t, -spec.v * t, 1.0);
+                                           -0.5 - spec.u * t, -0.5 - spec.v * t, 1.0);
         out.push_back(expose(radiance, spec.light, spec.width, spec.height, spec.frames, t,
                              spec.noise_sigma, spec.seed));
     }

@@ -3,8 +3,9 @@
 // of a band-limited texture. Floating point is fine here: this is test support, not algo/.
 //
 // Rendering model (what makes the engine's tests honest):
-//  - The scene is a continuous function of (x, y). Pixel (i, j) covers [i, i+1) x [j, j+1), so
-//    its centre is (i + 0.5, j + 0.5). A pixel's value is the area average of the scene over it:
+//  - The scene is a continuous function of (x, y). Coordinates are algo/'s (image.h PointQ8):
+//    the centre of pixel (i, j) is (i, j), and the pixel covers [i-0.5, i+0.5) x [j-0.5, j+0.5).
+//    A pixel's value is the area average of the scene over it:
 //    analytic for the sinusoid textures (box filter = sinc factor), 4x4 sub-cell samples where
 //    the hand is. Sub-pixel motion is therefore exact and there is no aliasing.
 //  - Background: sum of random sinusoids, wavelengths 4 px .. 40 px (x frame scale), mean 100,

@@ -216,7 +216,7 @@ TEST(SynthRender, HandLooksLikeAHandAndMovesBySubPixelAmounts) {
     const int w = g.width;
     // Skin is brighter than the background; the fingertips are ~30 px above the palm centre.
     const Frame& f0 = g.frames[0];
-    const int cx = int(g.x[0]), cy = int(g.y[0]);
+    const int cx = int(std::lround(g.x[0])), cy = int(std::lround(g.y[0]));
     CHECK(f0[std::size_t(cy * w + cx)] > 140);
     int top = g.height;
     for (int y = 0; y < g.height && top == g.height; ++y)
@@ -230,7 +230,7 @@ TEST(SynthRender, HandLooksLikeAHandAndMovesBySubPixelAmounts) {
             for (int x = 0; x < w; ++x) {
                 const double c = double(f[std::size_t(y * w + x)]) - 100;
                 s += c;
-                sx += c * (x + 0.5);
+                sx += c * x;
             }
         return sx / s;
     };

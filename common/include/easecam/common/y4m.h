@@ -47,7 +47,8 @@ public:
     const std::string& path() const { return path_; }
     // Reads the next frame's luma (width x height bytes, stride = width) into `luma`.
     // Returns false at the clean end of the file; an error for a truncated or corrupt frame,
-    // naming the file and the frame number (0-based).
+    // naming the file and the frame number (0-based). After an error the position is unknown
+    // (next_frame() is -1) until seek().
     Expected<bool> read_frame(std::span<uint8_t> luma);
     // Random access: positions the reader before frame `index`. Needs frames of fixed size
     // (true unless a FRAME line carries parameters; then seek reads forward).
@@ -59,6 +60,7 @@ public:
 private:
     Y4mReader() = default;
     Status read_frame_header();
+    Expected<bool> read_frame_here(std::span<uint8_t> luma);
     std::string path_;
     FilePtr file_;
     Y4mInfo info_;
