@@ -65,11 +65,11 @@ void resolve_window_size(const EngineConfig& c, int& window_w, int& window_h) {
 int resolve_speed_cell(const EngineConfig& c) {
     if (c.tracker.speed_cell > 0) return c.tracker.speed_cell;
     // Per-pixel flow estimates share most of their L x M data with their neighbours, so the 9
-    // largest of thousands of pixels are the noise tail, not the hand. Cells of a sixth of the
+    // largest of thousands of pixels are the noise tail, not the hand. Cells of a quarter of the
     // window still resolve the fastest part of a hand (fingers) and average that tail away.
     int w = 0, h = 0;
     resolve_window_size(c, w, h);
-    const int cell = (w < h ? w : h) / 6;
+    const int cell = (w < h ? w : h) / 4;
     return cell < 4 ? 4 : (cell & ~1);
 }
 

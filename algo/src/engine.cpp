@@ -77,14 +77,18 @@ int32_t SpeedEngine::window_speed(const Rect& win, FlowQ8& marker_flow, int32_t&
     const int step = cell > 1 ? cell / 2 : 1;
     for (int y0 = win.y; y0 + cell <= win.y + win.h; y0 += step)
         for (int x0 = win.x; x0 + cell <= win.x + win.w; x0 += step) {
-            int64_t su = 0, sv = 0;
+            // The cell's flow is the mean of its pixels weighted by their reliability (inverse
+            // predicted variance): well-textured pixels decide, flat ones barely count.
+            int64_t su = 0, sv = 0, sw = 0;
             for (int y = y0; y < y0 + cell; ++y)
                 for (int x = x0; x < x0 + cell; ++x) {
-                    su += f.u_q8.at(x, y);
-                    sv += f.v_q8.at(x, y);
+                    const int64_t unc = f.uncertainty_q8.at(x, y) > 4096 ? 4096 : f.uncertainty_q8.at(x, y);
+                    const int64_t w = (int64_t{1} << 30) / (unc * unc + 64);
+                    su += w * f.u_q8.at(x, y);
+                    sv += w * f.v_q8.at(x, y);
+                    sw += w;
                 }
-            const int64_t n = static_cast<int64_t>(cell) * cell;
-            offer(hypot_q(static_cast<int32_t>(su / n), static_cast<int32_t>(sv / n)));
+            offer(hypot_q(static_cast<int32_t>(su / sw), static_cast<int32_t>(sv / sw)));
         }
     const int area = win.w * win.h;
     reliable_permille = area > 0 ? static_cast<int32_t>((reliable * 1000LL) / area) : 0;

@@ -104,7 +104,18 @@ inline int bit_length(uint64_t v) {
 
 inline uint64_t abs_u64(int64_t v) { return v < 0 ? static_cast<uint64_t>(-v) : static_cast<uint64_t>(v); }
 
-enum Term { kXX, kXY, kYY, kXF, kYF, kFF, kXT, kYT, kFT, kTT };
+// Box sums of the derivative products. The first ten serve every model; the rest are the
+// position moments (x, y relative to the working rectangle) the affine illumination model needs.
+enum Term {
+    kXX, kXY, kYY, kXF, kYF, kFF, kXT, kYT, kFT, kTT,            // fx^2 ... ft^2
+    kXFx, kXFy, kYFx, kYFy, kFFx, kFFy, kFTx, kFTy,              // products times x or y
+    kFFxx, kFFxy, kFFyy,                                         // f^2 times x^2, xy, y^2
+    kTermCount
+};
+static_assert(kTermCount == FlowWorkspace::kTerms, "term count");
+constexpr int kBaseTerms = kTT + 1;
+
+int terms_for(Illumination model) { return model == Illumination::kAffine ? kTermCount : kBaseTerms; }
 
 struct Solution {
     int32_t du_q8;
@@ -112,70 +123,143 @@ struct Solution {
     int32_t unc_q8;
 };
 
-// Solves the 3x3 (or 2x2 without w) normal equations of one pixel exactly.
-Solution solve_pixel(const int64_t* sums_in, int n, const FlowConfig& cfg) {
-    // Normalise so the largest sum is below 2^30: the 3x3 determinant then fits in 128 bits
-    // with room for the Q8/Q24 scaling. The same shift on every sum leaves the solution exact
-    // up to the dropped low bits.
-    uint64_t mx = 0;
-    for (int i = 0; i < 10; ++i) {
-        const uint64_t a = abs_u64(sums_in[i]);
-        if (a > mx) mx = a;
+inline int bit_length_u128(u128 v) {
+    int n = 0;
+    while (v) {
+        ++n;
+        v >>= 1;
     }
-    const int shift = bit_length(mx) > 30 ? bit_length(mx) - 30 : 0;
-    int64_t s[10];
-    for (int i = 0; i < 10; ++i) s[i] = sums_in[i] >> shift;
+    return n;
+}
+inline u128 abs_u128(i128 v) { return v < 0 ? static_cast<u128>(-v) : static_cast<u128>(v); }
+
+// Solves one pixel's normal equations for (du, dv) and k illumination unknowns: none (k = 0),
+// the paper's uniform w (k = 1), or an affine w0 + wx*dx + wy*dy over the neighbourhood
+// (k = 3: a shadow edge or a spotlight's flank changes brightness unevenly within 5x5 pixels).
+// The illumination unknowns are eliminated exactly (Schur complement with the adjugate in 128-bit
+// integers), leaving the 2x2 system M [du dv] = r; M is also what the reliability index uses:
+// its smallest eigenvalue is the texture left once illumination has taken its share.
+Solution solve_pixel(const int64_t* raw, int n, int xc, int yc, const FlowConfig& cfg, int32_t max_step_q8) {
+    const Solution bad{0, 0, kUnreliable};
+    const int k = cfg.illumination == Illumination::kNone ? 0 : (cfg.illumination == Illumination::kUniform ? 1 : 3);
+    // Sums of the model's coefficient products: g0 = fx, g1 = fy, basis phi = {1, dx, dy}.
+    int64_t sg[2][3];      // sum g_i * f * phi_j
+    int64_t sff[3][3];     // sum f^2 * phi_j * phi_l
+    int64_t sft[3];        // sum f * ft * phi_j
+    sg[0][0] = raw[kXF];
+    sg[1][0] = raw[kYF];
+    sff[0][0] = raw[kFF];
+    sft[0] = raw[kFT];
+    if (k == 3) {
+        const int64_t X = xc, Y = yc;
+        sg[0][1] = raw[kXFx] - X * raw[kXF];
+        sg[0][2] = raw[kXFy] - Y * raw[kXF];
+        sg[1][1] = raw[kYFx] - X * raw[kYF];
+        sg[1][2] = raw[kYFy] - Y * raw[kYF];
+        sff[0][1] = sff[1][0] = raw[kFFx] - X * raw[kFF];
+        sff[0][2] = sff[2][0] = raw[kFFy] - Y * raw[kFF];
+        sff[1][1] = raw[kFFxx] - 2 * X * raw[kFFx] + X * X * raw[kFF];
+        sff[2][2] = raw[kFFyy] - 2 * Y * raw[kFFy] + Y * Y * raw[kFF];
+        sff[1][2] = sff[2][1] = raw[kFFxy] - X * raw[kFFy] - Y * raw[kFFx] + X * Y * raw[kFF];
+        sft[1] = raw[kFTx] - X * raw[kFT];
+        sft[2] = raw[kFTy] - Y * raw[kFT];
+    }
+    // Normalise: the largest sum below 2^28 keeps every 128-bit product below 2^120.
+    uint64_t mx = 0;
+    auto see = [&mx](int64_t v) {
+        const uint64_t a = abs_u64(v);
+        if (a > mx) mx = a;
+    };
+    for (int i = 0; i < kBaseTerms; ++i) see(raw[i]);
+    for (int j = 0; j < k; ++j) {
+        see(sg[0][j]);
+        see(sg[1][j]);
+        see(sft[j]);
+        for (int l = 0; l < k; ++l) see(sff[j][l]);
+    }
+    const int shift = bit_length(mx) > 28 ? bit_length(mx) - 28 : 0;
+    const i128 sxx = raw[kXX] >> shift, sxy = raw[kXY] >> shift, syy = raw[kYY] >> shift;
+    const i128 sxt = raw[kXT] >> shift, syt = raw[kYT] >> shift, stt = raw[kTT] >> shift;
+    i128 q[2][3], rm[3][3], bw[3];
+    for (int j = 0; j < k; ++j) {
+        q[0][j] = -(sg[0][j] >> shift);
+        q[1][j] = -(sg[1][j] >> shift);
+        bw[j] = sft[j] >> shift;
+        for (int l = 0; l < k; ++l) rm[j][l] = sff[j][l] >> shift;
+    }
     const i128 noise = (static_cast<i128>(cfg.constraint_noise_q7) * cfg.constraint_noise_q7 * n) >> shift;
 
-    const Solution bad{0, 0, kUnreliable};
-    i128 du_num, dv_num, det, wq24 = 0;
-    i128 m11, m12, m22;  // the (u, v) normal matrix with w eliminated
-    if (cfg.illumination_term) {
-        // A = [[xx, xy, -xf], [xy, yy, -yf], [-xf, -yf, ff]], A x = b, b = [-xt, -yt, ft].
-        const i128 a11 = s[kXX], a12 = s[kXY], a13 = -s[kXF];
-        const i128 a22 = s[kYY], a23 = -s[kYF], a33 = s[kFF];
-        const i128 b1 = -s[kXT], b2 = -s[kYT], b3 = s[kFT];
-        const i128 c11 = a22 * a33 - a23 * a23;
-        const i128 c12 = a13 * a23 - a12 * a33;
-        const i128 c13 = a12 * a23 - a13 * a22;
-        det = a11 * c11 + a12 * c12 + a13 * c13;
-        if (det <= 0 || a33 <= 0) return bad;
-        const i128 c22 = a11 * a33 - a13 * a13;
-        const i128 c23 = a12 * a13 - a11 * a23;
-        const i128 c33 = a11 * a22 - a12 * a12;
-        // x = adj(A) b / det (A symmetric, so adj is the cofactor matrix).
-        du_num = c11 * b1 + c12 * b2 + c13 * b3;
-        dv_num = c12 * b1 + c22 * b2 + c23 * b3;
-        const i128 w_num = c13 * b1 + c23 * b2 + c33 * b3;
-        wq24 = round_div(w_num * (i128{1} << 24), det);
-        m11 = a11 - round_div(a13 * a13, a33);
-        m12 = a12 - round_div(a13 * a23, a33);
-        m22 = a22 - round_div(a23 * a23, a33);
-    } else {
-        m11 = s[kXX];
-        m12 = s[kXY];
-        m22 = s[kYY];
-        det = m11 * m22 - m12 * m12;
-        if (det <= 0) return bad;
-        const i128 b1 = -s[kXT], b2 = -s[kYT];
-        du_num = m22 * b1 - m12 * b2;
-        dv_num = m11 * b2 - m12 * b1;
+    // adj(R) and det(R).
+    i128 adj[3][3] = {};
+    i128 det_r = 1;
+    if (k == 1) {
+        adj[0][0] = 1;
+        det_r = rm[0][0];
+    } else if (k == 3) {
+        adj[0][0] = rm[1][1] * rm[2][2] - rm[1][2] * rm[2][1];
+        adj[0][1] = rm[0][2] * rm[2][1] - rm[0][1] * rm[2][2];
+        adj[0][2] = rm[0][1] * rm[1][2] - rm[0][2] * rm[1][1];
+        adj[1][1] = rm[0][0] * rm[2][2] - rm[0][2] * rm[2][0];
+        adj[1][2] = rm[0][2] * rm[1][0] - rm[0][0] * rm[1][2];
+        adj[2][2] = rm[0][0] * rm[1][1] - rm[0][1] * rm[1][0];
+        adj[1][0] = adj[0][1];
+        adj[2][0] = adj[0][2];
+        adj[2][1] = adj[1][2];
+        det_r = rm[0][0] * adj[0][0] + rm[0][1] * adj[1][0] + rm[0][2] * adj[2][0];
     }
-    const i128 du = round_div(du_num * kOneQ8, det);
-    const i128 dv = round_div(dv_num * kOneQ8, det);
-    // Increments beyond 4 px at one level are outside what one warp can recover.
-    constexpr i128 kMaxStep = 4 * kOneQ8;
-    if (du > kMaxStep || du < -kMaxStep || dv > kMaxStep || dv < -kMaxStep) return bad;
+    if (det_r <= 0) return bad;
+    // M~ = P det(R) - Q adj(R) Q^T,  r~ = b_uv det(R) - Q adj(R) b_w  (both = det(R) x the true).
+    i128 qa[2][3] = {};
+    for (int i = 0; i < 2; ++i)
+        for (int l = 0; l < k; ++l)
+            for (int j = 0; j < k; ++j) qa[i][l] += q[i][j] * adj[j][l];
+    i128 m11 = sxx * det_r, m12 = sxy * det_r, m22 = syy * det_r;
+    i128 r1 = -sxt * det_r, r2 = -syt * det_r;
+    for (int l = 0; l < k; ++l) {
+        m11 -= qa[0][l] * q[0][l];
+        m12 -= qa[0][l] * q[1][l];
+        m22 -= qa[1][l] * q[1][l];
+        r1 -= qa[0][l] * bw[l];
+        r2 -= qa[1][l] * bw[l];
+    }
+    // Scale M~ and r~ down to 50 bits for the 2x2 solve; the common factor cancels.
+    u128 big = abs_u128(m11);
+    for (i128 v : {m12, m22, r1, r2})
+        if (abs_u128(v) > big) big = abs_u128(v);
+    const int t = bit_length_u128(big) > 50 ? bit_length_u128(big) - 50 : 0;
+    m11 >>= t;
+    m12 >>= t;
+    m22 >>= t;
+    r1 >>= t;
+    r2 >>= t;
+    const i128 det2 = m11 * m22 - m12 * m12;
+    if (det2 <= 0 || m11 <= 0) return bad;
+    const i128 du = round_div((m22 * r1 - m12 * r2) * kOneQ8, det2);
+    const i128 dv = round_div((m11 * r2 - m12 * r1) * kOneQ8, det2);
+    // An increment larger than the step allowed at this level means the linearisation does not
+    // hold here (occlusion, a motion boundary): the coarser estimate was already closer.
+    const i128 step = max_step_q8;
+    if (du > step || du < -step || dv > step || dv < -step) return bad;
 
-    // Residual at the minimum: E = tt + x.c with c = [xt, yt, -ft] (and A x = -c).
-    i128 e = static_cast<i128>(s[kTT]) + (du * s[kXT] + dv * s[kYT]) / kOneQ8;
-    if (cfg.illumination_term) e -= (wq24 * s[kFT]) >> 24;
+    // det(R) in the same scale as M~ after the shift: M = M~ / det(R).
+    const i128 det_scaled = det_r >> t;
+    if (det_scaled <= 0) return bad;
+    // Residual at the minimum: E = tt - b_w^T R^-1 b_w - r^T [du dv].
+    i128 e = stt;
+    if (k > 0) {
+        i128 wterm = 0;
+        for (int j = 0; j < k; ++j)
+            for (int l = 0; l < k; ++l) wterm += bw[j] * adj[j][l] * bw[l];
+        e -= wterm / det_r;
+    }
+    e -= (r1 * du + r2 * dv) / (det_scaled * kOneQ8);
     if (e < 0) e = 0;
-    // Smallest eigenvalue of [[m11, m12], [m12, m22]].
+    // Smallest eigenvalue of M (in units of the normalised sums).
     const i128 half_tr = (m11 + m22) / 2;
     const i128 half_diff = (m11 - m22) / 2;
     const i128 disc = half_diff * half_diff + m12 * m12;
-    const i128 lmin = half_tr - static_cast<i128>(isqrt_u128(static_cast<u128>(disc)));
+    const i128 lmin_scaled = half_tr - static_cast<i128>(isqrt_u128(static_cast<u128>(disc)));
+    const i128 lmin = lmin_scaled / det_scaled;
     if (lmin <= 0) return bad;
     // Predicted variance of the worst direction: sigma^2 / lmin, sigma^2 = (E + n*noise^2) / n.
     const i128 var_q16 = ((e + noise) << 16) / (lmin * n);
@@ -190,6 +274,7 @@ struct LevelContext {
     const Taps* taps_t;
     int level;
     Box a;  // working rectangle at this level
+    int32_t max_step_q8;  // largest increment one solve may make at this level
 };
 
 // Steps 1 and 2: warped stack, temporal filters, then the separable spatial filters.
@@ -301,26 +386,42 @@ void smooth_warp(const LevelContext& c, ImageView<const int32_t> u, ImageView<co
 }
 
 // Adds (sign = +1) or removes (-1) one row's products to the column sums.
-void accumulate_row(FlowWorkspace& w, int row, int aw, int sign) {
+void accumulate_row(FlowWorkspace& w, int row, int aw, int sign, int terms) {
     const long off = static_cast<long>(row) * aw;
     const int32_t* f = w.f.data() + off;
     const int32_t* fx = w.fx.data() + off;
     const int32_t* fy = w.fy.data() + off;
     const int32_t* ft = w.ft.data() + off;
     auto& cs = w.column_sums;
+    const int64_t y = row;
     for (int x = 0; x < aw; ++x) {
         const int64_t a = fx[x], b = fy[x], g = f[x], t = ft[x];
         const std::size_t i = static_cast<std::size_t>(x);
+        const int64_t xf = a * g, yf = b * g, ff = g * g, ftf = g * t;
         cs[kXX][i] += sign * a * a;
         cs[kXY][i] += sign * a * b;
         cs[kYY][i] += sign * b * b;
-        cs[kXF][i] += sign * a * g;
-        cs[kYF][i] += sign * b * g;
-        cs[kFF][i] += sign * g * g;
+        cs[kXF][i] += sign * xf;
+        cs[kYF][i] += sign * yf;
+        cs[kFF][i] += sign * ff;
         cs[kXT][i] += sign * a * t;
         cs[kYT][i] += sign * b * t;
-        cs[kFT][i] += sign * g * t;
+        cs[kFT][i] += sign * ftf;
         cs[kTT][i] += sign * t * t;
+        if (terms > kBaseTerms) {
+            const int64_t X = x;
+            cs[kXFx][i] += sign * xf * X;
+            cs[kXFy][i] += sign * xf * y;
+            cs[kYFx][i] += sign * yf * X;
+            cs[kYFy][i] += sign * yf * y;
+            cs[kFFx][i] += sign * ff * X;
+            cs[kFFy][i] += sign * ff * y;
+            cs[kFTx][i] += sign * ftf * X;
+            cs[kFTy][i] += sign * ftf * y;
+            cs[kFFxx][i] += sign * ff * X * X;
+            cs[kFFxy][i] += sign * ff * X * y;
+            cs[kFFyy][i] += sign * ff * y * y;
+        }
     }
 }
 
@@ -328,27 +429,28 @@ void accumulate_row(FlowWorkspace& w, int row, int aw, int sign) {
 void solve_level(const LevelContext& c, FlowWorkspace& w) {
     const int aw = c.a.w(), ah = c.a.h();
     const int rl = c.cfg->nbhd_l / 2, rm = c.cfg->nbhd_m / 2;
-    for (auto& col : w.column_sums)
-        for (int x = 0; x < aw; ++x) col[static_cast<std::size_t>(x)] = 0;
-    for (int y = 0; y <= rm && y < ah; ++y) accumulate_row(w, y, aw, +1);
+    const int terms = terms_for(c.cfg->illumination);
+    for (int k = 0; k < terms; ++k)
+        for (int x = 0; x < aw; ++x) w.column_sums[static_cast<std::size_t>(k)][static_cast<std::size_t>(x)] = 0;
+    for (int y = 0; y <= rm && y < ah; ++y) accumulate_row(w, y, aw, +1, terms);
     for (int y = 0; y < ah; ++y) {
         if (y > 0) {
-            if (y + rm < ah) accumulate_row(w, y + rm, aw, +1);
-            if (y - rm - 1 >= 0) accumulate_row(w, y - rm - 1, aw, -1);
+            if (y + rm < ah) accumulate_row(w, y + rm, aw, +1, terms);
+            if (y - rm - 1 >= 0) accumulate_row(w, y - rm - 1, aw, -1, terms);
         }
         const int rows = (y + rm < ah ? y + rm : ah - 1) - (y - rm > 0 ? y - rm : 0) + 1;
         int64_t box[FlowWorkspace::kTerms] = {};
         for (int x = 0; x <= rl && x < aw; ++x)
-            for (int k = 0; k < FlowWorkspace::kTerms; ++k) box[k] += w.column_sums[static_cast<std::size_t>(k)][static_cast<std::size_t>(x)];
+            for (int k = 0; k < terms; ++k) box[k] += w.column_sums[static_cast<std::size_t>(k)][static_cast<std::size_t>(x)];
         for (int x = 0; x < aw; ++x) {
             if (x > 0) {
                 if (x + rl < aw)
-                    for (int k = 0; k < FlowWorkspace::kTerms; ++k) box[k] += w.column_sums[static_cast<std::size_t>(k)][static_cast<std::size_t>(x + rl)];
+                    for (int k = 0; k < terms; ++k) box[k] += w.column_sums[static_cast<std::size_t>(k)][static_cast<std::size_t>(x + rl)];
                 if (x - rl - 1 >= 0)
-                    for (int k = 0; k < FlowWorkspace::kTerms; ++k) box[k] -= w.column_sums[static_cast<std::size_t>(k)][static_cast<std::size_t>(x - rl - 1)];
+                    for (int k = 0; k < terms; ++k) box[k] -= w.column_sums[static_cast<std::size_t>(k)][static_cast<std::size_t>(x - rl - 1)];
             }
             const int cols = (x + rl < aw ? x + rl : aw - 1) - (x - rl > 0 ? x - rl : 0) + 1;
-            const Solution s = solve_pixel(box, rows * cols, *c.cfg);
+            const Solution s = solve_pixel(box, rows * cols, x, y, *c.cfg, c.max_step_q8);
             const long i = static_cast<long>(y) * aw + x;
             w.du[static_cast<std::size_t>(i)] = s.du_q8;
             w.dv[static_cast<std::size_t>(i)] = s.dv_q8;
@@ -362,7 +464,9 @@ void correct_level(const LevelContext& c, FlowWorkspace& w, ImageView<int32_t> u
                    ImageView<int32_t> unc) {
     const Box& a = c.a;
     const int aw = a.w(), ah = a.h();
-    const int32_t limit = c.cfg->max_uncertainty_q8;
+    // A coarse vector's error grows 2^level times by the finest level, but coarse levels must
+    // still be trusted enough to capture large motion: the limit tightens by sqrt(2) a level.
+    const int32_t limit = c.cfg->max_uncertainty_q8 >> (c.level / 2);
     // Totals of reliable pixels into du/dv (in place); unreliable keep their increment unused.
     for (int y = 0; y < ah; ++y)
         for (int x = 0; x < aw; ++x) {
@@ -436,7 +540,14 @@ void estimate_flow(const PyramidRing& ring, const FlowConfig& config, int levels
         const ImageView<const int16_t> img = ring.at(0).level(l);
         const int iters = l == levels - 1 ? config.iterations_coarsest : config.iterations;
         const int margin = 2 + (rb + 2) * iters;
-        LevelContext c{&ring, &config, &taps_t, l, level_box(region, l, margin, img.width, img.height, full)};
+        // Below the coarsest level the estimate arrives within a pixel; a larger step is a
+        // breakdown of the linearisation, not motion.
+        const int32_t max_step = l == levels - 1 ? 2 * kOneQ8 : kOneQ8;
+        // The coarsest level holds too little texture per neighbourhood to tell an affine
+        // brightness change from motion; it uses the paper's uniform w.
+        FlowConfig level_cfg = config;
+        if (config.illumination == Illumination::kAffine && l == levels - 1) level_cfg.illumination = Illumination::kUniform;
+        LevelContext c{&ring, &level_cfg, &taps_t, l, level_box(region, l, margin, img.width, img.height, full), max_step};
         ImageView<int32_t> u = flow.u(l), v = flow.v(l), unc = flow.uncertainty(l);
         // Initial estimate: zero at the coarsest level, else twice the coarser flow.
         for (int y = c.a.y0; y < c.a.y1; ++y)

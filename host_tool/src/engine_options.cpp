@@ -48,7 +48,9 @@ void add_engine_options(CLI::App& cmd, EngineOptions& o) {
     cmd.add_option("--speed-cell", o.speed_cell, "Speed sample cell in pixels (0 = automatic, 1 = per pixel)")
         ->check(CLI::Range(0, 64));
     cmd.add_flag("--full-frame", o.full_frame, "Compute the flow over the whole frame, not just the window");
-    cmd.add_flag("--no-illumination", o.no_illumination, "Drop the illumination term w (for comparison)");
+    cmd.add_option("--illumination", o.illumination,
+                   "Brightness model: none, uniform (the paper's w) or affine (w varying across the neighbourhood)");
+    cmd.add_flag("--no-illumination", o.no_illumination, "Same as --illumination none (for comparison)");
 }
 
 Expected<algo::AnalysisConfig> make_analysis_config(const EngineOptions& o, int width, int height) {
@@ -56,7 +58,10 @@ Expected<algo::AnalysisConfig> make_analysis_config(const EngineOptions& o, int 
     c.engine.width = width;
     c.engine.height = height;
     c.engine.flow.levels = o.levels;
-    c.engine.flow.illumination_term = !o.no_illumination;
+    if (o.illumination == "none" || o.no_illumination) c.engine.flow.illumination = algo::Illumination::kNone;
+    else if (o.illumination == "uniform") c.engine.flow.illumination = algo::Illumination::kUniform;
+    else if (o.illumination == "affine") c.engine.flow.illumination = algo::Illumination::kAffine;
+    else return make_error("--illumination must be none, uniform or affine, not '" + o.illumination + "'");
     c.engine.tracker.mode = o.full_frame ? algo::RegionMode::kFullFrame : algo::RegionMode::kWindow;
     c.engine.tracker.speed_cell = o.speed_cell;
     if (o.ts.has_value() != o.te.has_value()) return make_error("--ts and --te go together");

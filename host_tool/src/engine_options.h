@@ -23,6 +23,7 @@ struct EngineOptions {
     int speed_cell = 0;
     bool full_frame = false;
     bool no_illumination = false;
+    std::string illumination = "affine";
 };
 
 // Adds --ts, --te, --offset, --marker, --window, --nbhd, --levels, --speed-cell, --full-frame,

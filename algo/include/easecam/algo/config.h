@@ -8,12 +8,19 @@
 
 namespace easecam::algo {
 
+// How brightness may change besides motion (SPEC §3.4's w term and our extension).
+enum class Illumination : uint8_t {
+    kNone,     // brightness constancy: fx*u + fy*v + ft = 0
+    kUniform,  // the paper: fx*u + fy*v + ft - f*w = 0, w constant over the neighbourhood
+    kAffine,   // w = w0 + wx*dx + wy*dy over the neighbourhood: shadow edges, spotlights
+};
+
 struct FlowConfig {
     int levels = 0;        // pyramid levels incl. full resolution; 0 = automatic (coarsest >= 16x12)
     int nbhd_l = 5;        // neighbourhood width L (odd, 1..kMaxNeighbourhood)
     int nbhd_m = 5;        // neighbourhood height M (odd, 1..kMaxNeighbourhood)
     int nbhd_n = 5;        // frames N of the derivative stencil: 3 or 5
-    bool illumination_term = true;  // solve for w in fx*u + fy*v + ft - f*w (SPEC §3.4)
+    Illumination illumination = Illumination::kAffine;
     int iterations_coarsest = 3;    // warping iterations at the coarsest level
     int iterations = 2;             // warping iterations at every other level
     // Reliability: a vector whose predicted standard error exceeds this is corrected from its
@@ -37,7 +44,7 @@ struct TrackerConfig {
     PointQ8 marker;            // the given marker (frame coordinates)
     bool window_fixed = false; // true: the window never moves (the marker still reports flow)
     // Speeds are sampled as the mean flow of C x C cells (half-overlapping) of the window; 0 =
-    // automatic (window width / 6, at least 4), 1 = every pixel (the paper's literal rule).
+    // automatic (window width / 4, at least 4), 1 = every pixel (the paper's literal rule).
     int speed_cell = 0;
 };
 

@@ -7,6 +7,7 @@
 // allocation by the caller) and reuse it.
 #pragma once
 
+#include <array>
 #include <cstddef>
 #include <cstdint>
 

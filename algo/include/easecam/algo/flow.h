@@ -54,7 +54,7 @@ struct FlowWorkspace {
     std::array<int32_t, kPlane> f, fx, fy, ft;
     std::array<int32_t, kPlane> du, dv, unc;  // increments and reliability before correction
     std::array<int32_t, kPlane> warp_u, warp_v;  // smoothed flow the stack is warped with
-    static constexpr int kTerms = 10;       // xx xy yy xf yf ff xt yt ft tt
+    static constexpr int kTerms = 21;       // products and position moments (flow.cpp)
     std::array<std::array<int64_t, kMaxWidth>, kTerms> column_sums;
 };
 
