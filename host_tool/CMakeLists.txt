@@ -3,14 +3,22 @@
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(Eigen3 REQUIRED NO_MODULE)
+find_package(fmt REQUIRED)
+find_package(TinyGLTF REQUIRED)
 
 file(GLOB EASECAM_HOST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 list(REMOVE_ITEM EASECAM_HOST_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/src/main.cpp)
 add_library(easecam_host STATIC ${EASECAM_HOST_SOURCES} ${CMAKE_CURRENT_SOURCE_DIR}/src/commands.h)
 target_include_directories(easecam_host PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(easecam_host PUBLIC easecam_common easecam_algo CLI11::CLI11
-                      nlohmann_json::nlohmann_json Eigen3::Eigen)
+                      nlohmann_json::nlohmann_json Eigen3::Eigen fmt::fmt
+                      TinyGLTF::TinyGLTF)
 easecam_target_warnings(easecam_host)
+# TEMPORARY (branch exports, until algo/src/timing.cpp is on main): recomputing a curve from the
+# speed series needs algo's timing maths; without them take_timing.cpp reports that it cannot.
+if(EXISTS ${PROJECT_SOURCE_DIR}/algo/src/timing.cpp)
+  target_compile_definitions(easecam_host PRIVATE EASECAM_HAVE_ALGO_TIMING=1)
+endif()
 
 add_executable(easecam src/main.cpp)
 target_link_libraries(easecam PRIVATE easecam_host)

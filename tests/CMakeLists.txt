@@ -32,3 +32,9 @@ easecam_add_test(algo_unit_tests
   SOURCES unit/test_fixed_point.cpp unit/test_config.cpp
   LIBS easecam_algo easecam_test_support
   LABELS unit algo)
+
+easecam_add_test(host_curve_tests
+  SOURCES host/test_curve.cpp
+  LIBS easecam_host
+  LABELS unit host)
+target_compile_definitions(host_curve_tests PRIVATE EASECAM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

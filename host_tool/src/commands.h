@@ -17,5 +17,9 @@ struct CommandResult {
 };
 
 void register_extract(CLI::App& app, CommandResult& result);
+void register_curve(CLI::App& app, CommandResult& result);
+void register_apply(CLI::App& app, CommandResult& result);
+void register_export(CLI::App& app, CommandResult& result);
+void register_compare(CLI::App& app, CommandResult& result);
 
 }  // namespace easecam::host

@@ -8,6 +8,10 @@ int main(int argc, char** argv) {
     app.require_subcommand(1);
     app.set_version_flag("--version", EASECAM_VERSION);
     easecam::host::CommandResult result;
+    easecam::host::register_curve(app, result);
+    easecam::host::register_apply(app, result);
+    easecam::host::register_export(app, result);
+    easecam::host::register_compare(app, result);
     try {
         app.parse(argc, argv);
     } catch (const CLI::CallForHelp& e) {
@@ -15,6 +19,8 @@ int main(int argc, char** argv) {
     } catch (const CLI::CallForAllHelp& e) {
         return app.exit(e);
     } catch (const CLI::CallForVersion& e) {
+        return app.exit(e);
+    } catch (const CLI::Success& e) {  // e.g. export --list-formats
         return app.exit(e);
     } catch (const CLI::ParseError& e) {
         app.exit(e);

@@ -1,0 +1,46 @@
+#include "apply_options.h"
+
+namespace easecam::host {
+
+void add_apply_options(CLI::App& cmd, ApplyArgs& a) {
+    cmd.add_option("--from", a.from, "Value(s) at the start key XS: one number or a comma list per channel")
+        ->required()
+        ->group("Keys");
+    cmd.add_option("--to", a.to, "Value(s) at the end key XE, same count as --from")->required()->group("Keys");
+    cmd.add_option("--start", a.start, "Scene frame of the first key")->capture_default_str()->group("Keys");
+    cmd.add_option("--axis", a.axis, "Translation component per channel, e.g. y or x,z (default: x, y, z in order)")
+        ->group("Keys");
+    cmd.add_option("--keys", a.keys, "baked: one key per frame; fit: fewest Bezier keys within --tolerance")
+        ->check(CLI::IsMember({"baked", "fit"}))
+        ->capture_default_str()
+        ->group("Keys");
+    cmd.add_option("--tolerance", a.tolerance, "Fit tolerance for --keys fit, fraction of the move (xe - xs)")
+        ->check(CLI::PositiveNumber)
+        ->capture_default_str()
+        ->group("Keys");
+    cmd.add_option("--node", a.node, "Name of the animated node/object/prim in the file")
+        ->capture_default_str()
+        ->group("Keys");
+}
+
+Expected<ExportRequest> build_request(const DerivedCurve& curve, const ApplyArgs& a) {
+    auto from = parse_value_list(a.from, "--from");
+    if (!from) return from.error();
+    auto to = parse_value_list(a.to, "--to");
+    if (!to) return to.error();
+    auto applied = apply_timing(curve.p, KeyValues{*from, *to}, curve.fps, a.start);
+    if (!applied) return applied.error();
+    auto axes = parse_axes(a.axis, applied->channels());
+    if (!axes) return axes.error();
+    if (a.node.empty() || a.node.find_first_of("\"\\\n\t ") != std::string::npos)
+        return make_error("--node '" + a.node + "' must be a plain name (no spaces, quotes or backslashes)");
+    ExportRequest r;
+    r.curve = std::move(*applied);
+    r.axes = std::move(*axes);
+    r.node = a.node;
+    r.take_name = curve.name;
+    if (a.keys == "fit") r.fit = fit_keys(r.curve.cumulative, a.tolerance);
+    return r;
+}
+
+}  // namespace easecam::host

@@ -1,0 +1,29 @@
+// Options that apply a derived timing curve to keyframe values (SPEC eq. 4) and choose the keys
+// written, shared by `easecam apply` and `easecam export`.
+#pragma once
+
+#include <CLI/CLI.hpp>
+#include <optional>
+#include <string>
+
+#include "curve_options.h"
+#include "export_formats.h"
+
+namespace easecam::host {
+
+struct ApplyArgs {
+    std::string from, to;               // "xs" or "x,y,z"
+    int start = 0;                      // scene frame of the first key
+    std::optional<std::string> axis;    // translation components, e.g. "y" or "x,z"
+    std::string keys = "baked";         // baked | fit
+    double tolerance = 0.001;           // fit tolerance, fraction of the move
+    std::string node = "easecam_mover";
+};
+
+// Adds --from --to --start --axis --keys --tolerance --node.
+void add_apply_options(CLI::App& cmd, ApplyArgs& args);
+
+// The parameter curve (and fitted keys for --keys fit) of a derived curve.
+Expected<ExportRequest> build_request(const DerivedCurve& curve, const ApplyArgs& args);
+
+}  // namespace easecam::host

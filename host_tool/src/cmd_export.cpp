@@ -1,0 +1,91 @@
+// `easecam export TAKE --format F --from XS --to XE [--frames F] [--fps R] [--start S] -o FILE`:
+// the parameter curve written in an animation package's format (docs/exports.md).
+#include <fmt/format.h>
+
+#include "apply_options.h"
+#include "commands.h"
+#include "host_io.h"
+
+namespace easecam::host {
+
+namespace {
+
+struct ExportArgs {
+    std::string take;
+    CurveChoices choices;
+    ApplyArgs apply;
+    std::string format;
+    std::string output;
+    std::string ae_size = "1920x1080";
+};
+
+int run_export(const ExportArgs& a) {
+    const ExportFormat* format = a.format.empty() ? format_for_path(a.output) : find_format(a.format);
+    if (!format) {
+        report_error("export", a.format.empty() ? "give --format (the output name '" + a.output +
+                                                      "' does not imply one; see --list-formats)"
+                                                : "unknown --format '" + a.format + "' (see --list-formats)");
+        return kExitUsage;
+    }
+    auto d = load_and_derive("export", a.take, a.choices);
+    if (!d) return kExitUsage;
+    auto req = build_request(*d, a.apply);
+    if (!req) {
+        report_error("export", req.error().message);
+        return kExitUsage;
+    }
+    int w = 0, h = 0;
+    if (std::sscanf(a.ae_size.c_str(), "%dx%d", &w, &h) != 2 || w <= 0 || h <= 0) {
+        report_error("export", "--ae-size '" + a.ae_size + "' is not WxH");
+        return kExitUsage;
+    }
+    req->ae_width = w;
+    req->ae_height = h;
+    auto text = render_export(format->name, *req);
+    if (!text) {
+        report_error("export", text.error().message);
+        return kExitUsage;
+    }
+    if (auto st = write_output(a.output, *text); !st) {
+        report_error("export", st.error().message);
+        return kExitFailure;
+    }
+    if (a.output != "-") {
+        fmt::print("{}: {} ({}), frames {}..{} at {:g} fps, {} channel(s)", a.output, format->name,
+                   format->description, req->curve.start_frame, req->curve.start_frame + req->curve.frames(),
+                   req->curve.fps, req->curve.channels());
+        if (req->fit)
+            fmt::print(", {} fitted keys, max error {:.2g} of the move (tolerance {:g}{})", req->fit->keys.size(),
+                       req->fit->max_error, req->fit->tolerance, req->fit->within_tolerance ? "" : ", NOT met");
+        else
+            fmt::print(", {} baked keys", req->curve.samples());
+        fmt::print("\n");
+    }
+    return kExitOk;
+}
+
+}  // namespace
+
+void register_export(CLI::App& app, CommandResult& result) {
+    auto args = std::make_shared<ExportArgs>();
+    CLI::App* cmd = app.add_subcommand("export", "Write a take's parameter curve for an animation package "
+                                                 "(glTF, Blender, Maya, LightWave, Nuke/Houdini, USD, AE, CSV, JSON)");
+    cmd->add_option("TAKE", args->take, "Take folder, analysis JSON, curve JSON or curve CSV")->required();
+    cmd->add_option("--format", args->format, "Output format (default: from the -o extension)");
+    cmd->add_option("-o,--output", args->output, "Output file ('-' = standard output)")->required();
+    cmd->add_option("--ae-size", args->ae_size, "After Effects source size WxH in pixels")->capture_default_str();
+    cmd->add_flag_callback(
+        "--list-formats",
+        [] {
+            for (const ExportFormat& f : export_formats())
+                fmt::print("{:<13} {:<6} {}{}\n", f.name, f.extension, f.description,
+                           f.fitted_keys ? " [baked or fit]" : " [baked]");
+            throw CLI::Success();
+        },
+        "List the formats and exit");
+    add_curve_options(*cmd, args->choices);
+    add_apply_options(*cmd, args->apply);
+    cmd->callback([args, &result] { result.exit_code = run_export(*args); });
+}
+
+}  // namespace easecam::host

@@ -1,0 +1,119 @@
+#include "curve_options.h"
+
+#include <cmath>
+
+#include "host_io.h"
+#include "take_timing.h"
+
+namespace easecam::host {
+
+void add_curve_options(CLI::App& cmd, CurveChoices& c) {
+    cmd.add_option("--offset", c.offset,
+                   "Rest offset v0 in px/frame, or 'auto' (algo's estimate); default: the take's own")
+        ->group("Curve");
+    cmd.add_option("--ts", c.ts, "Segment start frame (video frames; needs --te)")->group("Curve");
+    cmd.add_option("--te", c.te, "Segment end frame (video frames; needs --ts)")->group("Curve");
+    cmd.add_option("--gesture", c.gesture, "Use the N-th gesture of the take (1-based)")
+        ->check(CLI::PositiveNumber)
+        ->group("Curve");
+    cmd.add_option("--smooth", c.smooth, "Smoothing of p: none, binomial, binomial:N (N passes of [1 2 1]/4)")
+        ->capture_default_str()
+        ->group("Curve");
+    cmd.add_option("--frames", c.frames, "Retime to F frames (default: the gesture's own length)")
+        ->check(CLI::PositiveNumber)
+        ->group("Curve");
+    cmd.add_option("--retime", c.retime,
+                   "How --frames changes the length: resample (keep the shape), pad-start or pad-end "
+                   "(the paper's zero frames before/after the move)")
+        ->check(CLI::IsMember({"resample", "pad-start", "pad-end"}))
+        ->capture_default_str()
+        ->group("Curve");
+    cmd.add_option("--fps", c.fps, "Scene frame rate (default: the take's)")
+        ->check(CLI::PositiveNumber)
+        ->group("Curve");
+}
+
+Expected<DerivedCurve> derive_curve(const TakeInput& take, const CurveChoices& c) {
+    using nlohmann::json;
+    DerivedCurve d;
+    d.name = take.name;
+    d.segment = take.segment;
+    d.offset_px_per_frame = take.offset_px_per_frame;
+    json deriv;
+    deriv["source"] = take.path;
+    deriv["source_kind"] = take.kind == TakeInput::Kind::curve ? "curve" : "take";
+    if (take.kind == TakeInput::Kind::curve && !take.derivation.is_null()) deriv["source_derivation"] = take.derivation;
+
+    if (c.ts.has_value() != c.te.has_value()) return make_error("--ts and --te go together");
+    if (c.ts && c.gesture) return make_error("give either --ts/--te or --gesture, not both");
+    const bool recompute = c.offset || c.ts || c.gesture;
+    if (recompute) {
+        std::optional<FrameSpan> seg;
+        if (c.ts) seg = FrameSpan{*c.ts, *c.te};
+        auto r = recompute_timing(take, c.offset, seg, c.gesture);
+        if (!r) return r.error();
+        d.p = std::move(r->p);
+        d.segment = r->segment;
+        d.offset_px_per_frame = r->offset_px_per_frame;
+        deriv["recomputed"] = true;
+        deriv["offset_auto"] = r->offset_automatic;
+    } else {
+        if (take.timing.empty())
+            return make_error(take.path + ": the take has no timing curve (no gesture found); give --ts/--te");
+        d.p = take.timing;
+        deriv["recomputed"] = false;
+    }
+    if (take.kind == TakeInput::Kind::analysis) {
+        deriv["offset_px_per_frame"] = d.offset_px_per_frame;
+        deriv["segment"] = d.segment ? json{{"ts", d.segment->ts}, {"te", d.segment->te}} : json();
+    }
+    d.source_frames = static_cast<int>(d.p.size());
+
+    auto smoothing = parse_smoothing(c.smooth);
+    if (!smoothing) return smoothing.error();
+    d.p = smooth(d.p, *smoothing);
+    deriv["smoothing"] = describe(*smoothing);
+
+    const double take_fps = take.fps > 0 ? take.fps : 0;
+    d.fps = c.fps ? *c.fps : take_fps;
+    if (!(d.fps > 0)) return make_error(take.path + ": the curve has no frame rate; give --fps");
+    int frames = d.source_frames;
+    if (c.frames) frames = *c.frames;
+    else if (c.fps && take_fps > 0 && std::abs(*c.fps - take_fps) > 1e-9)
+        frames = std::max(1, static_cast<int>(std::lround(d.source_frames * *c.fps / take_fps)));
+    if (frames != d.source_frames) {
+        if (c.retime == "resample") {
+            d.p = retime(d.p, frames);
+        } else {
+            auto padded = pad_zeros(d.p, frames, c.retime == "pad-start" ? PadSide::start : PadSide::end);
+            if (!padded) return padded.error();
+            d.p = std::move(*padded);
+        }
+    }
+    deriv["retime"] = frames == d.source_frames ? "none" : c.retime;
+    deriv["source_frames"] = d.source_frames;
+    deriv["frames"] = d.p.size();
+    deriv["take_fps"] = take_fps;
+    deriv["fps"] = d.fps;
+    if (auto st = check_timing_curve(d.p, 1e-6); !st) return st.error();
+    d.derivation = std::move(deriv);
+    return d;
+}
+
+std::optional<DerivedCurve> load_and_derive(const std::string& command, const std::string& take_path,
+                                            const CurveChoices& choices, TakeInput* take_out) {
+    auto take = load_take(take_path);
+    if (!take) {
+        report_error(command, take.error().message);
+        return std::nullopt;
+    }
+    auto derived = derive_curve(*take, choices);
+    if (!derived) {
+        report_error(command, derived.error().message);
+        return std::nullopt;
+    }
+    if (take_out) *take_out = std::move(*take);
+    return std::move(*derived);
+}
+
+}  // namespace easecam::host

@@ -1,0 +1,53 @@
+// Writers that turn a parameter curve (SPEC eq. 4) into the files animation packages load
+// (docs/exports.md). Every writer renders the whole file into a string; the caller writes it.
+// Values go unchanged into the named translation components of the file's own axes (no axis
+// or unit conversion); times follow each format's own convention (frames or seconds).
+#pragma once
+
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "curve_apply.h"
+#include "curve_fit.h"
+#include "easecam/common/expected.h"
+
+namespace easecam::host {
+
+struct ExportRequest {
+    ParameterCurve curve;          // the baked curve: one sample per scene frame
+    std::optional<CurveFit> fit;   // set for --keys fit: the fitted keys (normalised P)
+    std::vector<int> axes;         // translation component per channel: 0 = x, 1 = y, 2 = z
+    std::string node = "easecam_mover";  // object / node / prim name
+    std::string take_name;         // for comments
+    int ae_width = 1920, ae_height = 1080;  // After Effects "Source Width/Height"
+};
+
+struct ExportFormat {
+    std::string name;        // --format value
+    std::string extension;   // usual file extension, with the dot
+    std::string description;
+    bool fitted_keys;        // can carry fitted (Bezier/Hermite) keys, not only baked ones
+};
+const std::vector<ExportFormat>& export_formats();
+const ExportFormat* find_format(const std::string& name);
+// The format an output file name implies (".gltf" -> gltf, ".mot" -> mot, ...), or nullptr.
+const ExportFormat* format_for_path(const std::string& path);
+
+// Parses --axis "y" / "x,z" (or nullopt: the first N of x, y, z) for N channels.
+Expected<std::vector<int>> parse_axes(const std::optional<std::string>& text, int channels);
+char axis_letter(int axis);
+
+Expected<std::string> render_export(const std::string& format, const ExportRequest& req);
+
+// glTF 2.0 (export_gltf.cpp): embedded-buffer .gltf text or binary .glb bytes.
+Expected<std::string> render_gltf(const ExportRequest& req, bool binary);
+
+// Fitted keys in channel units: frame (scene frame), value, slope (units per frame).
+struct ChannelKey {
+    double frame, value, slope;
+};
+std::vector<ChannelKey> channel_keys(const ExportRequest& req, int channel);
+
+}  // namespace easecam::host

@@ -1,0 +1,49 @@
+// The one loader for every command's TAKE argument (docs/cli.md "TAKE arguments"):
+//   - a take folder (appliance store / host library): reads <folder>/analysis.json;
+//   - an analysis JSON file (`easecam extract --json` shape, optionally with a "take" object);
+//   - a curve JSON written by `easecam curve --json-out` ("format": "easecam-curve");
+//   - a CSV with a "p" column (e.g. a reference curve keyed by hand), or one number per line.
+#pragma once
+
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "curve_timing.h"
+#include "easecam/common/expected.h"
+
+namespace easecam::host {
+
+struct FrameSpan {
+    int ts = 0;
+    int te = 0;
+    int frames() const { return te - ts; }
+};
+
+struct TakeInput {
+    enum class Kind { analysis, curve };
+    Kind kind = Kind::analysis;
+    std::string path;     // the file actually read
+    std::string name;     // for summaries and plot titles: take id, or the file/folder stem
+    double fps = 0;       // capture frames per second (0 when a CSV did not say)
+    int frames = 0;       // video frames (analysis) or curve length (curve)
+    std::vector<std::optional<double>> speed_px_per_frame;  // analysis only; nullopt = undefined
+    double offset_px_per_frame = 0;
+    bool offset_auto = false;
+    std::optional<FrameSpan> segment;
+    std::vector<FrameSpan> gestures;
+    TimingCurve timing;          // p(i) as stored (may be empty when no gesture was found)
+    nlohmann::json take;         // the "take" metadata object, or null
+    nlohmann::json derivation;   // curve files: how the curve was derived, or null
+    bool has_speed() const { return !speed_px_per_frame.empty(); }
+};
+
+// Reads and checks a TAKE argument. Errors name the file and key.
+Expected<TakeInput> load_take(const std::string& path);
+
+// The JSON of a derived curve (what `easecam curve --json-out` writes and load_take reads back).
+nlohmann::json curve_to_json(const TimingCurve& p, double fps, const std::string& name,
+                             const nlohmann::json& derivation);
+
+}  // namespace easecam::host
