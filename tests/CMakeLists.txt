@@ -38,3 +38,9 @@ easecam_add_test(host_curve_tests
   LIBS easecam_host
   LABELS unit host)
 target_compile_definitions(host_curve_tests PRIVATE EASECAM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+easecam_add_test(export_golden_tests
+  SOURCES interop/test_golden.cpp
+  LIBS easecam_host
+  LABELS unit host golden)
+target_compile_definitions(export_golden_tests PRIVATE EASECAM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -1,0 +1,252 @@
+// Every writer against a golden file (tests/interop/golden/) and against the rules of its format
+// notes (../shared/reference/formats.md). Set EASECAM_UPDATE_GOLDEN=1 to rewrite the goldens
+// after an intended change; then review the diff.
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#define TINYGLTF_NO_STB_IMAGE
+#define TINYGLTF_NO_STB_IMAGE_WRITE
+#define TINYGLTF_NO_EXTERNAL_IMAGE
+#include <tiny_gltf.h>
+
+#include "export_fixture.h"
+
+#include <CppUTest/TestHarness.h>
+
+using namespace easecam::host;
+using easecam::host::testing::fixture_request;
+
+namespace {
+
+// The format table is built on first use; build it before CppUTest's leak checks start.
+const bool kFormatsBuilt = !export_formats().empty();
+
+std::string golden_path(const std::string& name) { return EASECAM_SOURCE_DIR "/tests/interop/golden/" + name; }
+
+std::string read_file(const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    std::stringstream s;
+    s << in.rdbuf();
+    return s.str();
+}
+
+std::string render(const std::string& format, bool fitted) {
+    auto text = render_export(format, fixture_request(fitted));
+    CHECK_TEXT(text.ok(), text.ok() ? "" : text.error().message.c_str());
+    return text.ok() ? *text : std::string();
+}
+
+void check_golden(const std::string& name, const std::string& text) {
+    const std::string path = golden_path(name);
+    if (std::getenv("EASECAM_UPDATE_GOLDEN")) {
+        std::ofstream(path, std::ios::binary) << text;
+        UT_PRINT(("updated golden " + path).c_str());
+        return;
+    }
+    const std::string want = read_file(path);
+    CHECK_TEXT(!want.empty(), ("golden file missing: " + path).c_str());
+    if (want != text) {
+        std::ofstream(EASECAM_BUILD_DIR "/" + name, std::ios::binary) << text;
+        FAIL(("output differs from " + path + " (got " EASECAM_BUILD_DIR "/" + name + ")").c_str());
+    }
+}
+
+std::vector<std::string> lines_of(const std::string& text) {
+    std::vector<std::string> out;
+    std::stringstream s(text);
+    for (std::string l; std::getline(s, l);) out.push_back(l);
+    return out;
+}
+
+std::vector<std::string> tokens(const std::string& line) {
+    std::vector<std::string> out;
+    std::stringstream s(line);
+    for (std::string t; s >> t;) out.push_back(t);
+    return out;
+}
+
+// The fixture's values: y = 7 P_k, z = 1 - 3 P_k at frames 0..6.
+double want_y(int k) { return 7 * fixture_request(false).curve.cumulative[static_cast<std::size_t>(k)]; }
+double want_z(int k) { return 1 - 3 * fixture_request(false).curve.cumulative[static_cast<std::size_t>(k)]; }
+
+}  // namespace
+
+TEST_GROUP(Golden){};
+
+TEST(Golden, LightWaveMotionFollowsLwmo3) {
+    const std::string text = render("mot", false);
+    check_golden("curve.mot", text);
+    const auto l = lines_of(text);
+    CHECK_EQUAL(std::string("LWMO"), l[0]);
+    CHECK_EQUAL(std::string("3"), l[1]);
+    CHECK_EQUAL(std::string("NumChannels 9"), l[3]);
+    int channels = 0, keys = 0;
+    for (const std::string& line : l) {
+        const auto t = tokens(line);
+        if (!t.empty() && t[0] == "Channel") {
+            CHECK_EQUAL(std::to_string(channels), t[1]);
+            ++channels;
+        }
+        if (!t.empty() && t[0] == "Key") {
+            CHECK_EQUAL(10, static_cast<int>(t.size()));  // Key value time spantype p1..p6
+            ++keys;
+        }
+    }
+    CHECK_EQUAL(9, channels);
+    CHECK_EQUAL(7 + 7 + 7, keys);  // y and z keyed per frame; 7 static channels with one key
+    // Channel 1 (y): value then time in seconds, linear spans.
+    const auto first_y = tokens(l[static_cast<std::size_t>(std::find(l.begin(), l.end(), "Channel 1") - l.begin() + 4)]);
+    DOUBLES_EQUAL(want_y(1), std::stod(first_y[1]), 1e-8);
+    DOUBLES_EQUAL(1.0 / 30, std::stod(first_y[2]), 1e-9);
+    CHECK_EQUAL(std::string("3"), first_y[3]);
+}
+
+TEST(Golden, LightWaveEnvelopeNeedsOneChannel) {
+    CHECK_FALSE(render_export("lw-envelope", fixture_request(false)).ok());
+    ExportRequest one = fixture_request(false);
+    one.curve = apply_timing(from_cumulative(one.curve.cumulative), KeyValues{{0}, {7}}, 30, 0).value();
+    one.axes = {1};
+    auto text = render_export("lw-envelope", one);
+    CHECK(text.ok());
+    check_golden("curve.env", *text);
+    CHECK_EQUAL(std::string("{ Envelope"), lines_of(*text)[0]);
+}
+
+TEST(Golden, MayaAnimFollowsTheDevkitReader) {
+    const std::string text = render("maya", false);
+    check_golden("curve.anim", text);
+    int key_lines = 0;
+    bool version = false;
+    for (const std::string& line : lines_of(text)) {
+        if (line.rfind("//", 0) == 0 || line.find_first_of("{}") != std::string::npos) continue;
+        CHECK_TEXT(!line.empty() && line.back() == ';', ("no ';' at the end of: " + line).c_str());
+        if (line == "animVersion 1.1;") version = true;
+        const auto t = tokens(line);
+        if (t.size() == 7 && t[2] == "linear") ++key_lines;
+    }
+    CHECK(version);
+    CHECK_EQUAL(14, key_lines);
+    STRCMP_CONTAINS("timeUnit ntsc;", text.c_str());  // 30 fps
+    STRCMP_CONTAINS("anim translate.translateY translateY Mover 0 1 1;", text.c_str());
+    STRCMP_CONTAINS("anim translate.translateZ translateZ Mover 0 1 2;", text.c_str());
+}
+
+TEST(Golden, MayaUsesSecondsForRatesWithoutATimeUnit) {
+    ExportRequest r = fixture_request(false);
+    r.curve.fps = 29.97;
+    auto text = render_export("maya", r);
+    STRCMP_CONTAINS("timeUnit sec;", text->c_str());
+}
+
+TEST(Golden, NukeChanHasIntegerFramesAndSevenColumns) {
+    const std::string text = render("chan", false);
+    check_golden("curve.chan", text);
+    const auto l = lines_of(text);
+    CHECK_EQUAL(7, static_cast<int>(l.size()));
+    for (int k = 0; k < 7; ++k) {
+        const auto t = tokens(l[static_cast<std::size_t>(k)]);
+        CHECK_EQUAL(7, static_cast<int>(t.size()));
+        CHECK_EQUAL(std::to_string(k), t[0]);
+        DOUBLES_EQUAL(0.0, std::stod(t[1]), 0);
+        DOUBLES_EQUAL(want_y(k), std::stod(t[2]), 1e-8);
+        DOUBLES_EQUAL(want_z(k), std::stod(t[3]), 1e-8);
+    }
+}
+
+TEST(Golden, HoudiniChanHasOneColumnPerChannel) {
+    const std::string text = render("houdini-chan", false);
+    check_golden("curve.houdini.chan", text);
+    const auto l = lines_of(text);
+    CHECK_EQUAL(7, static_cast<int>(l.size()));
+    CHECK_EQUAL(2, static_cast<int>(tokens(l[3]).size()));
+}
+
+TEST(Golden, UsdaAuthorsTimeCodesPerSecondAndUnits) {
+    const std::string text = render("usda", false);
+    check_golden("curve.usda", text);
+    CHECK_EQUAL(0u, text.find("#usda 1.0\n"));
+    STRCMP_CONTAINS("timeCodesPerSecond = 30\n", text.c_str());
+    STRCMP_CONTAINS("metersPerUnit = 1\n", text.c_str());
+    STRCMP_CONTAINS("double3 xformOp:translate.timeSamples = {", text.c_str());
+    STRCMP_CONTAINS("6: (0, 7, -2),", text.c_str());
+    STRCMP_CONTAINS("uniform token[] xformOpOrder = [\"xformOp:translate\"]", text.c_str());
+}
+
+TEST(Golden, AfterEffectsTextUsesTabsAndCrLf) {
+    const std::string text = render("ae", false);
+    check_golden("curve.ae.txt", text);
+    CHECK_EQUAL(0u, text.find("Adobe After Effects 8.0 Keyframe Data\r\n\r\n\tUnits Per Second\t30\r\n"));
+    for (std::size_t i = 0; i < text.size(); ++i)
+        if (text[i] == '\n') CHECK(i > 0 && text[i - 1] == '\r');
+    STRCMP_CONTAINS("Transform\tPosition\r\n\tFrame\tX pixels\tY pixels\tZ pixels\t\r\n", text.c_str());
+    STRCMP_CONTAINS("\r\n\r\n\r\nEnd of Keyframe Data\r\n", text.c_str());
+}
+
+TEST(Golden, BlenderScriptKeysLocation) {
+    check_golden("curve.bpy.py", render("bpy", false));
+    const std::string fitted = render("bpy", true);
+    check_golden("curve.fit.bpy.py", fitted);
+    STRCMP_CONTAINS("FITTED = True", fitted.c_str());
+}
+
+TEST(Golden, CsvAndJsonCarryEverySample) {
+    const std::string csv = render("csv", false);
+    check_golden("curve.csv", csv);
+    const auto l = lines_of(csv);
+    CHECK_EQUAL(std::string("frame,seconds,P,y,z"), l[0]);
+    CHECK_EQUAL(8, static_cast<int>(l.size()));
+    const std::string json_text = render("json", true);
+    check_golden("curve.fit.json", json_text);
+    const auto j = nlohmann::json::parse(json_text);
+    CHECK_EQUAL(7, static_cast<int>(j["samples"].size()));
+    DOUBLES_EQUAL(want_y(3), j["samples"][3]["values"][0].get<double>(), 1e-12);
+    CHECK(j["fit"]["max_error"].get<double>() <= 1e-3);
+}
+
+TEST(Golden, FormatsWithoutTangentsRefuseFittedKeys) {
+    for (const char* f : {"chan", "mot", "maya", "usda", "ae", "csv"})
+        CHECK_FALSE(render_export(f, fixture_request(true)).ok());
+}
+
+// tinygltf (a reader nobody here wrote) loads our glTF and gets the values back.
+TEST(Golden, GltfReadsBackThroughTinygltf) {
+    for (const bool fitted : {false, true}) {
+        const std::string text = render("gltf", fitted);
+        check_golden(fitted ? "curve.fit.gltf" : "curve.gltf", text);
+        tinygltf::TinyGLTF loader;
+        tinygltf::Model m;
+        std::string err, warn;
+        CHECK_TEXT(loader.LoadASCIIFromString(&m, &err, &warn, text.data(), static_cast<unsigned>(text.size()), ""),
+                   err.c_str());
+        CHECK_EQUAL(1, static_cast<int>(m.animations.size()));
+        const auto& sampler = m.animations[0].samplers[0];
+        CHECK_EQUAL(std::string(fitted ? "CUBICSPLINE" : "LINEAR"), sampler.interpolation);
+        const auto& in = m.accessors[static_cast<std::size_t>(sampler.input)];
+        const auto& out = m.accessors[static_cast<std::size_t>(sampler.output)];
+        CHECK_EQUAL(TINYGLTF_TYPE_VEC3, out.type);
+        CHECK_EQUAL(static_cast<int>(in.count) * (fitted ? 3 : 1), static_cast<int>(out.count));
+        CHECK(!in.minValues.empty() && !in.maxValues.empty());
+        const auto* times = reinterpret_cast<const float*>(
+            m.buffers[0].data.data() + m.bufferViews[static_cast<std::size_t>(in.bufferView)].byteOffset);
+        const auto* values = reinterpret_cast<const float*>(
+            m.buffers[0].data.data() + m.bufferViews[static_cast<std::size_t>(out.bufferView)].byteOffset);
+        DOUBLES_EQUAL(in.maxValues[0], times[in.count - 1], 0);
+        if (!fitted) {
+            for (int k = 0; k < 7; ++k) {
+                DOUBLES_EQUAL(k / 30.0, times[k], 1e-7);
+                DOUBLES_EQUAL(0.0, values[3 * k], 0);
+                DOUBLES_EQUAL(want_y(k), values[3 * k + 1], 1e-6);
+                DOUBLES_EQUAL(want_z(k), values[3 * k + 2], 1e-6);
+            }
+        } else {
+            DOUBLES_EQUAL(7.0, values[9 * (in.count - 1) + 3 + 1], 0);  // last key's value, y
+        }
+    }
+    check_golden("curve.glb", render("glb", false));
+}
