@@ -4,7 +4,8 @@
 #   default:        compiler, CMake, CppUTest, Eigen, CLI11, nlohmann-json, fmt, tinygltf, cairo,
 #                   aarch64 g++
 #   --with-opencv:  Debian's OpenCV (the benchmark's and evaluation's peer)
-#   --with-interop: readers that check exported files (Blender, assimp, Node for gltf-validator)
+#   --with-interop: readers that check exported files (Blender + numpy for its glTF importer,
+#                   assimp, Node + the npm gltf-validator under ~/.cache/easecam/npm)
 #   --all:          everything above
 # Safe to run again: packages already present are skipped, so a second run costs a second.
 set -euo pipefail
@@ -14,7 +15,7 @@ base=(build-essential cmake ninja-build pkg-config git
       libtinygltf-dev libcairo2-dev
       g++-aarch64-linux-gnu binutils-aarch64-linux-gnu)
 opencv=(libopencv-dev)
-interop=(blender assimp-utils nodejs npm)
+interop=(blender python3-numpy assimp-utils nodejs npm)
 
 want=("${base[@]}")
 for arg in "$@"; do
@@ -22,17 +23,32 @@ for arg in "$@"; do
     --with-opencv) want+=("${opencv[@]}") ;;
     --with-interop) want+=("${interop[@]}") ;;
     --all) want+=("${opencv[@]}" "${interop[@]}") ;;
-    -h|--help) sed -n '2,9p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,10p' "$0"; exit 0 ;;
     *) echo "install-deps: unknown option '$arg' (see --help)" >&2; exit 2 ;;
   esac
 done
 
+# The Khronos glTF-Validator comes from npm, into a cache folder (never the repo); the interop
+# tests look for it in $EASECAM_NPM_PREFIX, else ${XDG_CACHE_HOME:-$HOME/.cache}/easecam/npm.
+install_gltf_validator() {
+  local prefix="${EASECAM_NPM_PREFIX:-${XDG_CACHE_HOME:-$HOME/.cache}/easecam/npm}"
+  if [ -f "$prefix/node_modules/gltf-validator/package.json" ]; then return 0; fi
+  echo "install-deps: npm install gltf-validator into $prefix"
+  mkdir -p "$prefix"
+  npm install --no-audit --no-fund --silent --prefix "$prefix" gltf-validator@2.0.0-dev.3.10 >/dev/null
+}
+with_interop=0
+for arg in "$@"; do case "$arg" in --with-interop|--all) with_interop=1 ;; esac; done
+
 missing=()
 for p in "${want[@]}"; do
+  # Node builds that bundle npm (e.g. NodeSource's nodejs) conflict with Debian's npm package.
+  if [ "$p" = npm ] && command -v npm >/dev/null 2>&1; then continue; fi
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
 done
 if [ ${#missing[@]} -eq 0 ]; then
   echo "install-deps: all ${#want[@]} packages present"
+  [ "$with_interop" -eq 0 ] || install_gltf_validator
   exit 0
 fi
 echo "install-deps: installing ${missing[*]}"
@@ -41,4 +57,5 @@ SUDO=""
 export DEBIAN_FRONTEND=noninteractive
 $SUDO apt-get update -qq
 $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+[ "$with_interop" -eq 0 ] || install_gltf_validator
 echo "install-deps: done"

@@ -44,3 +44,10 @@ easecam_add_test(export_golden_tests
   LIBS easecam_host
   LABELS unit host golden)
 target_compile_definitions(export_golden_tests PRIVATE EASECAM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# Readers nobody here wrote (glTF-Validator, Blender, assimp); each skips loudly when absent.
+easecam_add_test(export_reader_tests
+  SOURCES interop/test_readers.cpp
+  LIBS easecam_host
+  LABELS interop host)
+target_compile_definitions(export_reader_tests PRIVATE EASECAM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -60,10 +60,16 @@ std::vector<Entry> build_catalogue() {
     for (const Family& f : families) {
         const std::string fam = f.penner;
         const std::string bl = f.blender;
+        // Blender's BACK mode plays Penner's curve with the key's `back` = 1.70158 (its UI default).
         list.push_back({{"penner:easeIn" + fam, bl + "/EASE_IN", "Penner ease-in " + fam, {}}, f.in});
         list.push_back({{"penner:easeOut" + fam, bl + "/EASE_OUT", "Penner ease-out " + fam, {}}, out_of(f.in)});
-        list.push_back({{"penner:easeInOut" + fam, bl + "/EASE_IN_OUT", "Penner ease-in-out " + fam, {}},
-                        in_out_of(f.in)});
+        // Penner's in-out Back uses a larger overshoot, s x 1.525 (Blender does the same).
+        const double back_in_out = back * 1.525;
+        EaseFn in_out = fam == "Back" ? in_out_of([back_in_out](double u) {
+            return (back_in_out + 1) * u * u * u - back_in_out * u * u;
+        })
+                                      : in_out_of(f.in);
+        list.push_back({{"penner:easeInOut" + fam, bl + "/EASE_IN_OUT", "Penner ease-in-out " + fam, {}}, in_out});
     }
     auto bez = [](const CubicBezier& b) { return [b](double u) { return evaluate(b, u); }; };
     // After Effects' Easy Ease: 33.33 % influence and zero speed on the eased side(s). The
@@ -71,7 +77,8 @@ std::vector<Entry> build_catalogue() {
     const CubicBezier easy{1.0 / 3, 0, 2.0 / 3, 1};
     const CubicBezier easy_in{1.0 / 3, 1.0 / 3, 2.0 / 3, 1};
     const CubicBezier easy_out{1.0 / 3, 0, 2.0 / 3, 2.0 / 3};
-    list.push_back({{"ae:easy-ease", "", "After Effects Easy Ease (F9) on both keys", easy}, bez(easy)});
+    // Blender plays the same curve between two Bezier keys with its default (auto-clamped) handles.
+    list.push_back({{"ae:easy-ease", "BEZIER", "After Effects Easy Ease (F9) on both keys", easy}, bez(easy)});
     list.push_back({{"ae:easy-ease-in", "", "After Effects Easy Ease In on the end key", easy_in}, bez(easy_in)});
     list.push_back({{"ae:easy-ease-out", "", "After Effects Easy Ease Out on the start key", easy_out},
                     bez(easy_out)});

@@ -1,0 +1,313 @@
+// Our exports read by programs nobody on the project wrote (docs/exports.md "Verification"):
+//   - Khronos glTF-Validator (npm gltf-validator): 0 errors and 0 warnings on every glTF/GLB;
+//   - Blender (Debian): imports the glTF and the .chan (bundled add-on) and runs the bpy script;
+//     what it plays at every frame equals our curve within 1e-4 of the move; its easing modes
+//     equal our named eases;
+//   - assimp (assimp-utils): reads the LightWave .mot (and the glTF) keys back.
+// A test whose reader is absent prints "SKIPPED: ..." and stops (scripts/install-deps.sh
+// --with-interop installs them all; .ci/run does).
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include "curve_ease.h"
+#include "curve_options.h"
+#include "export_fixture.h"
+#include "take_input.h"
+
+#include <CppUTest/TestHarness.h>
+
+using namespace easecam::host;
+namespace fs = std::filesystem;
+
+namespace {
+
+const bool kTablesBuilt = !export_formats().empty() && !named_eases().empty();
+
+const std::string kDir = EASECAM_BUILD_DIR "/interop";
+
+std::optional<std::string> find_program(const std::string& name) {
+    const char* path = std::getenv("PATH");
+    std::stringstream dirs(path ? path : "/usr/bin:/bin");
+    for (std::string d; std::getline(dirs, d, ':');) {
+        const fs::path p = fs::path(d) / name;
+        std::error_code ec;
+        if (fs::is_regular_file(p, ec) && ::access(p.c_str(), X_OK) == 0) return p.string();
+    }
+    return std::nullopt;
+}
+
+std::string read_file(const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    std::stringstream s;
+    s << in.rdbuf();
+    return s.str();
+}
+
+// Runs a shell command with output into `log`; returns its exit status.
+int run_command(const std::string& command, const std::string& log) {
+    const int rc = std::system((command + " >" + log + " 2>&1").c_str());
+    return WIFEXITED(rc) ? WEXITSTATUS(rc) : 128;
+}
+
+void skip(const std::string& why) {
+    UT_PRINT(("SKIPPED: " + why).c_str());
+    std::printf("\nSKIPPED: %s\n", why.c_str());
+}
+
+// The realistic request: the test take's curve at a 24 fps scene (48 frames), from frame 5,
+// y 0 -> 7 and z 1 -> -2.
+ExportRequest take_request(bool fitted) {
+    auto take = load_take(EASECAM_SOURCE_DIR "/tests/host/fixtures/take-0007");
+    CHECK(take.ok());
+    CurveChoices c;
+    c.fps = 24;
+    auto d = derive_curve(*take, c);
+    CHECK(d.ok());
+    ExportRequest r;
+    r.curve = apply_timing(d->p, KeyValues{{0, 1}, {7, -2}}, d->fps, 5).value();
+    r.axes = {1, 2};
+    r.node = "Mover";
+    r.take_name = "take-0007";
+    if (fitted) r.fit = fit_keys(r.curve.cumulative, 1e-3);
+    return r;
+}
+
+std::string write_export(const std::string& name, const std::string& format, const ExportRequest& r) {
+    fs::create_directories(kDir);
+    auto text = render_export(format, r);
+    CHECK_TEXT(text.ok(), text.ok() ? "" : text.error().message.c_str());
+    const std::string path = kDir + "/" + name;
+    std::ofstream(path, std::ios::binary) << *text;
+    return path;
+}
+
+// Our value of channel c at scene frame f: the baked samples (held outside the move), or the
+// fitted curve.
+double ours(const ExportRequest& r, int channel, double frame) {
+    const auto c = static_cast<std::size_t>(channel);
+    const double xs = r.curve.keys.from[c], xe = r.curve.keys.to[c];
+    const double k = frame - r.curve.start_frame;
+    double P;
+    if (r.fit) {
+        P = evaluate_fit(*r.fit, k);
+    } else {
+        const int i = std::clamp(static_cast<int>(std::lround(k)), 0, r.curve.frames());
+        P = r.curve.cumulative[static_cast<std::size_t>(i)];
+    }
+    return xs + (xe - xs) * P;
+}
+
+double tolerance(const ExportRequest& r) {
+    double range = 0;
+    for (int c = 0; c < r.curve.channels(); ++c)
+        range = std::max(range, std::abs(r.curve.keys.to[static_cast<std::size_t>(c)] -
+                                         r.curve.keys.from[static_cast<std::size_t>(c)]));
+    return 1e-4 * range;
+}
+
+}  // namespace
+
+TEST_GROUP(Readers){};
+
+TEST(Readers, KhronosGltfValidatorReportsNoErrorsOrWarnings) {
+    const auto node = find_program("node");
+    std::string prefix;
+    if (const char* p = std::getenv("EASECAM_NPM_PREFIX")) prefix = p;
+    else if (const char* x = std::getenv("XDG_CACHE_HOME")) prefix = std::string(x) + "/easecam/npm";
+    else if (const char* h = std::getenv("HOME")) prefix = std::string(h) + "/.cache/easecam/npm";
+    if (!node || !fs::exists(prefix + "/node_modules/gltf-validator/package.json")) {
+        skip("glTF-Validator not found (need node and " + prefix +
+             "/node_modules/gltf-validator; run scripts/install-deps.sh --with-interop)");
+        TEST_EXIT;
+    }
+    std::vector<std::string> files{
+        write_export("take.gltf", "gltf", take_request(false)),
+        write_export("take.glb", "glb", take_request(false)),
+        write_export("take.fit.gltf", "gltf", take_request(true)),
+        write_export("take.fit.glb", "glb", take_request(true)),
+        write_export("fixture.gltf", "gltf", easecam::host::testing::fixture_request(false)),
+    };
+    std::string cmd = *node + " " EASECAM_SOURCE_DIR "/tests/interop/validate_gltf.js " + prefix;
+    for (const auto& f : files) cmd += " " + f;
+    const std::string log = kDir + "/gltf-validator.log";
+    const int rc = run_command(cmd, log);
+    const std::string out = read_file(log);
+    UT_PRINT(out.c_str());
+    CHECK_EQUAL_TEXT(0, rc, out.c_str());
+    int reports = 0;
+    std::stringstream lines(out);
+    for (std::string line; std::getline(lines, line);) {
+        if (line.empty() || line[0] != '{') continue;
+        const auto j = nlohmann::json::parse(line);
+        CHECK_EQUAL_TEXT(0, j["errors"].get<int>(), line.c_str());
+        CHECK_EQUAL_TEXT(0, j["warnings"].get<int>(), line.c_str());
+        ++reports;
+    }
+    CHECK_EQUAL(static_cast<int>(files.size()), reports);
+}
+
+namespace {
+
+struct AssimpKey {
+    double time;
+    std::array<double, 3> v;
+};
+
+// PositionKey entries of the first NodeAnim of an `assimp dump` XML file, and its tick rate.
+std::vector<AssimpKey> assimp_position_keys(const std::string& xml, double& ticks_per_second) {
+    std::vector<AssimpKey> keys;
+    const auto tick = xml.find("tick_cnt=\"");
+    ticks_per_second = tick == std::string::npos ? 0 : std::stod(xml.substr(tick + 10));
+    for (std::size_t at = xml.find("<PositionKey time=\""); at != std::string::npos;
+         at = xml.find("<PositionKey time=\"", at + 1)) {
+        AssimpKey k{};
+        k.time = std::stod(xml.substr(at + 19));
+        std::stringstream vals(xml.substr(xml.find('>', at) + 1));
+        vals >> k.v[0] >> k.v[1] >> k.v[2];
+        keys.push_back(k);
+    }
+    return keys;
+}
+
+}  // namespace
+
+TEST(Readers, AssimpReadsTheLightWaveMotionAndGltfKeysBack) {
+    const auto assimp = find_program("assimp");
+    if (!assimp) {
+        skip("assimp not found (Debian package assimp-utils; scripts/install-deps.sh --with-interop)");
+        TEST_EXIT;
+    }
+    const ExportRequest r = take_request(false);
+    struct Case {
+        std::string file;
+        double z_sign;  // assimp turns LightWave's left-handed axes right-handed: z -> -z
+    };
+    const std::array<Case, 2> cases{{{write_export("take.mot", "mot", r), -1}, {write_export("take.gltf", "gltf", r), 1}}};
+    for (const Case& c : cases) {
+        const std::string xml = c.file + ".assxml";
+        // -r: no validation; assimp's fixed 0..60 frame window at 25 fps rejects longer motions.
+        const int rc = run_command(*assimp + " dump " + c.file + " " + xml + " -r", c.file + ".assimp.log");
+        CHECK_EQUAL_TEXT(0, rc, read_file(c.file + ".assimp.log").c_str());
+        double tps = 0;
+        const auto keys = assimp_position_keys(read_file(xml), tps);
+        CHECK_EQUAL_TEXT(r.curve.samples(), static_cast<int>(keys.size()), c.file.c_str());
+        CHECK(tps > 0);
+        for (int k = 0; k < static_cast<int>(keys.size()) && k < r.curve.samples(); ++k) {
+            const AssimpKey& key = keys[static_cast<std::size_t>(k)];
+            DOUBLES_EQUAL(r.curve.seconds(k), key.time / tps, 1e-5);
+            DOUBLES_EQUAL(0.0, key.v[0], 1e-6);
+            DOUBLES_EQUAL(ours(r, 0, r.curve.frame(k)), key.v[1], 1e-5);
+            DOUBLES_EQUAL(ours(r, 1, r.curve.frame(k)), c.z_sign * key.v[2], 1e-5);
+        }
+    }
+}
+
+TEST(Readers, BlenderPlaysEveryExportWithOurValues) {
+    const auto blender = find_program("blender");
+    if (!blender) {
+        skip("blender not found (Debian package blender; scripts/install-deps.sh --with-interop)");
+        TEST_EXIT;
+    }
+    const ExportRequest baked = take_request(false);
+    const ExportRequest fitted = take_request(true);
+    std::vector<int> frames;
+    for (int f = baked.curve.start_frame - 2; f <= baked.curve.start_frame + baked.curve.frames() + 2; ++f)
+        frames.push_back(f);
+    using nlohmann::json;
+    json jobs = json::array();
+    auto job = [&](const std::string& id, const std::string& kind, const std::string& file) {
+        jobs.push_back({{"id", id}, {"kind", kind}, {"file", file}, {"fps", baked.curve.fps}, {"node", "Mover"},
+                        {"frames", frames}});
+    };
+    job("gltf", "gltf", write_export("blender.gltf", "gltf", baked));
+    job("glb", "gltf", write_export("blender.glb", "glb", baked));
+    job("gltf_fit", "gltf", write_export("blender.fit.gltf", "gltf", fitted));
+    job("chan", "chan", write_export("blender.chan", "chan", baked));
+    job("bpy", "bpy", write_export("blender.py", "bpy", baked));
+    job("bpy_fit", "bpy", write_export("blender.fit.py", "bpy", fitted));
+    const auto& eases = named_eases();
+    constexpr int kEaseFrames = 20;
+    for (std::size_t i = 0; i < eases.size(); ++i) {
+        const std::string& bl = eases[i].blender;
+        if (bl.empty()) continue;
+        const auto slash = bl.find('/');
+        jobs.push_back({{"id", eases[i].name}, {"kind", "ease"}, {"interpolation", bl.substr(0, slash)},
+                        {"easing", slash == std::string::npos ? "" : bl.substr(slash + 1)},
+                        {"frames", kEaseFrames}});
+        if (bl.rfind("BACK", 0) == 0) jobs.back()["back"] = 1.70158;
+    }
+    const std::string manifest = kDir + "/blender-manifest.json", results = kDir + "/blender-results.json";
+    std::ofstream(manifest) << json{{"jobs", jobs}}.dump(1);
+    fs::remove(results);
+    const std::string log = kDir + "/blender.log";
+    const int rc = run_command(*blender + " -b --factory-startup --python-exit-code 1 --python " EASECAM_SOURCE_DIR
+                                  "/tests/interop/blender_check.py -- " + manifest + " " + results,
+                       log);
+    CHECK_EQUAL_TEXT(0, rc, read_file(log).c_str());
+    const json res = json::parse(read_file(results));
+    UT_PRINT(("Blender " + res["blender"].get<std::string>()).c_str());
+
+    // Blender axes: glTF and the .chan add-on (z_up) map (x, y, z) to (x, -z, y); bpy is as given.
+    auto check_locations = [&](const std::string& id, const ExportRequest& r, bool y_up, bool keys_only) {
+        const json& got = res.at(id);
+        DOUBLES_EQUAL(r.curve.fps, got["fps"].get<double>(), 1e-9);
+        const double tol = tolerance(r);
+        std::vector<double> key_frames;
+        if (keys_only)
+            for (const FitKey& k : r.fit->keys) key_frames.push_back(r.curve.start_frame + k.frame);
+        for (std::size_t i = 0; i < frames.size(); ++i) {
+            const double f = frames[i];
+            if (keys_only && std::find(key_frames.begin(), key_frames.end(), f) == key_frames.end()) continue;
+            const auto loc = got["location"][i].get<std::vector<double>>();
+            const double y = y_up ? loc[2] : loc[1];
+            const double z = y_up ? -loc[1] : loc[2];
+            const std::string where = id + " frame " + std::to_string(frames[i]);
+            DOUBLES_EQUAL_TEXT(0.0, loc[0], tol, where.c_str());
+            DOUBLES_EQUAL_TEXT(ours(r, 0, f), y, tol, where.c_str());
+            DOUBLES_EQUAL_TEXT(ours(r, 1, f), z, tol, where.c_str());
+        }
+    };
+    check_locations("gltf", baked, true, false);
+    check_locations("glb", baked, true, false);
+    check_locations("bpy", baked, false, false);
+    check_locations("bpy_fit", fitted, false, false);
+    // Blender 3.4's glTF importer keeps CUBICSPLINE key values but drops their tangents
+    // (io_scene_gltf2 .../gltf2_blender_animation_node.py, "TODO manage tangent?"), so only the
+    // key values can match there.
+    check_locations("gltf_fit", fitted, true, true);
+    // The .chan add-on keys every line at its integer frame: compare on the file's frames.
+    {
+        const json& got = res.at("chan");
+        const double tol = tolerance(baked);
+        for (std::size_t i = 0; i < frames.size(); ++i) {
+            const int k = frames[i] - baked.curve.start_frame;
+            if (k < 0 || k > baked.curve.frames()) continue;
+            const auto loc = got["location"][i].get<std::vector<double>>();
+            DOUBLES_EQUAL_TEXT(ours(baked, 0, frames[i]), loc[2], tol, ("chan frame " + std::to_string(frames[i])).c_str());
+            DOUBLES_EQUAL_TEXT(ours(baked, 1, frames[i]), -loc[1], tol, ("chan frame " + std::to_string(frames[i])).c_str());
+        }
+    }
+    // Blender's easing modes are the named eases we say they are.
+    int ease_checks = 0;
+    for (std::size_t i = 0; i < eases.size(); ++i) {
+        if (eases[i].blender.empty()) continue;
+        const auto values = res.at(eases[i].name)["values"].get<std::vector<double>>();
+        for (int f = 0; f <= kEaseFrames; ++f)
+            DOUBLES_EQUAL_TEXT(evaluate_named(i, static_cast<double>(f) / kEaseFrames), values[static_cast<std::size_t>(f)],
+                               2e-3, (eases[i].name + " frame " + std::to_string(f)).c_str());
+        ++ease_checks;
+    }
+    CHECK(ease_checks >= 28);
+}
