@@ -5,6 +5,8 @@ find_package(nlohmann_json REQUIRED)
 find_package(Eigen3 REQUIRED NO_MODULE)
 find_package(fmt REQUIRED)
 find_package(TinyGLTF REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo cairo-svg cairo-png)
 
 file(GLOB EASECAM_HOST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 list(REMOVE_ITEM EASECAM_HOST_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/src/main.cpp)
@@ -12,7 +14,7 @@ add_library(easecam_host STATIC ${EASECAM_HOST_SOURCES} ${CMAKE_CURRENT_SOURCE_D
 target_include_directories(easecam_host PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(easecam_host PUBLIC easecam_common easecam_algo CLI11::CLI11
                       nlohmann_json::nlohmann_json Eigen3::Eigen fmt::fmt
-                      TinyGLTF::TinyGLTF)
+                      TinyGLTF::TinyGLTF PkgConfig::CAIRO)
 easecam_target_warnings(easecam_host)
 # TEMPORARY (branch exports, until algo/src/timing.cpp is on main): recomputing a curve from the
 # speed series needs algo's timing maths; without them take_timing.cpp reports that it cannot.

@@ -12,7 +12,7 @@ set -euo pipefail
 
 base=(build-essential cmake ninja-build pkg-config git
       libcpputest-dev libeigen3-dev libcli11-dev nlohmann-json3-dev libfmt-dev
-      libtinygltf-dev libcairo2-dev
+      libtinygltf-dev libcairo2-dev fonts-dejavu-core
       g++-aarch64-linux-gnu binutils-aarch64-linux-gnu)
 opencv=(libopencv-dev)
 interop=(blender python3-numpy assimp-utils nodejs npm)

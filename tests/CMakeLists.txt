@@ -39,6 +39,14 @@ easecam_add_test(host_curve_tests
   LABELS unit host)
 target_compile_definitions(host_curve_tests PRIVATE EASECAM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
+easecam_add_test(host_cli_tests
+  SOURCES host/test_cli.cpp
+  LIBS easecam_host
+  LABELS host cli)
+target_compile_definitions(host_cli_tests PRIVATE EASECAM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                           EASECAM_BINARY="$<TARGET_FILE:easecam>")
+add_dependencies(host_cli_tests easecam)
+
 easecam_add_test(export_golden_tests
   SOURCES interop/test_golden.cpp
   LIBS easecam_host

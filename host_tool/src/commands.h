@@ -21,5 +21,6 @@ void register_curve(CLI::App& app, CommandResult& result);
 void register_apply(CLI::App& app, CommandResult& result);
 void register_export(CLI::App& app, CommandResult& result);
 void register_compare(CLI::App& app, CommandResult& result);
+void register_plot(CLI::App& app, CommandResult& result);
 
 }  // namespace easecam::host

@@ -12,6 +12,7 @@ int main(int argc, char** argv) {
     easecam::host::register_apply(app, result);
     easecam::host::register_export(app, result);
     easecam::host::register_compare(app, result);
+    easecam::host::register_plot(app, result);
     try {
         app.parse(argc, argv);
     } catch (const CLI::CallForHelp& e) {

@@ -1,0 +1,106 @@
+// The `easecam` binary end to end: curve -> curve JSON -> export / compare / plot, and the exit
+// codes of docs/cli.md (0 ok, 1 failed, 2 bad usage or input).
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+
+#include <sys/wait.h>
+
+#include <CppUTest/TestHarness.h>
+
+namespace {
+
+const std::string kTake = EASECAM_SOURCE_DIR "/tests/host/fixtures/take-0007";
+const std::string kOut = EASECAM_BUILD_DIR "/cli";
+
+int easecam(const std::string& args, std::string* output = nullptr) {
+    std::filesystem::create_directories(kOut);
+    const std::string log = kOut + "/last.log";
+    const int rc = std::system((std::string(EASECAM_BINARY) + " " + args + " >" + log + " 2>&1").c_str());
+    if (output) {
+        std::ifstream in(log);
+        std::stringstream s;
+        s << in.rdbuf();
+        *output = s.str();
+    }
+    return WIFEXITED(rc) ? WEXITSTATUS(rc) : 128;
+}
+
+std::string slurp(const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    std::stringstream s;
+    s << in.rdbuf();
+    return s.str();
+}
+
+}  // namespace
+
+TEST_GROUP(Cli){};
+
+TEST(Cli, CurveSummaryAndFilesRoundTripIntoExport) {
+    std::string out;
+    CHECK_EQUAL(0, easecam("curve " + kTake + " --smooth binomial:1 --frames 45 --json-out " + kOut +
+                               "/c.json --csv-out " + kOut + "/c.csv",
+                           &out));
+    STRCMP_CONTAINS("segment    frames 30..90 (60 frames)", out.c_str());
+    STRCMP_CONTAINS("retimed    60 -> 45 frames (resample)", out.c_str());
+    STRCMP_CONTAINS("cubic-bezier(", out.c_str());
+    const auto j = nlohmann::json::parse(slurp(kOut + "/c.json"));
+    CHECK_EQUAL(45, static_cast<int>(j["timing"].size()));
+    CHECK_EQUAL(std::string("easecam-curve"), j["format"].get<std::string>());
+    CHECK_EQUAL(0, easecam("export " + kOut + "/c.json --format chan --from 0 --to 2 --axis y --start 100 -o " + kOut +
+                           "/c.chan"));
+    const std::string chan = slurp(kOut + "/c.chan");
+    CHECK_EQUAL(0u, chan.find("100\t0\t0\t0"));
+    STRCMP_CONTAINS("\n145\t0\t2\t0\t0\t0\t0\n", chan.c_str());
+    CHECK_EQUAL(0, easecam("export " + kOut + "/c.csv --fps 30 -o " + kOut + "/c.gltf --from 0,0,0 --to 1,2,3", &out));
+    STRCMP_CONTAINS("46 baked keys", out.c_str());
+}
+
+TEST(Cli, CompareGivesThePapersCorrelation) {
+    std::string out;
+    CHECK_EQUAL(0, easecam("compare " + kTake + " " + kTake + " --json", &out));
+    const auto j = nlohmann::json::parse(out);
+    DOUBLES_EQUAL(1.0, j["r"].get<double>(), 1e-12);
+    CHECK_EQUAL(0, easecam("compare " + kTake + " " EASECAM_SOURCE_DIR "/tests/host/fixtures/reference-bell.csv", &out));
+    STRCMP_CONTAINS("r = 0.98", out.c_str());
+}
+
+TEST(Cli, PlotWritesSvgAndPng) {
+    CHECK_EQUAL(0, easecam("plot " + kTake + " " + kTake + " --reference " EASECAM_SOURCE_DIR
+                           "/tests/host/fixtures/reference-bell.csv -o " + kOut + "/p.svg"));
+    const std::string svg = slurp(kOut + "/p.svg");
+    STRCMP_CONTAINS("<svg", svg.c_str());
+    CHECK(svg.size() > 10000);
+    CHECK_EQUAL(0, easecam("plot " + kTake + " -o " + kOut + "/p.png"));
+    const std::string png = slurp(kOut + "/p.png");
+    CHECK_EQUAL(0u, png.find("\x89PNG\r\n"));
+    CHECK_EQUAL(2, easecam("plot " + kTake + " -o " + kOut + "/p.bmp"));
+}
+
+TEST(Cli, BadInputAndUsageExitWithTwoAndSayWhy) {
+    std::string out;
+    CHECK_EQUAL(2, easecam("curve /nonexistent/take", &out));
+    STRCMP_CONTAINS("easecam curve: /nonexistent/take", out.c_str());
+    CHECK_EQUAL(2, easecam("export " + kTake + " --format nope --from 0 --to 1 -o " + kOut + "/x", &out));
+    STRCMP_CONTAINS("unknown --format 'nope'", out.c_str());
+    CHECK_EQUAL(2, easecam("export " + kTake + " --from 0,1 --to 1 -o " + kOut + "/x.gltf", &out));
+    STRCMP_CONTAINS("--from has 2 value(s) but --to has 1", out.c_str());
+    CHECK_EQUAL(2, easecam("export " + kTake + " --from 0 --to 1 --keys fit -o " + kOut + "/x.mot", &out));
+    STRCMP_CONTAINS("baked keys only", out.c_str());
+    CHECK_EQUAL(2, easecam("export " + kTake + " --from 0 --to 1", &out));  // no -o
+    CHECK_EQUAL(0, easecam("export --list-formats", &out));
+    STRCMP_CONTAINS("gltf", out.c_str());
+    CHECK_EQUAL(1, easecam("export " + kTake + " --from 0 --to 1 -o /nonexistent-dir/x.gltf", &out));
+}
+
+TEST(Cli, ApplyPrintsTheParameterCurve) {
+    std::string out;
+    CHECK_EQUAL(0, easecam("apply " + kTake + " --from 10 --to 20 --frames 4", &out));
+    STRCMP_CONTAINS("frame,seconds,P,x\n0,0,0,10\n", out.c_str());
+    STRCMP_CONTAINS("\n4,0.133333333,1,20\n", out.c_str());
+}
