@@ -16,11 +16,6 @@ target_link_libraries(easecam_host PUBLIC easecam_common easecam_algo CLI11::CLI
                       nlohmann_json::nlohmann_json Eigen3::Eigen fmt::fmt
                       TinyGLTF::TinyGLTF PkgConfig::CAIRO)
 easecam_target_warnings(easecam_host)
-# TEMPORARY (branch exports, until algo/src/timing.cpp is on main): recomputing a curve from the
-# speed series needs algo's timing maths; without them take_timing.cpp reports that it cannot.
-if(EXISTS ${PROJECT_SOURCE_DIR}/algo/src/timing.cpp)
-  target_compile_definitions(easecam_host PRIVATE EASECAM_HAVE_ALGO_TIMING=1)
-endif()
 
 add_executable(easecam src/main.cpp)
 target_link_libraries(easecam PRIVATE easecam_host)

@@ -11,7 +11,6 @@
 
 namespace easecam::host {
 
-#if defined(EASECAM_HAVE_ALGO_TIMING)
 namespace {
 
 int32_t to_q8(double v) { return static_cast<int32_t>(std::lround(v * algo::kOneQ8)); }
@@ -78,13 +77,5 @@ Expected<TimingRecompute> recompute_timing(const TakeInput& take, const std::opt
     r.segment = {seg.ts, seg.te};
     return r;
 }
-
-#else
-Expected<TimingRecompute> recompute_timing(const TakeInput& take, const std::optional<std::string>&,
-                                           const std::optional<FrameSpan>&, std::optional<int>) {
-    return make_error(take.path + ": this build has no algo timing maths, so --offset, --ts/--te and "
-                                  "--gesture cannot recompute the curve");
-}
-#endif
 
 }  // namespace easecam::host

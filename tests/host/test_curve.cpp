@@ -308,3 +308,32 @@ TEST(TakeInput, DeriveSmoothsAndRetimesInThatOrder) {
     both.ts = 10;
     CHECK_FALSE(derive_curve(*t, both).ok());  // --ts without --te
 }
+
+TEST(TakeInput, RecomputesFromTheSpeedSeriesThroughAlgo) {
+    auto t = load_take(fixture("take-0007"));
+    CurveChoices seg;
+    seg.ts = 25;
+    seg.te = 95;
+    auto d = derive_curve(*t, seg);
+    CHECK_TEXT(d.ok(), d.ok() ? "" : d.error().message.c_str());
+    CHECK_EQUAL(70, static_cast<int>(d->p.size()));
+    DOUBLES_EQUAL(1.0, sum(d->p), 1e-9);
+    CHECK(d->derivation["recomputed"].get<bool>());
+    CurveChoices automatic;
+    automatic.offset = "auto";
+    auto a = derive_curve(*t, automatic);
+    CHECK(a.ok());
+    CHECK(a->segment.has_value());
+    DOUBLES_EQUAL(0.3, a->offset_px_per_frame, 0.05);  // the fixture's rest level
+    CHECK(std::abs(a->segment->ts - 30) <= 5 && std::abs(a->segment->te - 90) <= 5);
+    CurveChoices too_far;
+    too_far.gesture = 2;
+    auto g = derive_curve(*t, too_far);
+    CHECK_FALSE(g.ok());
+    STRCMP_CONTAINS("1 gesture(s)", g.error().message.c_str());
+    CurveChoices bad;
+    bad.offset = "fast";
+    CHECK_FALSE(derive_curve(*t, bad).ok());
+    auto csv = load_take(fixture("reference-bell.csv"));
+    CHECK_FALSE(derive_curve(*csv, automatic).ok());  // a curve file has no speed series
+}
