@@ -39,6 +39,7 @@ double tick_step(double span, int n) {
 }
 
 std::string tick_label(double v, double step) {
+    if (std::abs(v) < step * 1e-6) v = 0;  // no "-0.0" from accumulated steps
     const int decimals = std::max(0, static_cast<int>(-std::floor(std::log10(step) + 1e-9)));
     std::string s = fmt::format("{:.{}f}", v, decimals);
     return s == "-0" ? "0" : s;
@@ -187,7 +188,8 @@ void timing_chart(cairo_t* cr, double left, double top, const PlotColumn& col) {
         steps.emplace_back(static_cast<double>(i + 1), p[i]);
     }
     polyline(cr, c, steps, kTiming, 1.8);
-    legend(cr, c, 0, "p(i) " + col.curve.derivation.value("smoothing", std::string("none")), kTiming);
+    const std::string smoothing = col.curve.derivation.value("smoothing", std::string("none"));
+    legend(cr, c, 0, smoothing == "none" ? "p(i)" : "p(i), " + smoothing, kTiming);
     if (col.reference) {
         std::vector<std::pair<double, double>> ref;
         for (std::size_t i = 0; i < col.reference->size(); ++i) {
