@@ -290,7 +290,8 @@ std::string render_bpy(const ExportRequest& r) {
         }
         out += "]),\n";
     }
-    out += "]\nFITTED = " + std::string(r.fit ? "True" : "False") + "\n\n";
+    out += "]\nFITTED = " + std::string(r.fit ? "True" : "False") + "\n";
+    out += "NODE = \"" + r.node + "\"\n\n";
     out += R"PY(scene = bpy.context.scene
 scene.render.fps, scene.render.fps_base = FPS, FPS_BASE
 scene.frame_start, scene.frame_end = FRAME_START, FRAME_END
@@ -322,8 +323,6 @@ for index, keys in CHANNELS:
     fc.extrapolation = 'CONSTANT'
     fc.update()
 )PY";
-    // NODE is defined before use; inserted here to keep the template above literal.
-    out.insert(out.find("scene = bpy.context.scene"), "NODE = \"" + r.node + "\"\n");
     return out;
 }
 

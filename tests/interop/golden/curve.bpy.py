@@ -12,8 +12,8 @@ CHANNELS = [
     (2, [(0, 1), (1, 0.85), (2, 0.3999999999999999), (3, -0.5), (4, -1.4000000000000004), (5, -1.85), (6, -2), ]),
 ]
 FITTED = False
-
 NODE = "Mover"
+
 scene = bpy.context.scene
 scene.render.fps, scene.render.fps_base = FPS, FPS_BASE
 scene.frame_start, scene.frame_end = FRAME_START, FRAME_END

@@ -12,8 +12,8 @@ CHANNELS = [
     (2, [(0, 1, -0.3333333333333333, 1.016666629168059, 1, 0.9500001124958232), (3, -0.5, 2, 0.6749993531296514, 4, -1.6749993531296514), (6, -2, 5, -1.9500001124958242, 6.333333333333333, -2.016666629168059), ]),
 ]
 FITTED = True
-
 NODE = "Mover"
+
 scene = bpy.context.scene
 scene.render.fps, scene.render.fps_base = FPS, FPS_BASE
 scene.frame_start, scene.frame_end = FRAME_START, FRAME_END
