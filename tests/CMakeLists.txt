@@ -61,8 +61,9 @@ easecam_add_test(host_cli_tests
   LIBS easecam_host
   LABELS host cli)
 target_compile_definitions(host_cli_tests PRIVATE EASECAM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-                           EASECAM_BINARY="$<TARGET_FILE:easecam>")
-add_dependencies(host_cli_tests easecam)
+                           EASECAM_BINARY="$<TARGET_FILE:easecam>"
+                           EASECAM_SYNTH_TOOL="$<TARGET_FILE:easecam_synth>")
+add_dependencies(host_cli_tests easecam easecam_synth)
 
 easecam_add_test(export_golden_tests
   SOURCES interop/test_golden.cpp

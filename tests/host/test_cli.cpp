@@ -104,3 +104,24 @@ TEST(Cli, ApplyPrintsTheParameterCurve) {
     STRCMP_CONTAINS("frame,seconds,P,x\n0,0,0,10\n", out.c_str());
     STRCMP_CONTAINS("\n4,0.133333333,1,20\n", out.c_str());
 }
+
+// The operator's path from a recorded gesture: synthetic video -> extract -> take folder ->
+// curve -> glTF and Blender script (the readers' checks are in tests/interop/).
+TEST(Cli, FromARecordedGestureToAnimationFiles) {
+    const std::string dir = kOut + "/e2e";
+    std::filesystem::create_directories(dir + "/take-e2e");
+    const int synth = std::system((std::string(EASECAM_SYNTH_TOOL) + " -o " + dir + "/g.y4m --truth " + dir +
+                                   "/truth.json --ease inout --frames 15,40,15 >" + dir + "/synth.log 2>&1")
+                                      .c_str());
+    CHECK_EQUAL(0, WEXITSTATUS(synth));
+    CHECK_EQUAL(0, easecam("extract " + dir + "/g.y4m --json -o " + dir + "/take-e2e/analysis.json"));
+    std::string out;
+    CHECK_EQUAL(0, easecam("curve " + dir + "/take-e2e", &out));
+    STRCMP_CONTAINS("ease-in-out", out.c_str());
+    CHECK_EQUAL(0, easecam("export " + dir + "/take-e2e --from 0,0,0 --to 0,3,0 --fps 24 -o " + dir + "/move.gltf"));
+    CHECK_EQUAL(0, easecam("export " + dir + "/take-e2e --from 0 --to 3 --axis z --keys fit -o " + dir + "/move.py",
+                           &out));
+    STRCMP_CONTAINS("fitted keys", out.c_str());
+    const auto gltf = nlohmann::json::parse(slurp(dir + "/move.gltf"));
+    CHECK_EQUAL(std::string("translation"), gltf["animations"][0]["channels"][0]["target"]["path"].get<std::string>());
+}
