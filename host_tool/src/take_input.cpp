@@ -181,8 +181,13 @@ Expected<TakeInput> load_take(const std::string& arg) {
     json j = json::parse(text, nullptr, false);
     if (j.is_discarded()) return make_error(p.string() + ": not valid JSON");
     if (!j.is_object()) return make_error(p.string() + ": top level is not a JSON object");
-    if (j.value("format", "") == "easecam-curve") return from_curve(j, p.string());
-    return from_analysis(j, p.string());
+    // Keys of an unexpected JSON type make nlohmann throw; report them as bad input.
+    try {
+        const bool curve = j.contains("format") && j["format"] == "easecam-curve";
+        return curve ? from_curve(j, p.string()) : from_analysis(j, p.string());
+    } catch (const nlohmann::json::exception& e) {
+        return make_error(p.string() + ": unexpected JSON shape (" + e.what() + ")");
+    }
 }
 
 json curve_to_json(const TimingCurve& p, double fps, const std::string& name, const json& derivation) {

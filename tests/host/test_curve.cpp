@@ -285,6 +285,11 @@ TEST(TakeInput, ErrorsNameTheFileAndKey) {
     STRCMP_CONTAINS("test_bad_take.json", t.error().message.c_str());
     STRCMP_CONTAINS("'offset'", t.error().message.c_str());
     CHECK_FALSE(load_take(EASECAM_BUILD_DIR "/no-such-take").ok());
+    std::ofstream(path) << R"({"fps": 30, "frames": 1, "speed": [1], "offset": 0, "offset_auto": "yes",
+                               "segment": null, "timing": [], "gestures": {"ts": 1}})";
+    auto typed = load_take(path);
+    CHECK_FALSE(typed.ok());
+    STRCMP_CONTAINS("test_bad_take.json: unexpected JSON shape", typed.error().message.c_str());
 }
 
 TEST(TakeInput, DeriveSmoothsAndRetimesInThatOrder) {
