@@ -49,3 +49,31 @@ easecam_add_test(support_unit_tests
   LABELS unit)
 target_compile_definitions(support_unit_tests PRIVATE EASECAM_SYNTH_TOOL="$<TARGET_FILE:easecam_synth>")
 add_dependencies(support_unit_tests easecam_synth)
+
+easecam_add_test(host_curve_tests
+  SOURCES host/test_curve.cpp
+  LIBS easecam_host
+  LABELS unit host)
+target_compile_definitions(host_curve_tests PRIVATE EASECAM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+easecam_add_test(host_cli_tests
+  SOURCES host/test_cli.cpp
+  LIBS easecam_host
+  LABELS host cli)
+target_compile_definitions(host_cli_tests PRIVATE EASECAM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                           EASECAM_BINARY="$<TARGET_FILE:easecam>"
+                           EASECAM_SYNTH_TOOL="$<TARGET_FILE:easecam_synth>")
+add_dependencies(host_cli_tests easecam easecam_synth)
+
+easecam_add_test(export_golden_tests
+  SOURCES interop/test_golden.cpp
+  LIBS easecam_host
+  LABELS unit host golden)
+target_compile_definitions(export_golden_tests PRIVATE EASECAM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# Readers nobody here wrote (glTF-Validator, Blender, assimp); each skips loudly when absent.
+easecam_add_test(export_reader_tests
+  SOURCES interop/test_readers.cpp
+  LIBS easecam_host
+  LABELS interop host)
+target_compile_definitions(export_reader_tests PRIVATE EASECAM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
