@@ -26,6 +26,15 @@ GestureSpec quiet_spec() {
     return s;
 }
 
+// For tests of the truth only: a small frame renders fast.
+GestureSpec small_spec() {
+    GestureSpec s = quiet_spec();
+    s.width = 64;
+    s.height = 48;
+    s.dx = 24;
+    return s;
+}
+
 // Largest |a(x+dx, y+dy) - b(x, y)| over the interior (margin px from every border).
 int max_shift_difference(const Frame& a, const Frame& b, int w, int h, int dx, int dy, int margin) {
     int worst = 0;
@@ -80,7 +89,7 @@ TEST_GROUP(SynthTruth){};
 
 TEST(SynthTruth, TimingSumsToOneAndFollowsTheEase) {
     for (Ease e : kAllEases) {
-        GestureSpec spec = quiet_spec();
+        GestureSpec spec = small_spec();
         spec.ease = e;
         const Gesture g = render_gesture(spec);
         CHECK_EQUAL(spec.rest_before, g.ts);
@@ -103,7 +112,7 @@ TEST(SynthTruth, TimingSumsToOneAndFollowsTheEase) {
                 DOUBLES_EQUAL(g.timing[i], g.timing_abs[i], 1e-9);
         }
     }
-    GestureSpec spec = quiet_spec();
+    GestureSpec spec = small_spec();
     spec.ease = Ease::kOvershoot;
     const Gesture g = render_gesture(spec);
     CHECK(*std::min_element(g.timing.begin(), g.timing.end()) < 0);   // the way back
@@ -111,9 +120,9 @@ TEST(SynthTruth, TimingSumsToOneAndFollowsTheEase) {
 }
 
 TEST(SynthTruth, SpeedIsTheDerivativeOfThePositions) {
-    GestureSpec spec = quiet_spec();
-    spec.dx = 48;
-    spec.dy = -20;
+    GestureSpec spec = small_spec();
+    spec.dx = 20;
+    spec.dy = -8;
     const Gesture g = render_gesture(spec);
     const double travel = std::hypot(spec.dx, spec.dy);
     for (int t = 1; t + 1 < int(g.x.size()); ++t) {
@@ -131,7 +140,7 @@ TEST(SynthTruth, SpeedIsTheDerivativeOfThePositions) {
 }
 
 TEST(SynthTruth, LinearKinkSpeedIsTheMeanOfBothSides) {
-    GestureSpec spec = quiet_spec();
+    GestureSpec spec = small_spec();
     spec.ease = Ease::kLinear;
     const Gesture g = render_gesture(spec);
     const double v = spec.dx / spec.move_frames;
@@ -141,7 +150,7 @@ TEST(SynthTruth, LinearKinkSpeedIsTheMeanOfBothSides) {
 }
 
 TEST(SynthTruth, RestJitterHasTheStatedRmsAndStopsDuringTheMove) {
-    GestureSpec spec = quiet_spec();
+    GestureSpec spec = small_spec();
     spec.rest_before = 120;
     spec.rest_jitter = 0.3;
     spec.textured_background = false;
@@ -416,7 +425,7 @@ TEST(SynthStats, TimingRPadsTheShorterCurveAtTheStatedEnd) {
 }
 
 TEST(SynthStats, TruthAgainstItselfAndAgainstAnotherEase) {
-    GestureSpec spec = quiet_spec();
+    GestureSpec spec = small_spec();
     spec.ease = Ease::kEaseOut;
     const Gesture out = render_gesture(spec);
     spec.ease = Ease::kEaseIn;
