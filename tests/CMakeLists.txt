@@ -32,3 +32,9 @@ easecam_add_test(algo_unit_tests
   SOURCES unit/test_fixed_point.cpp unit/test_config.cpp
   LIBS easecam_algo easecam_test_support
   LABELS unit algo)
+
+# --- firmware helper: take store, hal backends, easecamd (issue 3) ---
+easecam_add_test(store_tests
+  SOURCES firmware/test_take_store.cpp
+  LIBS easecam_common easecam_test_support
+  LABELS unit)

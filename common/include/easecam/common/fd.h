@@ -1,0 +1,52 @@
+// RAII for POSIX file descriptors, and the few durable-write helpers the take store and the
+// firmware share (write everything, fsync a file or a directory).
+#pragma once
+
+#include <string>
+#include <string_view>
+#include <utility>
+
+#include "easecam/common/expected.h"
+
+namespace easecam {
+
+class UniqueFd {
+public:
+    UniqueFd() = default;
+    explicit UniqueFd(int fd) : fd_(fd) {}
+    UniqueFd(const UniqueFd&) = delete;
+    UniqueFd& operator=(const UniqueFd&) = delete;
+    UniqueFd(UniqueFd&& other) noexcept : fd_(std::exchange(other.fd_, -1)) {}
+    UniqueFd& operator=(UniqueFd&& other) noexcept {
+        if (this != &other) reset(std::exchange(other.fd_, -1));
+        return *this;
+    }
+    ~UniqueFd() { reset(); }
+
+    int get() const { return fd_; }
+    bool valid() const { return fd_ >= 0; }
+    explicit operator bool() const { return valid(); }
+    int release() { return std::exchange(fd_, -1); }
+    void reset(int fd = -1);
+
+private:
+    int fd_ = -1;
+};
+
+// "<what> '<path>': <strerror(errno)>", the one shape of an I/O error message.
+Error errno_error(std::string_view what, const std::string& path);
+
+// Writes all of `bytes` (retrying short writes and EINTR).
+Status write_all(int fd, std::string_view bytes, const std::string& path_for_errors);
+
+// fsync of a directory, so that a rename or a create inside it survives a power cut.
+Status fsync_dir(const std::string& dir);
+
+// Writes `bytes` to `path` so that a crash leaves either the old file or the new one: a temp
+// file next to it, fsync, rename over, directory fsync.
+Status write_file_atomic(const std::string& path, std::string_view bytes);
+
+// Reads a whole (small) file.
+Expected<std::string> read_file(const std::string& path);
+
+}  // namespace easecam

@@ -1,0 +1,70 @@
+#include "easecam/common/fd.h"
+
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
+
+namespace easecam {
+
+void UniqueFd::reset(int fd) {
+    if (fd_ >= 0) ::close(fd_);
+    fd_ = fd;
+}
+
+Error errno_error(std::string_view what, const std::string& path) {
+    return make_error(std::string(what) + " '" + path + "': " + std::strerror(errno));
+}
+
+Status write_all(int fd, std::string_view bytes, const std::string& path_for_errors) {
+    std::size_t done = 0;
+    while (done < bytes.size()) {
+        const ssize_t n = ::write(fd, bytes.data() + done, bytes.size() - done);
+        if (n < 0) {
+            if (errno == EINTR) continue;
+            return errno_error("cannot write", path_for_errors);
+        }
+        done += static_cast<std::size_t>(n);
+    }
+    return {};
+}
+
+Status fsync_dir(const std::string& dir) {
+    UniqueFd fd(::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC));
+    if (!fd) return errno_error("cannot open directory", dir);
+    if (::fsync(fd.get()) != 0) return errno_error("cannot sync directory", dir);
+    return {};
+}
+
+Status write_file_atomic(const std::string& path, std::string_view bytes) {
+    const std::string tmp = path + ".tmp";
+    {
+        UniqueFd fd(::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644));
+        if (!fd) return errno_error("cannot create", tmp);
+        if (Status s = write_all(fd.get(), bytes, tmp); !s) return s;
+        if (::fsync(fd.get()) != 0) return errno_error("cannot sync", tmp);
+    }
+    if (::rename(tmp.c_str(), path.c_str()) != 0) return errno_error("cannot rename into", path);
+    const std::size_t slash = path.find_last_of('/');
+    return fsync_dir(slash == std::string::npos ? "." : (slash == 0 ? "/" : path.substr(0, slash)));
+}
+
+Expected<std::string> read_file(const std::string& path) {
+    UniqueFd fd(::open(path.c_str(), O_RDONLY | O_CLOEXEC));
+    if (!fd) return errno_error("cannot open", path);
+    std::string out;
+    char buf[65536];
+    for (;;) {
+        const ssize_t n = ::read(fd.get(), buf, sizeof buf);
+        if (n < 0) {
+            if (errno == EINTR) continue;
+            return errno_error("cannot read", path);
+        }
+        if (n == 0) break;
+        out.append(buf, static_cast<std::size_t>(n));
+    }
+    return out;
+}
+
+}  // namespace easecam
