@@ -38,3 +38,7 @@ easecam_add_test(store_tests
   SOURCES firmware/test_take_store.cpp
   LIBS easecam_common easecam_test_support
   LABELS unit)
+easecam_add_test(hal_tests
+  SOURCES hal/test_v4l2.cpp hal/test_gpio.cpp hal/test_sim_backends.cpp hal/test_libcamera.cpp
+  LIBS easecam_hal easecam_common easecam_test_support
+  LABELS unit)

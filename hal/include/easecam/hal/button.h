@@ -1,0 +1,54 @@
+// Push button: raw press/release edges with timestamps. Backends: libgpiod (a GPIO line) and a
+// scripted timeline (simulation). Contact bounce is removed by hal::Debouncer, for every backend.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <span>
+#include <string>
+
+#include "easecam/common/expected.h"
+#include "easecam/hal/clock.h"
+
+namespace easecam::hal {
+
+struct ButtonEdge {
+    bool pressed = false;
+    int64_t timestamp_ns = 0;
+};
+
+class Button {
+public:
+    virtual ~Button() = default;
+    virtual std::string describe() const = 0;
+    // Readable when edges may be waiting (-1: none to poll).
+    virtual int wait_fd() const { return -1; }
+    // The time of the next scheduled edge (scripted backends), else kNever.
+    virtual int64_t next_due_ns() const { return kNever; }
+    // Edges that happened up to `now_ns`, oldest first; returns how many were written.
+    virtual Expected<std::size_t> read_edges(int64_t now_ns, std::span<ButtonEdge> out) = 0;
+};
+
+// Integrating debouncer: a change of level counts once the raw line has been quiet for
+// `settle_ns`; the event carries the time of the first edge of the burst (when the finger
+// moved), and glitches that return to the stable level are dropped.
+class Debouncer {
+public:
+    explicit Debouncer(int64_t settle_ns) : settle_ns_(settle_ns) {}
+    void edge(const ButtonEdge& raw);
+    // A stable change that is due by `now_ns`, if any.
+    bool poll(int64_t now_ns, ButtonEdge& out);
+    int64_t next_deadline_ns() const;
+    bool pressed() const { return stable_; }
+    int64_t settle_ns() const { return settle_ns_; }
+
+private:
+    int64_t settle_ns_;
+    bool stable_ = false;
+    bool raw_ = false;
+    bool burst_ = false;
+    int64_t burst_start_ns_ = 0;
+    int64_t last_edge_ns_ = 0;
+};
+
+}  // namespace easecam::hal
