@@ -12,7 +12,7 @@ set -euo pipefail
 base=(build-essential cmake ninja-build pkg-config git
       libcpputest-dev libeigen3-dev libcli11-dev nlohmann-json3-dev libfmt-dev
       g++-aarch64-linux-gnu binutils-aarch64-linux-gnu
-      zlib1g-dev libgpiod-dev libcamera-dev libsystemd-dev)
+      zlib1g-dev libinih-dev libgpiod-dev libcamera-dev libsystemd-dev)
 opencv=(libopencv-dev)
 interop=(blender assimp-utils nodejs npm)
 

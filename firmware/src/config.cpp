@@ -1,0 +1,491 @@
+#include "config.h"
+
+#include <ini.h>
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <cstdlib>
+#include <cstring>
+#include <map>
+
+#include "easecam/algo/fixed_point.h"
+#include "easecam/common/fd.h"
+
+namespace easecam::firmware {
+
+namespace {
+
+using Setter = Status (*)(Config&, std::string_view);
+using Getter = std::string (*)(const Config&);
+
+struct Entry {
+    const char* key;
+    Setter set;
+    Getter get;
+};
+
+Error bad(std::string_view what, std::string_view value) {
+    return make_error(std::string(what) + ", not '" + std::string(value) + "'");
+}
+
+bool to_int(std::string_view s, long long& out) {
+    if (s.empty()) return false;
+    auto [p, ec] = std::from_chars(s.data(), s.data() + s.size(), out);
+    return ec == std::errc() && p == s.data() + s.size();
+}
+
+Status int_in(std::string_view v, long long lo, long long hi, int& out) {
+    long long x = 0;
+    if (!to_int(v, x) || x < lo || x > hi)
+        return bad("must be an integer from " + std::to_string(lo) + " to " + std::to_string(hi), v);
+    out = static_cast<int>(x);
+    return {};
+}
+
+Status u64_in(std::string_view v, long long hi, uint64_t& out) {
+    long long x = 0;
+    if (!to_int(v, x) || x < 0 || x > hi) return bad("must be an integer from 0 to " + std::to_string(hi), v);
+    out = static_cast<uint64_t>(x);
+    return {};
+}
+
+Status boolean(std::string_view v, bool& out) {
+    if (v == "true" || v == "yes" || v == "on" || v == "1") out = true;
+    else if (v == "false" || v == "no" || v == "off" || v == "0") out = false;
+    else return bad("must be true or false", v);
+    return {};
+}
+
+Status text(std::string_view v, std::string& out) {
+    if (v.empty()) return make_error("must not be empty");
+    out = std::string(v);
+    return {};
+}
+
+template <class E, std::size_t N>
+Status one_of(std::string_view v, const std::pair<const char*, E> (&names)[N], E& out) {
+    std::string list;
+    for (const auto& [name, e] : names) {
+        if (v == name) {
+            out = e;
+            return {};
+        }
+        list += list.empty() ? name : std::string(", ") + name;
+    }
+    return bad("must be one of " + list, v);
+}
+
+template <class E, std::size_t N>
+std::string name_of(const std::pair<const char*, E> (&names)[N], E e) {
+    for (const auto& [name, x] : names)
+        if (x == e) return name;
+    return "?";
+}
+
+constexpr std::pair<const char*, CameraBackend> kCameraBackends[] = {
+    {"v4l2", CameraBackend::kV4l2}, {"libcamera", CameraBackend::kLibcamera}, {"recorded", CameraBackend::kRecorded}};
+constexpr std::pair<const char*, ButtonBackend> kButtonBackends[] = {
+    {"gpio", ButtonBackend::kGpio}, {"script", ButtonBackend::kScript}, {"none", ButtonBackend::kNone}};
+constexpr std::pair<const char*, LedBackend> kLedBackends[] = {
+    {"gpio", LedBackend::kGpio}, {"sim", LedBackend::kSim}, {"none", LedBackend::kNone}};
+constexpr std::pair<const char*, LinkBackend> kLinkBackends[] = {
+    {"serial", LinkBackend::kSerial}, {"pty", LinkBackend::kPty}, {"none", LinkBackend::kNone}};
+constexpr std::pair<const char*, log::Level> kLogLevels[] = {{"error", log::Level::kError},
+                                                             {"warning", log::Level::kWarning},
+                                                             {"info", log::Level::kInfo},
+                                                             {"debug", log::Level::kDebug}};
+
+// "AxB" or "AxBxC" of positive integers up to `hi`.
+bool dims(std::string_view s, int* out, int count, int hi) {
+    for (int i = 0; i < count; ++i) {
+        const std::size_t x = i == count - 1 ? s.size() : s.find('x');
+        if (x == std::string_view::npos) return false;
+        long long v = 0;
+        if (!to_int(s.substr(0, x), v) || v <= 0 || v > hi) return false;
+        out[i] = static_cast<int>(v);
+        s.remove_prefix(std::min(s.size(), x + 1));
+    }
+    return true;
+}
+
+bool real(std::string_view s, double& out) {
+    const std::string str(s);
+    char* end = nullptr;
+    out = std::strtod(str.c_str(), &end);
+    return !str.empty() && end && *end == '\0' && std::isfinite(out);
+}
+
+std::string q8_text(int32_t v) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.6g", static_cast<double>(v) / algo::kOneQ8);
+    return buf;
+}
+
+std::string join_ints(const std::vector<int32_t>& v) {
+    std::string s;
+    for (int32_t x : v) s += (s.empty() ? "" : ",") + std::to_string(x);
+    return s;
+}
+
+// One line of the table per key: name, how to set it from text, how to print it.
+const Entry kEntries[] = {
+    {"camera.backend", [](Config& c, std::string_view v) { return one_of(v, kCameraBackends, c.camera.backend); },
+     [](const Config& c) { return name_of(kCameraBackends, c.camera.backend); }},
+    {"camera.device", [](Config& c, std::string_view v) { return text(v, c.camera.device); },
+     [](const Config& c) { return c.camera.device; }},
+    {"camera.id", [](Config& c, std::string_view v) { return c.camera.id = std::string(v), Status{}; },
+     [](const Config& c) { return c.camera.id; }},
+    {"camera.pixel_format",
+     [](Config& c, std::string_view v) -> Status {
+         if (v != "auto" && v != "GREY" && v != "YUYV" && v != "NV12" && v != "YU12")
+             return bad("must be one of auto, GREY, YUYV, NV12, YU12", v);
+         c.camera.pixel_format = std::string(v);
+         return {};
+     },
+     [](const Config& c) { return c.camera.pixel_format; }},
+    {"camera.size",
+     [](Config& c, std::string_view v) -> Status {
+         int wh[2];
+         if (!dims(v, wh, 2, 4096) || wh[0] % 2 || wh[1] % 2)
+             return bad("must be WIDTHxHEIGHT, both even (e.g. 160x120)", v);
+         if (wh[0] > algo::kMaxWidth || wh[1] > algo::kMaxHeight)
+             return bad("is larger than this build handles (" + std::to_string(algo::kMaxWidth) + "x" +
+                            std::to_string(algo::kMaxHeight) + ")",
+                        v);
+         c.camera.width = wh[0];
+         c.camera.height = wh[1];
+         return {};
+     },
+     [](const Config& c) { return std::to_string(c.camera.width) + "x" + std::to_string(c.camera.height); }},
+    {"camera.fps",
+     [](Config& c, std::string_view v) -> Status {
+         const std::size_t slash = v.find('/');
+         long long num = 0, den = 1;
+         const bool ok = slash == std::string_view::npos
+                             ? to_int(v, num)
+                             : to_int(v.substr(0, slash), num) && to_int(v.substr(slash + 1), den);
+         if (!ok || num <= 0 || den <= 0 || num > 1000000 || den > 1000000 || num / den > 240 || num < den)
+             return bad("must be a frame rate from 1 to 240, as N or N/D (e.g. 30 or 30000/1001)", v);
+         c.camera.fps_num = static_cast<int>(num);
+         c.camera.fps_den = static_cast<int>(den);
+         return {};
+     },
+     [](const Config& c) {
+         return c.camera.fps_den == 1 ? std::to_string(c.camera.fps_num)
+                                      : std::to_string(c.camera.fps_num) + "/" + std::to_string(c.camera.fps_den);
+     }},
+    {"camera.buffers", [](Config& c, std::string_view v) { return int_in(v, 2, 16, c.camera.buffers); },
+     [](const Config& c) { return std::to_string(c.camera.buffers); }},
+    {"camera.frames", [](Config& c, std::string_view v) { return text(v, c.camera.frames); },
+     [](const Config& c) { return c.camera.frames; }},
+    {"camera.realtime", [](Config& c, std::string_view v) { return boolean(v, c.camera.realtime); },
+     [](const Config& c) { return std::string(c.camera.realtime ? "true" : "false"); }},
+    {"camera.drop",
+     [](Config& c, std::string_view v) -> Status {
+         auto d = hal::parse_drop_list(std::string(v));
+         if (!d) return d.error();
+         c.camera.drop = std::move(d.value());
+         return {};
+     },
+     [](const Config& c) { return join_ints(c.camera.drop); }},
+    {"camera.stall",
+     [](Config& c, std::string_view v) -> Status {
+         auto s = hal::parse_stall_list(std::string(v));
+         if (!s) return s.error();
+         c.camera.stall = std::move(s.value());
+         return {};
+     },
+     [](const Config& c) {
+         std::string s;
+         for (const auto& st : c.camera.stall)
+             s += (s.empty() ? "" : ",") + std::to_string(st.before_frame) + ":" + std::to_string(st.ms);
+         return s;
+     }},
+    {"take.max_seconds", [](Config& c, std::string_view v) { return int_in(v, 1, 600, c.take.max_seconds); },
+     [](const Config& c) { return std::to_string(c.take.max_seconds); }},
+    {"take.min_frames",
+     [](Config& c, std::string_view v) { return int_in(v, algo::kStackFrames, 1000, c.take.min_frames); },
+     [](const Config& c) { return std::to_string(c.take.min_frames); }},
+    {"take.long_press_ms", [](Config& c, std::string_view v) { return int_in(v, 300, 10000, c.take.long_press_ms); },
+     [](const Config& c) { return std::to_string(c.take.long_press_ms); }},
+    {"analysis.window",
+     [](Config& c, std::string_view v) -> Status {
+         int wh[2] = {0, 0};
+         if (v != "auto" && !dims(v, wh, 2, algo::kMaxWidth)) return bad("must be auto or WxH in pixels", v);
+         c.analysis.engine.tracker.window_w = wh[0];
+         c.analysis.engine.tracker.window_h = wh[1];
+         return {};
+     },
+     [](const Config& c) {
+         const auto& t = c.analysis.engine.tracker;
+         return t.window_w == 0 ? std::string("auto") : std::to_string(t.window_w) + "x" + std::to_string(t.window_h);
+     }},
+    {"analysis.levels", [](Config& c, std::string_view v) { return int_in(v, 0, algo::kMaxLevels, c.analysis.engine.flow.levels); },
+     [](const Config& c) { return std::to_string(c.analysis.engine.flow.levels); }},
+    {"analysis.nbhd",
+     [](Config& c, std::string_view v) -> Status {
+         int lmn[3];
+         if (!dims(v, lmn, 3, algo::kMaxNeighbourhood)) return bad("must be LxMxN (e.g. 5x5x5)", v);
+         c.analysis.engine.flow.nbhd_l = lmn[0];
+         c.analysis.engine.flow.nbhd_m = lmn[1];
+         c.analysis.engine.flow.nbhd_n = lmn[2];
+         return {};
+     },
+     [](const Config& c) {
+         const auto& f = c.analysis.engine.flow;
+         return std::to_string(f.nbhd_l) + "x" + std::to_string(f.nbhd_m) + "x" + std::to_string(f.nbhd_n);
+     }},
+    {"analysis.speed_cell", [](Config& c, std::string_view v) { return int_in(v, 0, 64, c.analysis.engine.tracker.speed_cell); },
+     [](const Config& c) { return std::to_string(c.analysis.engine.tracker.speed_cell); }},
+    {"analysis.region",
+     [](Config& c, std::string_view v) -> Status {
+         constexpr std::pair<const char*, algo::RegionMode> kModes[] = {{"window", algo::RegionMode::kWindow},
+                                                                        {"full_frame", algo::RegionMode::kFullFrame}};
+         return one_of(v, kModes, c.analysis.engine.tracker.mode);
+     },
+     [](const Config& c) {
+         return std::string(c.analysis.engine.tracker.mode == algo::RegionMode::kWindow ? "window" : "full_frame");
+     }},
+    {"analysis.illumination",
+     [](Config& c, std::string_view v) { return boolean(v, c.analysis.engine.flow.illumination_term); },
+     [](const Config& c) { return std::string(c.analysis.engine.flow.illumination_term ? "true" : "false"); }},
+    {"analysis.offset",
+     [](Config& c, std::string_view v) -> Status {
+         double x = 0;
+         if (v == "auto") {
+             c.analysis.offset_given = false;
+             c.analysis.offset_q8 = 0;
+             return {};
+         }
+         if (!real(v, x) || x < 0 || x > 1000) return bad("must be auto or a speed in px/frame (e.g. 0.35)", v);
+         c.analysis.offset_given = true;
+         c.analysis.offset_q8 = static_cast<int32_t>(std::lround(x * algo::kOneQ8));
+         return {};
+     },
+     [](const Config& c) { return c.analysis.offset_given ? q8_text(c.analysis.offset_q8) : std::string("auto"); }},
+    {"analysis.marker",
+     [](Config& c, std::string_view v) -> Status {
+         auto& t = c.analysis.engine.tracker;
+         if (v == "auto") {
+             t.marker_given = false;
+             return {};
+         }
+         const std::size_t comma = v.find(',');
+         double x = 0, y = 0;
+         if (comma == std::string_view::npos || !real(v.substr(0, comma), x) || !real(v.substr(comma + 1), y) ||
+             x < 0 || y < 0)
+             return bad("must be auto or X,Y in pixels", v);
+         t.marker_given = true;
+         t.marker = {static_cast<int32_t>(std::lround(x * algo::kOneQ8)), static_cast<int32_t>(std::lround(y * algo::kOneQ8))};
+         return {};
+     },
+     [](const Config& c) {
+         const auto& t = c.analysis.engine.tracker;
+         return t.marker_given ? q8_text(t.marker.x_q8) + "," + q8_text(t.marker.y_q8) : std::string("auto");
+     }},
+    {"button.backend", [](Config& c, std::string_view v) { return one_of(v, kButtonBackends, c.button.backend); },
+     [](const Config& c) { return name_of(kButtonBackends, c.button.backend); }},
+    {"button.chip", [](Config& c, std::string_view v) { return text(v, c.button.line.chip); },
+     [](const Config& c) { return c.button.line.chip; }},
+    {"button.line",
+     [](Config& c, std::string_view v) -> Status {
+         int x = 0;
+         if (Status s = int_in(v, 0, 1023, x); !s) return s;
+         c.button.line.offset = static_cast<unsigned>(x);
+         return {};
+     },
+     [](const Config& c) { return std::to_string(c.button.line.offset); }},
+    {"button.active_low", [](Config& c, std::string_view v) { return boolean(v, c.button.line.active_low); },
+     [](const Config& c) { return std::string(c.button.line.active_low ? "true" : "false"); }},
+    {"button.pull_up", [](Config& c, std::string_view v) { return boolean(v, c.button.line.pull_up); },
+     [](const Config& c) { return std::string(c.button.line.pull_up ? "true" : "false"); }},
+    {"button.debounce_ms", [](Config& c, std::string_view v) { return int_in(v, 0, 200, c.button.debounce_ms); },
+     [](const Config& c) { return std::to_string(c.button.debounce_ms); }},
+    {"button.script", [](Config& c, std::string_view v) { return text(v, c.button.script); },
+     [](const Config& c) { return c.button.script; }},
+    {"button.fifo", [](Config& c, std::string_view v) { return text(v, c.button.fifo); },
+     [](const Config& c) { return c.button.fifo; }},
+    {"led.backend", [](Config& c, std::string_view v) { return one_of(v, kLedBackends, c.led.backend); },
+     [](const Config& c) { return name_of(kLedBackends, c.led.backend); }},
+    {"led.chip", [](Config& c, std::string_view v) { return text(v, c.led.line.chip); },
+     [](const Config& c) { return c.led.line.chip; }},
+    {"led.line",
+     [](Config& c, std::string_view v) -> Status {
+         int x = 0;
+         if (Status s = int_in(v, 0, 1023, x); !s) return s;
+         c.led.line.offset = static_cast<unsigned>(x);
+         return {};
+     },
+     [](const Config& c) { return std::to_string(c.led.line.offset); }},
+    {"led.active_low", [](Config& c, std::string_view v) { return boolean(v, c.led.line.active_low); },
+     [](const Config& c) { return std::string(c.led.line.active_low ? "true" : "false"); }},
+    {"store.path", [](Config& c, std::string_view v) { return text(v, c.store.path); },
+     [](const Config& c) { return c.store.path; }},
+    {"store.budget_mb", [](Config& c, std::string_view v) { return u64_in(v, 1ll << 30, c.store.budget_mb); },
+     [](const Config& c) { return std::to_string(c.store.budget_mb); }},
+    {"store.min_free_mb", [](Config& c, std::string_view v) { return u64_in(v, 1ll << 30, c.store.min_free_mb); },
+     [](const Config& c) { return std::to_string(c.store.min_free_mb); }},
+    {"link.backend", [](Config& c, std::string_view v) { return one_of(v, kLinkBackends, c.link.backend); },
+     [](const Config& c) { return name_of(kLinkBackends, c.link.backend); }},
+    {"link.device", [](Config& c, std::string_view v) { return text(v, c.link.device); },
+     [](const Config& c) { return c.link.device; }},
+    {"link.baud",
+     [](Config& c, std::string_view v) -> Status {
+         int b = 0;
+         if (Status s = int_in(v, 9600, 921600, b); !s) return s;
+         constexpr int kRates[] = {9600, 19200, 38400, 57600, 115200, 230400, 460800, 921600};
+         if (std::find(std::begin(kRates), std::end(kRates), b) == std::end(kRates))
+             return bad("must be a standard rate (9600 ... 921600)", v);
+         c.link.baud = b;
+         return {};
+     },
+     [](const Config& c) { return std::to_string(c.link.baud); }},
+    {"link.symlink", [](Config& c, std::string_view v) { return text(v, c.link.symlink); },
+     [](const Config& c) { return c.link.symlink; }},
+    {"log.level", [](Config& c, std::string_view v) { return one_of(v, kLogLevels, c.log_level); },
+     [](const Config& c) { return name_of(kLogLevels, c.log_level); }},
+    {"service.watchdog_ms", [](Config& c, std::string_view v) { return int_in(v, 0, 600000, c.watchdog_ms); },
+     [](const Config& c) { return std::to_string(c.watchdog_ms); }},
+};
+
+const Entry* find_entry(std::string_view key) {
+    for (const Entry& e : kEntries)
+        if (key == e.key) return &e;
+    return nullptr;
+}
+
+// inih reads through this, so every handler call knows its line number.
+struct Reader {
+    std::string_view text;
+    std::size_t pos = 0;
+    int line = 0;
+    std::vector<int> too_long;
+};
+
+char* read_line(char* str, int num, void* stream) {
+    auto* r = static_cast<Reader*>(stream);
+    if (r->pos >= r->text.size()) return nullptr;
+    ++r->line;
+    std::size_t end = r->text.find('\n', r->pos);
+    end = end == std::string_view::npos ? r->text.size() : end + 1;
+    std::size_t n = end - r->pos;
+    if (n > static_cast<std::size_t>(num - 1)) {
+        r->too_long.push_back(r->line);
+        n = 0;  // handed to inih as an empty line; reported below
+    }
+    std::memcpy(str, r->text.data() + r->pos, n);
+    str[n] = '\0';
+    r->pos = end;
+    return str;
+}
+
+struct ParseState {
+    Config config;
+    Reader reader;
+    std::string name;
+    std::vector<std::pair<int, std::string>> errors;  // line, message
+    std::map<std::string, int> seen;                  // key -> line
+};
+
+int on_pair(void* user, const char* section, const char* name, const char* value) {
+    auto* st = static_cast<ParseState*>(user);
+    const int line = st->reader.line;
+    const auto fail = [&](const std::string& why) {
+        st->errors.emplace_back(line, why);
+        return 1;  // keep going: every error of the file is reported at once
+    };
+    if (!*section) return fail(std::string("'") + name + "' is outside any [section]");
+    const std::string key = std::string(section) + "." + name;
+    const Entry* e = find_entry(key);
+    if (!e) {
+        bool known_section = false;
+        for (const Entry& x : kEntries)
+            known_section = known_section || std::string_view(x.key).substr(0, std::strlen(section) + 1) == std::string(section) + ".";
+        return fail(known_section ? "unknown key '" + std::string(name) + "' in [" + section + "]"
+                                  : "unknown section [" + std::string(section) + "]");
+    }
+    if (auto it = st->seen.find(key); it != st->seen.end())
+        return fail("'" + key + "' is set twice (first on line " + std::to_string(it->second) + ")");
+    st->seen[key] = line;
+    if (Status s = e->set(st->config, value); !s) return fail(key + " " + s.error().message);
+    return 1;
+}
+
+}  // namespace
+
+Status apply_setting(Config& config, std::string_view key, std::string_view value) {
+    const Entry* e = find_entry(key);
+    if (!e) return make_error("unknown key '" + std::string(key) + "'");
+    if (Status s = e->set(config, value); !s) return make_error(std::string(key) + " " + s.error().message);
+    return {};
+}
+
+Expected<Config> parse_config(std::string_view text, const std::string& name, Config base) {
+    // inih's knobs (process-wide): no continuation lines, '#' and ';' comments after a space.
+    ini_allow_multiline = false;
+    ini_allow_inline_comments = true;
+    static char kInline[] = "#;";
+    ini_inline_comment_prefixes = kInline;
+    ParseState st;
+    st.config = std::move(base);
+    st.reader.text = text;
+    st.name = name;
+    const int first_error = ini_parse_stream(read_line, &st.reader, on_pair, &st);
+    for (int l : st.reader.too_long) st.errors.emplace_back(l, "line too long (at most 190 characters)");
+    if (first_error > 0 && std::none_of(st.errors.begin(), st.errors.end(),
+                                        [&](const auto& e) { return e.first == first_error; }))
+        st.errors.emplace_back(first_error, "syntax error (expected 'key = value' or '[section]')");
+    if (first_error < 0) st.errors.emplace_back(0, "cannot be parsed");
+    if (!st.errors.empty()) {
+        std::stable_sort(st.errors.begin(), st.errors.end(),
+                         [](const auto& a, const auto& b) { return a.first < b.first; });
+        std::string msg;
+        for (const auto& [line, why] : st.errors)
+            msg += (msg.empty() ? "" : "\n") + name + ":" + std::to_string(line) + ": " + why;
+        return make_error(msg);
+    }
+    if (Status s = check_config(st.config); !s) return make_error(name + ": " + s.error().message);
+    return std::move(st.config);
+}
+
+Expected<Config> load_config(const std::string& path, Config base) {
+    auto text = read_file(path);
+    if (!text) return text.error();
+    return parse_config(text.value(), path, std::move(base));
+}
+
+Status check_config(const Config& c) {
+    if (c.camera.backend == CameraBackend::kRecorded && c.camera.frames.empty())
+        return make_error("camera.backend = recorded needs camera.frames (a Y4M file)");
+    if (c.button.backend == ButtonBackend::kScript && c.button.script.empty() && c.button.fifo.empty())
+        return make_error("button.backend = script needs button.script or button.fifo");
+    if (c.button.backend == ButtonBackend::kGpio && c.led.backend == LedBackend::kGpio &&
+        c.button.line.chip == c.led.line.chip && c.button.line.offset == c.led.line.offset)
+        return make_error("button.line and led.line are the same GPIO line");
+    const algo::AnalysisConfig a = analysis_for(c, c.camera.width, c.camera.height);
+    if (algo::Status s = algo::validate(a.engine); !s)
+        return make_error(std::string("[analysis] does not fit camera.size: ") + s.message());
+    return {};
+}
+
+algo::AnalysisConfig analysis_for(const Config& c, int width, int height) {
+    algo::AnalysisConfig a = c.analysis;
+    a.engine.width = width;
+    a.engine.height = height;
+    return a;
+}
+
+nlohmann::json config_to_json(const Config& c) {
+    nlohmann::json j = nlohmann::json::object();
+    for (const Entry& e : kEntries) j[e.key] = e.get(c);
+    return j;
+}
+
+std::vector<std::string> config_keys() {
+    std::vector<std::string> keys;
+    for (const Entry& e : kEntries) keys.emplace_back(e.key);
+    return keys;
+}
+
+}  // namespace easecam::firmware

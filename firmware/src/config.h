@@ -1,0 +1,92 @@
+// easecamd's configuration: one INI file (docs/configuration.md), read with inih. Every key is
+// known; an unknown key or a bad value is refused with "FILE:LINE: reason", and every error in
+// the file is reported at once. The same setter serves the file, `--set KEY=VALUE` and the
+// --sim shortcuts, and config_to_json() writes the effective values into each take.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "easecam/algo/analysis.h"
+#include "easecam/common/expected.h"
+#include "easecam/common/log.h"
+#include "easecam/hal/gpio.h"
+#include "easecam/hal/recorded_camera.h"
+
+namespace easecam::firmware {
+
+enum class CameraBackend { kV4l2, kLibcamera, kRecorded };
+enum class ButtonBackend { kGpio, kScript, kNone };
+enum class LedBackend { kGpio, kSim, kNone };
+enum class LinkBackend { kSerial, kPty, kNone };
+
+struct Config {
+    struct Camera {
+        CameraBackend backend = CameraBackend::kV4l2;
+        std::string device = "/dev/video0";  // v4l2
+        std::string id;                      // libcamera; empty = the first camera
+        std::string pixel_format = "auto";   // v4l2: auto, GREY, YUYV, NV12, YU12
+        int width = 160;
+        int height = 120;
+        int fps_num = 30;
+        int fps_den = 1;
+        int buffers = 4;
+        std::string frames;                  // recorded: the Y4M file
+        bool realtime = false;               // recorded: at the recorded rate (else as fast as consumed)
+        std::vector<int32_t> drop;           // recorded: frames to lose
+        std::vector<hal::RecordedCameraOptions::Stall> stall;
+    } camera;
+    struct Take {
+        int max_seconds = 30;     // a take stops by itself after this long
+        int min_frames = 10;      // shorter takes are discarded (an accidental double press)
+        int long_press_ms = 1500; // a press held this long while idle rejects the last take
+    } take;
+    algo::AnalysisConfig analysis;  // engine width/height follow the camera
+    struct Button {
+        ButtonBackend backend = ButtonBackend::kGpio;
+        hal::GpioLineOptions line{"gpiochip0", 17, true, true};
+        int debounce_ms = 20;
+        std::string script;       // script: the timeline file
+        std::string fifo;         // script: an optional control FIFO
+    } button;
+    struct Led {
+        LedBackend backend = LedBackend::kGpio;
+        hal::GpioLineOptions line{"gpiochip0", 27, false, false};
+    } led;
+    struct Store {
+        std::string path = "/var/lib/easecam/takes";
+        uint64_t budget_mb = 0;   // 0: no budget beyond the filesystem
+        uint64_t min_free_mb = 64;
+    } store;
+    struct Link {
+        LinkBackend backend = LinkBackend::kSerial;
+        std::string device = "/dev/ttyGS0";  // serial
+        int baud = 115200;
+        std::string symlink;                 // pty: make this path point at the peer
+    } link;
+    log::Level log_level = log::Level::kInfo;
+    int watchdog_ms = 0;  // 0: as systemd asks ($WATCHDOG_USEC), else never
+};
+
+// Sets "section.key" from text; the error (without location) says what is wrong.
+Status apply_setting(Config& config, std::string_view key, std::string_view value);
+
+// Parses INI text (`name` is used in messages) over `base`; all errors, one a line.
+Expected<Config> parse_config(std::string_view text, const std::string& name, Config base = {});
+Expected<Config> load_config(const std::string& path, Config base = {});
+// Checks what single keys cannot: combinations, and the analysis settings against the frame size.
+Status check_config(const Config& config);
+
+// Every key with its effective value as text (the take's "config" object).
+nlohmann::json config_to_json(const Config& config);
+// The keys, in file order (for --help and the docs test).
+std::vector<std::string> config_keys();
+
+// The analysis configuration for frames of a given size (the granted camera format).
+algo::AnalysisConfig analysis_for(const Config& config, int width, int height);
+
+}  // namespace easecam::firmware

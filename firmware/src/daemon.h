@@ -1,0 +1,157 @@
+// easecamd: one poll() loop over the camera, the button, the link, the analysis worker, signals
+// and timers, driving the take state machine. Hardware and simulation differ only in the
+// backends chosen by the configuration, and in the clock: the fast simulation runs on a virtual
+// clock that jumps to the next frame or timer, so a recording plays as fast as it is analysed
+// and every run is the same.
+#pragma once
+
+#include <array>
+#include <condition_variable>
+#include <cstdint>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "config.h"
+#include "device_link.h"
+#include "easecam/algo/analysis.h"
+#include "easecam/common/fd.h"
+#include "easecam/common/take_store.h"
+#include "easecam/hal/button.h"
+#include "easecam/hal/camera.h"
+#include "easecam/hal/clock.h"
+#include "easecam/hal/led.h"
+#include "easecam/hal/link.h"
+#include "easecam/hal/recorded_camera.h"
+#include "easecam/hal/scripted_button.h"
+#include "led_pattern.h"
+#include "take_machine.h"
+
+namespace easecam::firmware {
+
+struct RunOptions {
+    bool sim = false;   // exit once the recording and the button script are done ...
+    bool stay = false;  // ... unless told to stay and serve the link
+    std::string version = "0";
+};
+
+class Daemon final : private TakeEffects, public DeviceControl {
+public:
+    static Expected<std::unique_ptr<Daemon>> create(const Config& config, const RunOptions& run);
+    ~Daemon();
+    Daemon(const Daemon&) = delete;
+    Daemon& operator=(const Daemon&) = delete;
+
+    // Runs until a signal (or, simulating, until done). Returns the exit code: 0, or 1 when it
+    // ends in an error state.
+    int run();
+
+    // DeviceControl (the link's view).
+    const DeviceStatus& status() const override { return status_; }
+    const Config& config() const override { return config_; }
+    store::TakeStore* store() override { return store_ ? &*store_ : nullptr; }
+    Status request_start() override { return machine_.request_start(clock_->now_ns()); }
+    Status request_stop() override { return machine_.request_stop(clock_->now_ns()); }
+    int64_t now_ns() const override { return clock_->now_ns(); }
+
+    const hal::PtyLink* pty() const { return pty_; }
+
+private:
+    Daemon(const Config& config, const RunOptions& run);
+    Status init();
+
+    // TakeEffects.
+    Status begin_take(int64_t now_ns) override;
+    Status record_frame(const hal::CameraFrame& frame) override;
+    void end_take(StopReason reason, int64_t now_ns) override;
+    void discard_take(const std::string& why) override;
+    Status reject_last_take() override;
+    Status recover(ErrorKind kind) override;
+    void show(LedPattern pattern, int64_t now_ns) override;
+    void state_changed(State state, ErrorKind error, const std::string& detail) override;
+
+    Status open_camera();
+    Status open_store();
+    uint64_t take_reserve_bytes() const;
+    void pump_camera(int64_t now_ns);
+    void advance_to(int64_t t_ns);
+    void step(int64_t t_ns);
+    int64_t next_deadline_ns() const;
+    void read_button(int64_t now_ns);
+    void serve_link(short revents);
+    void deliver_analysis();
+    bool simulation_done() const;
+    Expected<store::TakeId> run_analysis();
+    void worker_main();
+
+    Config config_;
+    RunOptions run_;
+    std::unique_ptr<hal::Clock> clock_;
+    hal::ManualClock* virtual_clock_ = nullptr;  // the fast simulation's clock
+
+    std::unique_ptr<hal::Camera> camera_;
+    hal::RecordedCamera* recorded_ = nullptr;
+    hal::StreamFormat format_;
+    bool camera_running_ = false;
+    bool camera_finished_ = false;  // a recording played to its end
+
+    std::unique_ptr<hal::Button> button_;
+    hal::ScriptedButton* script_ = nullptr;
+    hal::Debouncer debouncer_;
+
+    std::unique_ptr<hal::StatusLed> led_;
+    LedDriver led_driver_{nullptr};
+
+    std::unique_ptr<hal::Link> link_;
+    hal::PtyLink* pty_ = nullptr;
+    std::unique_ptr<LinkHandler> handler_;
+    std::array<uint8_t, 4096> link_buffer_{};
+
+    std::optional<store::TakeStore> store_;
+    std::string store_error_;
+
+    // Allocated once at start-up: the engine is several MB.
+    std::unique_ptr<algo::SpeedEngine> engine_;
+    std::unique_ptr<algo::TakeAnalysis> analysis_;
+    algo::AnalysisConfig take_config_;
+
+    // The take being recorded.
+    std::optional<store::TakeWriter> writer_;
+    store::TakeMeta meta_;
+    std::vector<uint8_t> packed_luma_;  // rows of a strided frame, made contiguous
+    static constexpr std::size_t kMaxDropEvents = 256;
+    std::array<store::DropEvent, kMaxDropEvents> drop_events_{};
+    std::size_t drop_event_count_ = 0;
+    int32_t drops_ = 0;
+    bool have_sequence_ = false;
+    uint32_t last_sequence_ = 0;
+    int64_t first_frame_ns_ = 0;
+    int64_t last_frame_ns_ = 0;
+    int32_t take_frames_ = 0;
+
+    // Analysis: on a worker thread, or inline in the fast simulation (deterministic).
+    bool inline_analysis_ = false;
+    std::thread worker_;
+    std::mutex mutex_;
+    std::condition_variable wake_;
+    bool job_requested_ = false;
+    bool job_done_ = false;
+    bool worker_quit_ = false;
+    std::optional<Expected<store::TakeId>> job_result_;
+    UniqueFd job_fd_;
+
+    UniqueFd signal_fd_;
+    bool quit_ = false;
+    bool shutting_down_ = false;
+    int64_t watchdog_period_ns_ = 0;
+    int64_t watchdog_due_ns_ = hal::kNever;
+    hal::MonotonicClock wall_;
+
+    DeviceStatus status_;
+    TakeMachine machine_;
+};
+
+}  // namespace easecam::firmware

@@ -1,0 +1,62 @@
+// The seam between easecamd and the serial protocol's device side (issue 4): the daemon reads the
+// link and hands the bytes to a LinkHandler; the handler answers through hal::Link and asks the
+// firmware for what it needs through DeviceControl. Until a protocol is plugged in
+// (make_link_handler), incoming bytes are read and dropped.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <string>
+
+#include "easecam/common/expected.h"
+#include "easecam/common/take_store.h"
+#include "easecam/hal/link.h"
+#include "take_machine.h"
+
+namespace easecam::firmware {
+
+struct Config;
+
+struct DeviceStatus {
+    State state = State::kIdle;
+    ErrorKind error = ErrorKind::kNone;
+    std::string error_message;
+    int32_t frames = 0;               // frames of the take being recorded
+    int32_t live_speed_q8 = -1;       // last live speed (px/frame x 256), -1 before any
+    store::TakeId last_take = 0;      // 0: none yet
+    int width = 0, height = 0, fps_num = 0, fps_den = 1;  // granted camera format
+};
+
+class DeviceControl {
+public:
+    virtual const DeviceStatus& status() const = 0;
+    virtual const Config& config() const = 0;
+    // The store, or nullptr while it cannot be opened (the status says why).
+    virtual store::TakeStore* store() = 0;
+    virtual Status request_start() = 0;
+    virtual Status request_stop() = 0;
+    virtual int64_t now_ns() const = 0;
+
+protected:
+    ~DeviceControl() = default;
+};
+
+class LinkHandler {
+public:
+    virtual ~LinkHandler() = default;
+    // Bytes that arrived on the link.
+    virtual void on_bytes(std::span<const uint8_t> bytes) = 0;
+    // The link can take more output (called while wants_write()).
+    virtual void on_writable() {}
+    virtual bool wants_write() const { return false; }
+    // Live speed of each recorded frame (per-frame path: must not allocate).
+    virtual void on_live_speed(int32_t /*frame*/, int32_t /*speed_q8*/) {}
+    virtual void on_status(const DeviceStatus& /*status*/) {}
+    virtual void on_take_stored(store::TakeId /*id*/) {}
+};
+
+// The protocol's device side; the default one drops what it reads.
+std::unique_ptr<LinkHandler> make_link_handler(DeviceControl& device, hal::Link& link);
+
+}  // namespace easecam::firmware
