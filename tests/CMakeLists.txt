@@ -58,3 +58,8 @@ easecam_add_test(hal_tests
   SOURCES hal/test_v4l2.cpp hal/test_gpio.cpp hal/test_sim_backends.cpp hal/test_libcamera.cpp
   LIBS easecam_hal easecam_common easecam_test_support
   LABELS unit)
+easecam_add_test(firmware_tests
+  SOURCES firmware/test_config.cpp firmware/test_take_machine.cpp
+  LIBS easecam_firmware easecam_test_support
+  LABELS unit)
+target_compile_definitions(firmware_tests PRIVATE EASECAM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")

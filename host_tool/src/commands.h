@@ -17,5 +17,6 @@ struct CommandResult {
 };
 
 void register_extract(CLI::App& app, CommandResult& result);
+void register_show(CLI::App& app, CommandResult& result);
 
 }  // namespace easecam::host

@@ -9,6 +9,7 @@ int main(int argc, char** argv) {
     app.set_version_flag("--version", EASECAM_VERSION);
     easecam::host::CommandResult result;
     easecam::host::register_extract(app, result);
+    easecam::host::register_show(app, result);
     try {
         app.parse(argc, argv);
     } catch (const CLI::CallForHelp& e) {
