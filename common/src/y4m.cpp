@@ -174,12 +174,14 @@ Expected<bool> Y4mReader::read_frame_here(std::span<uint8_t> luma) {
     }
     std::ungetc(c, f);
     if (Status s = read_frame_header(); !s) return s.error();
-    const std::string truncated =
-        "'" + path_ + "': frame " + std::to_string(next_) + " is truncated";
+    // Built only on failure: reading a frame allocates nothing (the recorded camera's frame path).
+    const auto truncated = [this] {
+        return make_error("'" + path_ + "': frame " + std::to_string(next_) + " is truncated");
+    };
     const std::size_t n = info_.luma_bytes();
     if (std::fread(luma.data(), 1, n, f) != n) {
         if (std::ferror(f)) return io_error("cannot read", path_);
-        return make_error(truncated);
+        return truncated();
     }
     const std::size_t skip = info_.chroma_bytes();
     if (skip > 0) {
@@ -189,7 +191,7 @@ Expected<bool> Y4mReader::read_frame_here(std::span<uint8_t> luma) {
             // fseek past the end succeeds; check that the chroma was really there.
             if (std::fseek(f, static_cast<long>(skip), SEEK_CUR) != 0)
                 return io_error("cannot seek in", path_);
-            if (std::ftell(f) > st.st_size) return make_error(truncated);
+            if (std::ftell(f) > st.st_size) return truncated();
         } else {
             // Pipes cannot seek: read the chroma and drop it.
             char scratch[4096];
@@ -197,7 +199,7 @@ Expected<bool> Y4mReader::read_frame_here(std::span<uint8_t> luma) {
                 const std::size_t chunk = left < sizeof scratch ? left : sizeof scratch;
                 if (std::fread(scratch, 1, chunk, f) != chunk) {
                     if (std::ferror(f)) return io_error("cannot read", path_);
-                    return make_error(truncated);
+                    return truncated();
                 }
                 left -= chunk;
             }

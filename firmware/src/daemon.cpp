@@ -520,6 +520,15 @@ void Daemon::advance_to(int64_t t_ns) {
 void Daemon::pump_camera(int64_t now_ns) {
     // A handful of frames per turn, so that the link and the button are served in between.
     for (int n = 0; n < 8 && camera_running_; ++n) {
+        const State before = machine_.state();
+        if (run_.probe) run_.probe->before_frame();
+        struct ProbeAfter {
+            Daemon& d;
+            State before;
+            ~ProbeAfter() {
+                if (d.run_.probe) d.run_.probe->after_frame(before, d.machine_.state(), d.take_frames_);
+            }
+        } probe_after{*this, before};
         hal::CameraFrame frame;
         auto r = camera_->next_frame(frame);
         if (!r) {

@@ -32,10 +32,21 @@
 
 namespace easecam::firmware {
 
+// Called around the handling of each camera frame (tests measure the per-frame path with it).
+class FrameProbe {
+public:
+    virtual void before_frame() = 0;
+    virtual void after_frame(State before, State after, int32_t take_frames) = 0;
+
+protected:
+    ~FrameProbe() = default;
+};
+
 struct RunOptions {
     bool sim = false;   // exit once the recording and the button script are done ...
     bool stay = false;  // ... unless told to stay and serve the link
     std::string version = "0";
+    FrameProbe* probe = nullptr;
 };
 
 class Daemon final : private TakeEffects, public DeviceControl {
