@@ -63,3 +63,11 @@ easecam_add_test(firmware_tests
   LIBS easecam_firmware easecam_test_support
   LABELS unit)
 target_compile_definitions(firmware_tests PRIVATE EASECAM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+if(TARGET easecam)
+  easecam_add_test(sim_tests
+    SOURCES sim/test_sim_e2e.cpp
+    LIBS easecam_common easecam_test_support nlohmann_json::nlohmann_json
+    LABELS sim)
+  target_compile_definitions(sim_tests PRIVATE EASECAMD="$<TARGET_FILE:easecamd>" EASECAM="$<TARGET_FILE:easecam>")
+  add_dependencies(sim_tests easecamd easecam)
+endif()
