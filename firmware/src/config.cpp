@@ -421,32 +421,51 @@ Status apply_setting(Config& config, std::string_view key, std::string_view valu
     return {};
 }
 
-Expected<Config> parse_config(std::string_view text, const std::string& name, Config base) {
+namespace {
+
+// Parses into `config`; returns all messages ("" when fine). Combinations are checked by the
+// caller, once every source of settings has been applied.
+std::string parse_into(std::string_view text, const std::string& name, Config& config) {
     // inih's knobs (process-wide): no continuation lines, '#' and ';' comments after a space.
     ini_allow_multiline = false;
     ini_allow_inline_comments = true;
     static char kInline[] = "#;";
     ini_inline_comment_prefixes = kInline;
     ParseState st;
-    st.config = std::move(base);
+    st.config = std::move(config);
     st.reader.text = text;
     st.name = name;
     const int first_error = ini_parse_stream(read_line, &st.reader, on_pair, &st);
-    for (int l : st.reader.too_long) st.errors.emplace_back(l, "line too long (at most 190 characters)");
+    for (int l : st.reader.too_long) st.errors.emplace_back(l, "line too long (at most about 200 characters)");
     if (first_error > 0 && std::none_of(st.errors.begin(), st.errors.end(),
                                         [&](const auto& e) { return e.first == first_error; }))
         st.errors.emplace_back(first_error, "syntax error (expected 'key = value' or '[section]')");
     if (first_error < 0) st.errors.emplace_back(0, "cannot be parsed");
-    if (!st.errors.empty()) {
-        std::stable_sort(st.errors.begin(), st.errors.end(),
-                         [](const auto& a, const auto& b) { return a.first < b.first; });
-        std::string msg;
-        for (const auto& [line, why] : st.errors)
-            msg += (msg.empty() ? "" : "\n") + name + ":" + std::to_string(line) + ": " + why;
-        return make_error(msg);
+    config = std::move(st.config);
+    std::stable_sort(st.errors.begin(), st.errors.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+    std::string msg;
+    for (const auto& [line, why] : st.errors)
+        msg += (msg.empty() ? "" : "\n") + name + ":" + std::to_string(line) + ": " + why;
+    return msg;
+}
+
+}  // namespace
+
+Expected<Config> parse_config(std::string_view text, const std::string& name, Config base) {
+    std::string errors = parse_into(text, name, base);
+    if (!errors.empty()) return make_error(errors);
+    if (Status s = check_config(base); !s) return make_error(name + ": " + s.error().message);
+    return base;
+}
+
+Config load_config_lenient(const std::string& path, Config base, std::string& errors) {
+    auto text = read_file(path);
+    if (!text) {
+        errors = text.error().message;
+        return base;
     }
-    if (Status s = check_config(st.config); !s) return make_error(name + ": " + s.error().message);
-    return std::move(st.config);
+    errors = parse_into(text.value(), path, base);
+    return base;
 }
 
 Expected<Config> load_config(const std::string& path, Config base) {

@@ -75,9 +75,14 @@ struct Config {
 // Sets "section.key" from text; the error (without location) says what is wrong.
 Status apply_setting(Config& config, std::string_view key, std::string_view value);
 
-// Parses INI text (`name` is used in messages) over `base`; all errors, one a line.
+// Parses INI text (`name` is used in messages) over `base` and checks the result; all errors,
+// one a line.
 Expected<Config> parse_config(std::string_view text, const std::string& name, Config base = {});
 Expected<Config> load_config(const std::string& path, Config base = {});
+// Reads a file over `base` without the final check (more settings may follow), keeping every
+// key that did parse (so a broken file can still say which LED to blink); `errors` gets the
+// messages, empty when the file is fine.
+Config load_config_lenient(const std::string& path, Config base, std::string& errors);
 // Checks what single keys cannot: combinations, and the analysis settings against the frame size.
 Status check_config(const Config& config);
 

@@ -1,6 +1,15 @@
 // easecamd: the appliance program. See `easecamd --help`, docs/configuration.md and the README's
 // "Simulation" section.
+#include <poll.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
 #include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -9,6 +18,9 @@
 #include "config.h"
 #include "daemon.h"
 #include "easecam/common/log.h"
+#include "easecam/hal/gpio.h"
+#include "led_pattern.h"
+#include "service.h"
 
 namespace {
 
@@ -18,6 +30,115 @@ constexpr int kExitUsage = 2;
 int fail_usage(const std::string& message) {
     std::fprintf(stderr, "easecamd: %s\n", message.c_str());
     return kExitUsage;
+}
+
+struct CliOptions {
+    std::string config_path, frames, button, fifo, link, store_dir, drop, stall, log_level;
+    std::vector<std::string> sets;
+    bool sim = false, stay = false, realtime = false, check = false;
+    std::string on_bad_config;
+};
+
+// The configuration in force: defaults, the --sim presets, the file, --set, then the shortcut
+// flags; checked as a whole. `file_errors` gets what is wrong with the file itself, and
+// `partial` what could be read of it (for the LED of the configuration error).
+easecam::Expected<easecam::firmware::Config> assemble(const CliOptions& o, std::string& file_errors,
+                                                      easecam::firmware::Config& partial) {
+    using namespace easecam;
+    using namespace easecam::firmware;
+    Config config;
+    const auto set = [&](const std::string& key, const std::string& value, const std::string& origin) -> Status {
+        if (Status s = apply_setting(config, key, value); !s) return make_error(origin + ": " + s.error().message);
+        return {};
+    };
+    if (o.sim) {
+        const std::pair<const char*, std::string> presets[] = {
+            {"camera.backend", "recorded"}, {"led.backend", "sim"}, {"link.backend", "pty"},
+            {"store.path", "easecam-store"},
+            {"button.backend", o.button.empty() && o.fifo.empty() ? "none" : "script"}};
+        for (const auto& [k, v] : presets)
+            if (Status s = set(k, v, "--sim"); !s) return s.error();
+    }
+    file_errors.clear();
+    if (!o.config_path.empty()) {
+        config = load_config_lenient(o.config_path, config, file_errors);
+        partial = config;
+        if (!file_errors.empty()) return make_error(file_errors);
+    }
+    for (const std::string& kv : o.sets) {
+        const std::size_t eq = kv.find('=');
+        if (eq == std::string::npos) return make_error("--set " + kv + ": want KEY=VALUE");
+        if (Status s = set(kv.substr(0, eq), kv.substr(eq + 1), "--set " + kv); !s) return s.error();
+    }
+    const std::pair<const std::string*, const char*> flags[] = {
+        {&o.frames, "camera.frames"}, {&o.button, "button.script"}, {&o.fifo, "button.fifo"},
+        {&o.link, "link.symlink"},    {&o.store_dir, "store.path"}, {&o.drop, "camera.drop"},
+        {&o.stall, "camera.stall"},   {&o.log_level, "log.level"}};
+    for (const auto& [value, key] : flags)
+        if (!value->empty())
+            if (Status s = set(key, *value, std::string("--") + key); !s) return s.error();
+    if (o.realtime)
+        if (Status s = set("camera.realtime", "true", "--realtime"); !s) return s.error();
+    if (Status s = check_config(config); !s) return s.error();
+    return config;
+}
+
+bool same_file_state(const struct stat& a, const struct stat& b) {
+    return a.st_mtim.tv_sec == b.st_mtim.tv_sec && a.st_mtim.tv_nsec == b.st_mtim.tv_nsec && a.st_size == b.st_size &&
+           a.st_ino == b.st_ino;
+}
+
+// The configuration file is broken and easecamd runs as a service: blink the configuration
+// error on the LED (taken from the keys that did parse), say why in the log and the service
+// status, and start over (exec) once the file has been fixed. Never returns unless exec fails.
+int wait_for_fixed_config(const CliOptions& options, const easecam::firmware::Config& partial, char** argv) {
+    const std::string& path = options.config_path;
+    using namespace easecam;
+    using namespace easecam::firmware;
+    std::unique_ptr<hal::StatusLed> led;
+    if (partial.led.backend == LedBackend::kGpio && hal::system_gpio()) {
+        if (auto l = hal::GpioLed::open(partial.led.line, *hal::system_gpio())) led = std::move(l.value());
+    } else if (partial.led.backend == LedBackend::kSim) {
+        led = std::make_unique<hal::SimLed>();
+    }
+    hal::MonotonicClock clock;
+    LedDriver driver(led.get());
+    driver.set(LedPattern::kErrorConfig, clock.now_ns());
+    service::ready();
+    service::status("error: bad configuration (see the log)");
+    EC_ERROR("waiting for %s to be fixed", path.c_str());
+    const int64_t watchdog = service::watchdog_period_ns();
+    struct stat seen {};
+    ::stat(path.c_str(), &seen);
+    int64_t next_check = clock.now_ns();
+    int64_t next_ping = clock.now_ns();
+    for (;;) {
+        const int64_t now = clock.now_ns();
+        int64_t wake = std::min(driver.update(now), next_check);
+        if (watchdog > 0) wake = std::min(wake, next_ping);
+        const int64_t wait_ms = std::max<int64_t>(0, (wake - now) / hal::kNsPerMs);
+        ::poll(nullptr, 0, static_cast<int>(std::min<int64_t>(wait_ms, 1000)));
+        if (watchdog > 0 && clock.now_ns() >= next_ping) {
+            service::watchdog_ping();
+            next_ping = clock.now_ns() + watchdog / 2;
+        }
+        if (clock.now_ns() < next_check) continue;
+        next_check = clock.now_ns() + hal::kNsPerSecond;
+        struct stat now_st {};
+        if (::stat(path.c_str(), &now_st) != 0 || same_file_state(now_st, seen)) continue;
+        seen = now_st;
+        std::string file_errors;
+        Config ignored;
+        if (auto c = assemble(options, file_errors, ignored); !c) {
+            EC_ERROR("%s", c.error().message.c_str());
+            continue;
+        }
+        EC_INFO("%s is fixed: starting over", path.c_str());
+        led.reset();
+        ::execv("/proc/self/exe", argv);
+        EC_ERROR("cannot restart: %s", std::strerror(errno));
+        return kExitFailure;
+    }
 }
 
 }  // namespace
@@ -31,23 +152,27 @@ int main(int argc, char** argv) {
                  "(speed, rest offset, gesture segment, timing curve) and stores it for the host tool.\n"
                  "With --sim it runs the same firmware on a recorded Y4M file, a scripted button and a\n"
                  "pseudo-terminal link, and exits when the recording and the script are done."};
-    std::string config_path, frames, button, fifo, link, store_dir, drop, stall, log_level;
-    std::vector<std::string> sets;
-    bool sim = false, stay = false, realtime = false, check = false;
-    app.add_option("-c,--config", config_path, "Configuration file (docs/configuration.md)")->check(CLI::ExistingFile);
-    app.add_option("--set", sets, "Override one key: --set camera.fps=60 (repeatable)");
-    app.add_flag("--sim", sim, "Simulation: recorded camera, scripted button, simulated LED, pseudo-terminal link");
-    app.add_option("--frames", frames, "Y4M recording the camera plays (camera.frames)");
-    app.add_option("--button", button, "Button script: one '<when> press|release' a line (button.script)");
-    app.add_option("--button-fifo", fifo, "Control FIFO taking press, release, click, 'hold SECONDS' (button.fifo)");
-    app.add_option("--link", link, "Make PATH a symlink to the pseudo-terminal's peer (link.symlink)");
-    app.add_option("--store", store_dir, "Take store folder (store.path)");
-    app.add_flag("--stay", stay, "Simulation: keep running (serving the link) after the recording and script end");
-    app.add_flag("--realtime", realtime, "Simulation: play the recording at its recorded rate (camera.realtime)");
-    app.add_option("--drop", drop, "Simulation: frames of the recording to lose, e.g. 10,11,40 (camera.drop)");
-    app.add_option("--stall", stall, "Simulation: FRAME:MS delays, e.g. 30:500 (camera.stall)");
-    app.add_option("--log-level", log_level, "error, warning, info (default) or debug (log.level)");
-    app.add_flag("--check-config", check, "Check the configuration, print the effective values and exit");
+    CliOptions o;
+    // As a service (systemd gave a notification socket) a broken file is waited out, visibly.
+    o.on_bad_config = std::getenv("NOTIFY_SOCKET") ? "wait" : "exit";
+    app.add_option("-c,--config", o.config_path, "Configuration file (docs/configuration.md)")->check(CLI::ExistingFile);
+    app.add_option("--set", o.sets, "Override one key: --set camera.fps=60 (repeatable)");
+    app.add_flag("--sim", o.sim, "Simulation: recorded camera, scripted button, simulated LED, pseudo-terminal link");
+    app.add_option("--frames", o.frames, "Y4M recording the camera plays (camera.frames)");
+    app.add_option("--button", o.button, "Button script: one '<when> press|release' a line (button.script)");
+    app.add_option("--button-fifo", o.fifo, "Control FIFO taking press, release, click, 'hold SECONDS' (button.fifo)");
+    app.add_option("--link", o.link, "Make PATH a symlink to the pseudo-terminal's peer (link.symlink)");
+    app.add_option("--store", o.store_dir, "Take store folder (store.path)");
+    app.add_flag("--stay", o.stay, "Simulation: keep running (serving the link) after the recording and script end");
+    app.add_flag("--realtime", o.realtime, "Simulation: play the recording at its recorded rate (camera.realtime)");
+    app.add_option("--drop", o.drop, "Simulation: frames of the recording to lose, e.g. 10,11,40 (camera.drop)");
+    app.add_option("--stall", o.stall, "Simulation: FRAME:MS delays, e.g. 30:500 (camera.stall)");
+    app.add_option("--log-level", o.log_level, "error, warning, info (default) or debug (log.level)");
+    app.add_flag("--check-config", o.check, "Check the configuration, print the effective values and exit");
+    app.add_option("--on-bad-config", o.on_bad_config,
+                   "exit (status 2), or wait: blink the error and restart once the file is fixed "
+                   "(default: wait under systemd, else exit)")
+        ->check(CLI::IsMember({"exit", "wait"}));
     app.set_version_flag("--version", EASECAM_VERSION);
     try {
         app.parse(argc, argv);
@@ -56,48 +181,24 @@ int main(int argc, char** argv) {
         return code == 0 ? 0 : kExitUsage;
     }
 
-    Config config;
-    const auto set = [&](const std::string& key, const std::string& value, const std::string& origin) {
-        if (Status s = apply_setting(config, key, value); !s) {
-            fail_usage(origin + ": " + s.error().message);
-            return false;
-        }
-        return true;
-    };
-    if (sim) {
-        if (!set("camera.backend", "recorded", "--sim") || !set("led.backend", "sim", "--sim") ||
-            !set("link.backend", "pty", "--sim") || !set("store.path", "easecam-store", "--sim") ||
-            !set("button.backend", button.empty() && fifo.empty() ? "none" : "script", "--sim"))
-            return kExitUsage;
+    std::string file_errors;
+    Config partial;
+    auto config = assemble(o, file_errors, partial);
+    if (!config) {
+        if (file_errors.empty() || o.check || o.on_bad_config == "exit") return fail_usage(config.error().message);
+        EC_ERROR("%s", file_errors.c_str());
+        return wait_for_fixed_config(o, partial, argv);
     }
-    if (!config_path.empty()) {
-        auto c = load_config(config_path, config);
-        if (!c) return fail_usage(c.error().message);
-        config = std::move(c.value());
-    }
-    for (const std::string& kv : sets) {
-        const std::size_t eq = kv.find('=');
-        if (eq == std::string::npos) return fail_usage("--set " + kv + ": want KEY=VALUE");
-        if (!set(kv.substr(0, eq), kv.substr(eq + 1), "--set " + kv)) return kExitUsage;
-    }
-    const std::pair<const std::string*, const char*> flags[] = {
-        {&frames, "camera.frames"}, {&button, "button.script"}, {&fifo, "button.fifo"},  {&link, "link.symlink"},
-        {&store_dir, "store.path"}, {&drop, "camera.drop"},     {&stall, "camera.stall"}, {&log_level, "log.level"}};
-    for (const auto& [value, key] : flags)
-        if (!value->empty() && !set(key, *value, std::string("--") + key)) return kExitUsage;
-    if (realtime && !set("camera.realtime", "true", "--realtime")) return kExitUsage;
-    if (Status s = check_config(config); !s) return fail_usage(s.error().message);
-
-    if (check) {
-        std::printf("%s\n", config_to_json(config).dump(2).c_str());
+    if (o.check) {
+        std::printf("%s\n", config_to_json(config.value()).dump(2).c_str());
         return 0;
     }
-    log::set_level(config.log_level);
+    log::set_level(config->log_level);
     RunOptions run;
-    run.sim = sim;
-    run.stay = stay;
+    run.sim = o.sim;
+    run.stay = o.stay;
     run.version = EASECAM_VERSION;
-    auto daemon = Daemon::create(config, run);
+    auto daemon = Daemon::create(config.value(), run);
     if (!daemon) {
         EC_ERROR("%s", daemon.error().message.c_str());
         return kExitFailure;

@@ -213,6 +213,31 @@ TEST(Simulation, BadConfigurationIsRefusedWithFileAndLine) {
     CHECK_TRUE_TEXT(has(b.err, "bad.btn:2: unknown action 'wiggle'"), b.err.c_str());
 }
 
+// As a service, a broken configuration is waited out: easecamd blinks the error, and once the
+// file is fixed it starts over by itself and works.
+TEST(Simulation, BrokenConfigurationIsWaitedOutAndRecoveredFrom) {
+    const std::string y4m = *dir / "g.y4m";
+    write_gesture(y4m, 80, 60, 10, 20, 10);
+    spit(*dir / "s.btn", "f0 press\nf1 release\nf35 press\nf36 release\n");
+    const std::string conf = *dir / "easecamd.conf";
+    spit(conf, "[take]\nmax_seconds = forever\n");
+    const std::string log = *dir / "log.txt";
+    const pid_t pid = test::spawn_process({EASECAMD, "--sim", "--config", conf, "--on-bad-config", "wait", "--frames",
+                                           y4m, "--button", *dir / "s.btn", "--store", *dir / "st"},
+                                          log);
+    usleep(1500000);
+    int status = 0;
+    CHECK_EQUAL(0, waitpid(pid, &status, WNOHANG));  // still waiting
+    CHECK_TRUE_TEXT(has(slurp(log), conf + ":2: take.max_seconds must be an integer"), slurp(log).c_str());
+    spit(conf, "[take]\nmax_seconds = 20\n");
+    pid_t done = 0;
+    for (int i = 0; i < 300 && (done = waitpid(pid, &status, WNOHANG)) == 0; ++i) usleep(100000);
+    if (done == 0) kill(pid, SIGKILL);
+    CHECK_TRUE_TEXT(done == pid && WIFEXITED(status) && WEXITSTATUS(status) == 0, slurp(log).c_str());
+    CHECK(has(slurp(log), "is fixed: starting over"));
+    CHECK_EQUAL(1u, takes_in(*dir / "st").size());
+}
+
 // SIGKILL while easecamd records, analyses and stores: afterwards the store opens, repairs
 // whatever was half-done, and every take in it verifies completely.
 TEST(Simulation, SigkillNeverLeavesABrokenTake) {
