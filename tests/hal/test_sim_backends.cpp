@@ -171,7 +171,7 @@ TEST(RecordedCamera, RealTimeModeIsPacedByItsTimer) {
     CHECK(cam.open({}).ok());
     CHECK(cam.wait_fd() >= 0);
     CHECK(cam.start().ok());
-    const int64_t t0 = clock.now_ns();
+    const int64_t t0 = cam.start_ns();  // frame i is due at t0 + i x 10 ms
     int frames = 0;
     CameraFrame fr;
     while (frames < 6) {
