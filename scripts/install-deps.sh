@@ -2,7 +2,8 @@
 # Installs every Debian package easecam needs to build, test and run.
 # Usage: scripts/install-deps.sh [--with-interop] [--with-opencv] [--with-cross]
 #   default:        compiler, CMake, CppUTest, Eigen, CLI11, nlohmann-json, fmt, tinygltf, cairo,
-#                   aarch64 g++
+#                   aarch64 g++, zlib, inih, and the firmware's hardware libraries (libgpiod,
+#                   libcamera, libsystemd)
 #   --with-opencv:  Debian's OpenCV (the benchmark's and evaluation's peer)
 #   --with-interop: readers that check exported files (Blender + numpy for its glTF importer,
 #                   assimp, Node + the npm gltf-validator under ~/.cache/easecam/npm)
@@ -13,7 +14,8 @@ set -euo pipefail
 base=(build-essential cmake ninja-build pkg-config git
       libcpputest-dev libeigen3-dev libcli11-dev nlohmann-json3-dev libfmt-dev
       libtinygltf-dev libcairo2-dev fonts-dejavu-core
-      g++-aarch64-linux-gnu binutils-aarch64-linux-gnu)
+      g++-aarch64-linux-gnu binutils-aarch64-linux-gnu
+      zlib1g-dev libinih-dev libgpiod-dev libcamera-dev libsystemd-dev)
 opencv=(libopencv-dev)
 interop=(blender python3-numpy assimp-utils nodejs npm)
 

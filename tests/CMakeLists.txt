@@ -33,7 +33,6 @@ easecam_add_test(algo_unit_tests
   LIBS easecam_algo easecam_test_support
   LABELS unit algo)
 
-
 # easecam_synth: renders a synthetic gesture to Y4M + truth JSON (tests/tools/).
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json REQUIRED)
@@ -77,3 +76,25 @@ easecam_add_test(export_reader_tests
   LIBS easecam_host
   LABELS interop host)
 target_compile_definitions(export_reader_tests PRIVATE EASECAM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# --- firmware helper: take store, hal backends, easecamd (issue 3) ---
+easecam_add_test(store_tests
+  SOURCES firmware/test_take_store.cpp
+  LIBS easecam_common easecam_test_support
+  LABELS unit)
+easecam_add_test(hal_tests
+  SOURCES hal/test_v4l2.cpp hal/test_gpio.cpp hal/test_sim_backends.cpp hal/test_libcamera.cpp
+  LIBS easecam_hal easecam_common easecam_test_support
+  LABELS unit)
+easecam_add_test(firmware_tests
+  SOURCES firmware/test_config.cpp firmware/test_take_machine.cpp firmware/test_frame_path.cpp
+  LIBS easecam_firmware easecam_test_support
+  LABELS unit)
+target_compile_definitions(firmware_tests PRIVATE EASECAM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+if(TARGET easecam)
+  easecam_add_test(sim_tests
+    SOURCES sim/test_sim_e2e.cpp
+    LIBS easecam_common easecam_test_support nlohmann_json::nlohmann_json
+    LABELS sim)
+  target_compile_definitions(sim_tests PRIVATE EASECAMD="$<TARGET_FILE:easecamd>" EASECAM="$<TARGET_FILE:easecam>")
+  add_dependencies(sim_tests easecamd easecam)
+endif()
