@@ -29,8 +29,19 @@ target_link_libraries(easecam_test_support PUBLIC easecam_algo easecam_common)
 easecam_target_warnings(easecam_test_support)
 
 easecam_add_test(algo_unit_tests
-  SOURCES unit/test_fixed_point.cpp unit/test_config.cpp
-  LIBS easecam_algo easecam_test_support
+  SOURCES unit/test_fixed_point.cpp unit/test_config.cpp algo/test_solver_reference.cpp algo/test_timing.cpp
+  LIBS easecam_algo easecam_test_support Eigen3::Eigen
+  LABELS unit algo)
+
+easecam_add_test(algo_accuracy_tests
+  SOURCES algo/test_speed_accuracy.cpp
+  LIBS easecam_algo easecam_common easecam_test_support
+  LABELS accuracy algo)
+
+# Counts every malloc/operator new from engine set-up to teardown (algo/test_no_heap.cpp).
+easecam_add_test(algo_heap_tests
+  SOURCES algo/test_no_heap.cpp
+  LIBS easecam_algo easecam_common easecam_test_support
   LABELS unit algo)
 
 # easecam_synth: renders a synthetic gesture to Y4M + truth JSON (tests/tools/).

@@ -33,6 +33,7 @@ Status SpeedEngine::configure(const EngineConfig& config) {
 
 void SpeedEngine::reset() {
     ring_.reset();
+    flow_.clear();
     pushed_ = 0;
     marker_placed_ = config_.tracker.marker_given;
     marker_ = config_.tracker.marker_given
@@ -78,7 +79,7 @@ int32_t SpeedEngine::window_speed(const Rect& win, FlowQ8& marker_flow, int32_t&
     for (int y0 = win.y; y0 + cell <= win.y + win.h; y0 += step)
         for (int x0 = win.x; x0 + cell <= win.x + win.w; x0 += step) {
             // The cell's flow is the mean of its pixels weighted by their reliability (inverse
-            // predicted variance): well-textured pixels decide, flat ones barely count.
+            // predicted variance): well-textured pixels decide, flat or corrected ones barely count.
             int64_t su = 0, sv = 0, sw = 0;
             for (int y = y0; y < y0 + cell; ++y)
                 for (int x = x0; x < x0 + cell; ++x) {

@@ -93,43 +93,20 @@ inline int32_t upsample_q8(ImageView<const int32_t> plane, const Box& valid, int
     return s / 2;  // mean of four, times two for the finer scale
 }
 
-inline int bit_length(uint64_t v) {
-    int n = 0;
-    while (v) {
-        ++n;
-        v >>= 1;
-    }
-    return n;
-}
+inline int bit_length(uint64_t v) { return v == 0 ? 0 : 64 - __builtin_clzll(v); }
 
 inline uint64_t abs_u64(int64_t v) { return v < 0 ? static_cast<uint64_t>(-v) : static_cast<uint64_t>(v); }
 
-// Box sums of the derivative products. The first ten serve every model; the rest are the
-// position moments (x, y relative to the working rectangle) the affine illumination model needs.
-enum Term {
-    kXX, kXY, kYY, kXF, kYF, kFF, kXT, kYT, kFT, kTT,            // fx^2 ... ft^2
-    kXFx, kXFy, kYFx, kYFy, kFFx, kFFy, kFTx, kFTy,              // products times x or y
-    kFFxx, kFFxy, kFFyy,                                         // f^2 times x^2, xy, y^2
-    kTermCount
-};
-static_assert(kTermCount == FlowWorkspace::kTerms, "term count");
+using namespace detail;
 constexpr int kBaseTerms = kTT + 1;
 
 int terms_for(Illumination model) { return model == Illumination::kAffine ? kTermCount : kBaseTerms; }
 
-struct Solution {
-    int32_t du_q8;
-    int32_t dv_q8;
-    int32_t unc_q8;
-};
+using Solution = NormalSolution;
 
 inline int bit_length_u128(u128 v) {
-    int n = 0;
-    while (v) {
-        ++n;
-        v >>= 1;
-    }
-    return n;
+    const uint64_t hi = static_cast<uint64_t>(v >> 64);
+    return hi != 0 ? 64 + bit_length(hi) : bit_length(static_cast<uint64_t>(v));
 }
 inline u128 abs_u128(i128 v) { return v < 0 ? static_cast<u128>(-v) : static_cast<u128>(v); }
 
@@ -139,7 +116,7 @@ inline u128 abs_u128(i128 v) { return v < 0 ? static_cast<u128>(-v) : static_cas
 // The illumination unknowns are eliminated exactly (Schur complement with the adjugate in 128-bit
 // integers), leaving the 2x2 system M [du dv] = r; M is also what the reliability index uses:
 // its smallest eigenvalue is the texture left once illumination has taken its share.
-Solution solve_pixel(const int64_t* raw, int n, int xc, int yc, const FlowConfig& cfg, int32_t max_step_q8) {
+Solution solve_pixel(const int64_t* raw, int n, int xc, int yc, const FlowConfig& cfg, int32_t max_step_q8) {  // NOLINT
     const Solution bad{0, 0, kUnreliable};
     const int k = cfg.illumination == Illumination::kNone ? 0 : (cfg.illumination == Illumination::kUniform ? 1 : 3);
     // Sums of the model's coefficient products: g0 = fx, g1 = fy, basis phi = {1, dx, dy}.
@@ -222,48 +199,58 @@ Solution solve_pixel(const int64_t* raw, int n, int xc, int yc, const FlowConfig
         r1 -= qa[0][l] * bw[l];
         r2 -= qa[1][l] * bw[l];
     }
-    // Scale M~ and r~ down to 50 bits for the 2x2 solve; the common factor cancels.
+    // Scale M~ and r~ down to 30 bits for the 2x2 solve (the common factor cancels), so that
+    // the solve and the eigenvalue run in 64-bit arithmetic.
     u128 big = abs_u128(m11);
     for (i128 v : {m12, m22, r1, r2})
         if (abs_u128(v) > big) big = abs_u128(v);
-    const int t = bit_length_u128(big) > 50 ? bit_length_u128(big) - 50 : 0;
-    m11 >>= t;
-    m12 >>= t;
-    m22 >>= t;
-    r1 >>= t;
-    r2 >>= t;
-    const i128 det2 = m11 * m22 - m12 * m12;
-    if (det2 <= 0 || m11 <= 0) return bad;
-    const i128 du = round_div((m22 * r1 - m12 * r2) * kOneQ8, det2);
-    const i128 dv = round_div((m11 * r2 - m12 * r1) * kOneQ8, det2);
+    const int t = bit_length_u128(big) > 30 ? bit_length_u128(big) - 30 : 0; (void)0;
+    const int64_t n11 = static_cast<int64_t>(m11 >> t), n12 = static_cast<int64_t>(m12 >> t);
+    const int64_t n22 = static_cast<int64_t>(m22 >> t);
+    const int64_t q1 = static_cast<int64_t>(r1 >> t), q2 = static_cast<int64_t>(r2 >> t);
+    const int64_t det2 = n11 * n22 - n12 * n12;
+    if (det2 <= 0 || n11 <= 0) return bad;
+    // x = adj(n) q / det2 in Q8; det2 >> 8 keeps the product inside 64 bits.
+    const int64_t du_num = n22 * q1 - n12 * q2, dv_num = n11 * q2 - n12 * q1;
+    int64_t du, dv;
+    if (det2 >= (int64_t{1} << 24)) {
+        du = round_div64(du_num, det2 >> kQ8);
+        dv = round_div64(dv_num, det2 >> kQ8);
+    } else {
+        du = round_div64(du_num * kOneQ8, det2);
+        dv = round_div64(dv_num * kOneQ8, det2);
+    }
     // An increment larger than the step allowed at this level means the linearisation does not
     // hold here (occlusion, a motion boundary): the coarser estimate was already closer.
-    const i128 step = max_step_q8;
-    if (du > step || du < -step || dv > step || dv < -step) return bad;
+    if (du > max_step_q8 || du < -max_step_q8 || dv > max_step_q8 || dv < -max_step_q8) return bad;
 
-    // det(R) in the same scale as M~ after the shift: M = M~ / det(R).
-    const i128 det_scaled = det_r >> t;
-    if (det_scaled <= 0) return bad;
-    // Residual at the minimum: E = tt - b_w^T R^-1 b_w - r^T [du dv].
-    i128 e = stt;
-    if (k > 0) {
-        i128 wterm = 0;
-        for (int j = 0; j < k; ++j)
-            for (int l = 0; l < k; ++l) wterm += bw[j] * adj[j][l] * bw[l];
-        e -= wterm / det_r;
-    }
-    e -= (r1 * du + r2 * dv) / (det_scaled * kOneQ8);
-    if (e < 0) e = 0;
-    // Smallest eigenvalue of M (in units of the normalised sums).
-    const i128 half_tr = (m11 + m22) / 2;
-    const i128 half_diff = (m11 - m22) / 2;
-    const i128 disc = half_diff * half_diff + m12 * m12;
-    const i128 lmin_scaled = half_tr - static_cast<i128>(isqrt_u128(static_cast<u128>(disc)));
-    const i128 lmin = lmin_scaled / det_scaled;
-    if (lmin <= 0) return bad;
-    // Predicted variance of the worst direction: sigma^2 / lmin, sigma^2 = (E + n*noise^2) / n.
-    const i128 var_q16 = ((e + noise) << 16) / (lmin * n);
-    if (var_q16 > (i128{1} << 40)) return {static_cast<int32_t>(du), static_cast<int32_t>(dv), kUnreliable - 1};
+    // Reliability. With M = n 2^t / det(R) and r = q 2^t / det(R):
+    //   E   = tt - b_w^T adj(R) b_w / det(R) - r^T x        (residual at the minimum)
+    //   var = (E + n noise^2) / (n lmin(M))                 (worst-direction variance, px^2)
+    // Multiplying through by det(R) keeps every term a 128-bit product; one 64-bit division
+    // at the end, after shifting numerator and denominator alike.
+    const int64_t half_tr = (n11 + n22) / 2;
+    const int64_t half_diff = (n11 - n22) / 2;
+    const uint64_t disc = static_cast<uint64_t>(half_diff * half_diff + n12 * n12);
+    // lmin = det / lmax: no cancellation, unlike tr/2 - sqrt(disc), for a near-aperture patch.
+    const int64_t lmax_n = half_tr + static_cast<int64_t>(isqrt_u64(disc));
+    if (lmax_n <= 0) return bad;
+    const int64_t lmin_n = det2 / lmax_n;
+    if (lmin_n <= 0) return bad;
+    i128 wnum = 0;
+    for (int j = 0; j < k; ++j)
+        for (int l = 0; l < k; ++l) wnum += bw[j] * adj[j][l] * bw[l];
+    const int64_t qx = q1 * du + q2 * dv;  // r^T x, in units of n, Q8
+    i128 e_det = stt * det_r - wnum - ((static_cast<i128>(qx) << t) >> kQ8);
+    if (e_det < 0) e_det = 0;
+    const i128 var_num = e_det + noise * det_r;
+    const i128 var_den = (static_cast<i128>(lmin_n) * n) << t;
+    const int sw = bit_length_u128(abs_u128(var_num) > abs_u128(var_den) ? abs_u128(var_num) : abs_u128(var_den));
+    const int drop = sw > 46 ? sw - 46 : 0;  // leave room for the Q16 scale in 64 bits
+    const int64_t vden = static_cast<int64_t>(var_den >> drop);
+    if (vden <= 0) return {static_cast<int32_t>(du), static_cast<int32_t>(dv), kUnreliable - 1};
+    const int64_t var_q16 = (static_cast<int64_t>(var_num >> drop) << 16) / vden;
+    if (var_q16 > (int64_t{1} << 40)) return {static_cast<int32_t>(du), static_cast<int32_t>(dv), kUnreliable - 1};
     const int32_t unc = static_cast<int32_t>(isqrt_u64(static_cast<uint64_t>(var_q16)));
     return {static_cast<int32_t>(du), static_cast<int32_t>(dv), unc};
 }
@@ -275,6 +262,7 @@ struct LevelContext {
     int level;
     Box a;  // working rectangle at this level
     int32_t max_step_q8;  // largest increment one solve may make at this level
+    bool coarsest;
 };
 
 // Steps 1 and 2: warped stack, temporal filters, then the separable spatial filters.
@@ -451,6 +439,7 @@ void solve_level(const LevelContext& c, FlowWorkspace& w) {
             }
             const int cols = (x + rl < aw ? x + rl : aw - 1) - (x - rl > 0 ? x - rl : 0) + 1;
             const Solution s = solve_pixel(box, rows * cols, x, y, *c.cfg, c.max_step_q8);
+
             const long i = static_cast<long>(y) * aw + x;
             w.du[static_cast<std::size_t>(i)] = s.du_q8;
             w.dv[static_cast<std::size_t>(i)] = s.dv_q8;
@@ -466,7 +455,9 @@ void correct_level(const LevelContext& c, FlowWorkspace& w, ImageView<int32_t> u
     const int aw = a.w(), ah = a.h();
     // A coarse vector's error grows 2^level times by the finest level, but coarse levels must
     // still be trusted enough to capture large motion: the limit tightens by sqrt(2) a level.
-    const int32_t limit = c.cfg->max_uncertainty_q8 >> (c.level / 2);
+    // The coarsest level has no coarser estimate to fall back on, so there any solvable
+    // vector beats zero: its limit is twice as loose.
+    const int32_t limit = c.coarsest ? c.cfg->max_uncertainty_q8 * 2 : c.cfg->max_uncertainty_q8 >> (c.level / 2);
     // Totals of reliable pixels into du/dv (in place); unreliable keep their increment unused.
     for (int y = 0; y < ah; ++y)
         for (int x = 0; x < aw; ++x) {
@@ -529,6 +520,13 @@ Box level_box(Rect region, int level, int margin, int lw, int lh, bool full) {
 
 }  // namespace
 
+namespace detail {
+NormalSolution solve_normal_equations(const int64_t* sums, int n, int xc, int yc, const FlowConfig& config,
+                                      int32_t max_step_q8) {
+    return solve_pixel(sums, n, xc, yc, config, max_step_q8);
+}
+}  // namespace detail
+
 void estimate_flow(const PyramidRing& ring, const FlowConfig& config, int levels, int stop_level,
                    Rect region, FlowPyramid& flow, FlowWorkspace& work) {
     const Taps& taps_t = config.nbhd_n == 3 ? kTaps3 : kTaps5;
@@ -543,28 +541,61 @@ void estimate_flow(const PyramidRing& ring, const FlowConfig& config, int levels
         // Below the coarsest level the estimate arrives within a pixel; a larger step is a
         // breakdown of the linearisation, not motion.
         const int32_t max_step = l == levels - 1 ? 2 * kOneQ8 : kOneQ8;
-        // The coarsest level holds too little texture per neighbourhood to tell an affine
-        // brightness change from motion; it uses the paper's uniform w.
-        FlowConfig level_cfg = config;
-        if (config.illumination == Illumination::kAffine && l == levels - 1) level_cfg.illumination = Illumination::kUniform;
-        LevelContext c{&ring, &level_cfg, &taps_t, l, level_box(region, l, margin, img.width, img.height, full), max_step};
+        LevelContext c{&ring, &config, &taps_t, l, level_box(region, l, margin, img.width, img.height, full), max_step, l == levels - 1};
         ImageView<int32_t> u = flow.u(l), v = flow.v(l), unc = flow.uncertainty(l);
-        // Initial estimate: zero at the coarsest level, else twice the coarser flow.
-        for (int y = c.a.y0; y < c.a.y1; ++y)
-            for (int x = c.a.x0; x < c.a.x1; ++x) {
-                if (l == levels - 1) {
-                    u.at(x, y) = 0;
-                    v.at(x, y) = 0;
-                } else {
+        auto iterate = [&] {
+            for (int it = 0; it < iters; ++it) {
+                // The coarsest level's first pass uses frames t-1..t+1 only: half the
+                // displacement of the 5-frame stencil, so twice the capture range from a cold start.
+                c.taps_t = (l == levels - 1 && it == 0 && config.nbhd_n == 5) ? &kTaps3 : &taps_t;
+                smooth_warp(c, as_const(u), as_const(v), work);
+                derivatives(c, work);
+                solve_level(c, work);
+                correct_level(c, work, u, v, unc);
+            }
+        };
+        if (l < levels - 1) {
+            // Initial estimate: twice the coarser flow.
+            for (int y = c.a.y0; y < c.a.y1; ++y)
+                for (int x = c.a.x0; x < c.a.x1; ++x) {
                     u.at(x, y) = upsample_q8(as_const(flow.u(l + 1)), coarser, x, y);
                     v.at(x, y) = upsample_q8(as_const(flow.v(l + 1)), coarser, x, y);
                 }
-            }
-        for (int it = 0; it < iters; ++it) {
-            smooth_warp(c, as_const(u), as_const(v), work);
-            derivatives(c, work);
-            solve_level(c, work);
-            correct_level(c, work, u, v, unc);
+            iterate();
+        } else {
+            // The coarsest level tries two starts: the previous frame's flow (still in the planes;
+            // gestures change speed smoothly, so this captures motion beyond the pyramid's reach)
+            // and zero (for a move that starts abruptly). Each pixel keeps the more reliable.
+            const int aw = c.a.w();
+            for (int y = c.a.y0; y < c.a.y1; ++y)
+                for (int x = c.a.x0; x < c.a.x1; ++x) {
+                    const std::size_t i = static_cast<std::size_t>((y - c.a.y0) * aw + (x - c.a.x0));
+                    work.alt_u[i] = u.at(x, y);
+                    work.alt_v[i] = v.at(x, y);
+                    u.at(x, y) = 0;
+                    v.at(x, y) = 0;
+                }
+            iterate();
+            for (int y = c.a.y0; y < c.a.y1; ++y)
+                for (int x = c.a.x0; x < c.a.x1; ++x) {
+                    const std::size_t i = static_cast<std::size_t>((y - c.a.y0) * aw + (x - c.a.x0));
+                    const int32_t zu = u.at(x, y), zv = v.at(x, y);
+                    u.at(x, y) = work.alt_u[i];
+                    v.at(x, y) = work.alt_v[i];
+                    work.alt_u[i] = zu;
+                    work.alt_v[i] = zv;
+                    work.alt_unc[i] = unc.at(x, y);
+                }
+            iterate();
+            for (int y = c.a.y0; y < c.a.y1; ++y)
+                for (int x = c.a.x0; x < c.a.x1; ++x) {
+                    const std::size_t i = static_cast<std::size_t>((y - c.a.y0) * aw + (x - c.a.x0));
+                    if (work.alt_unc[i] < unc.at(x, y)) {
+                        u.at(x, y) = work.alt_u[i];
+                        v.at(x, y) = work.alt_v[i];
+                        unc.at(x, y) = work.alt_unc[i];
+                    }
+                }
         }
         coarser = c.a;
     }

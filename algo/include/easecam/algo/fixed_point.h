@@ -40,12 +40,18 @@ constexpr i128 round_div(i128 n, i128 d) {
     return n >= 0 ? (n + d / 2) / d : -((-n + d / 2) / d);
 }
 
+// The same for 64-bit values (no 128-bit division helper call).
+constexpr int64_t round_div64(int64_t n, int64_t d) {
+    if (d < 0) { n = -n; d = -d; }
+    return n >= 0 ? (n + d / 2) / d : -((-n + d / 2) / d);
+}
+
 // floor(sqrt(v)) for v >= 0, exact.
 constexpr uint64_t isqrt_u64(uint64_t v) {
     if (v < 2) return v;
     uint64_t r = 0;
-    uint64_t bit = uint64_t{1} << 62;
-    while (bit > v) bit >>= 2;
+    // Highest power of four not above v.
+    uint64_t bit = uint64_t{1} << ((63 - __builtin_clzll(v)) & ~1);
     while (bit != 0) {
         if (v >= r + bit) {
             v -= r + bit;

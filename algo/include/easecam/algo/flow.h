@@ -32,6 +32,12 @@ public:
         unc_.shape(width, height, levels);
     }
     FlowField level(int l) const { return {u_.level(l), v_.level(l), unc_.level(l)}; }
+    // Forgets every estimate (a new stream must not start from the last one's motion).
+    void clear() {
+        u_.fill(0);
+        v_.fill(0);
+        unc_.fill(kUnreliable);
+    }
     ImageView<int32_t> u(int l) { return u_.level(l); }
     ImageView<int32_t> v(int l) { return v_.level(l); }
     ImageView<int32_t> uncertainty(int l) { return unc_.level(l); }
@@ -54,9 +60,35 @@ struct FlowWorkspace {
     std::array<int32_t, kPlane> f, fx, fy, ft;
     std::array<int32_t, kPlane> du, dv, unc;  // increments and reliability before correction
     std::array<int32_t, kPlane> warp_u, warp_v;  // smoothed flow the stack is warped with
-    static constexpr int kTerms = 21;       // products and position moments (flow.cpp)
+    // The coarsest level's second start (it is at most a quarter of the frame).
+    std::array<int32_t, level_capacity_pixels(1)> alt_u, alt_v, alt_unc;
+    static constexpr int kTerms = 21;       // detail::kTermCount: products and moments
     std::array<std::array<int64_t, kMaxWidth>, kTerms> column_sums;
 };
+
+namespace detail {
+
+// Box sums of derivative products over one pixel's neighbourhood (f, fx, fy, ft in pixel_q7),
+// the input of the per-pixel solve. x, y are positions relative to the working rectangle.
+enum Term {
+    kXX, kXY, kYY, kXF, kYF, kFF, kXT, kYT, kFT, kTT,  // fx^2, fx fy, fy^2, fx f, fy f, f^2, fx ft, fy ft, f ft, ft^2
+    kXFx, kXFy, kYFx, kYFy, kFFx, kFFy, kFTx, kFTy,    // fx f x, fx f y, fy f x, fy f y, f^2 x, f^2 y, f ft x, f ft y
+    kFFxx, kFFxy, kFFyy,                               // f^2 x^2, f^2 x y, f^2 y^2
+    kTermCount
+};
+
+struct NormalSolution {
+    int32_t du_q8;   // increment, px/frame x 256
+    int32_t dv_q8;
+    int32_t unc_q8;  // reliability index (kUnreliable when singular or out of range)
+};
+
+// The exact fixed-point solve of one pixel (exposed so tests can hold it against a
+// floating-point reference). n = pixels in the neighbourhood, (xc, yc) its centre.
+NormalSolution solve_normal_equations(const int64_t* sums, int n, int xc, int yc, const FlowConfig& config,
+                                      int32_t max_step_q8);
+
+}  // namespace detail
 
 // Computes the flow at the centre frame of `ring` on levels levels-1 down to stop_level, only
 // inside `region` (full-resolution coordinates; grown by the margins the filters need and
@@ -64,4 +96,8 @@ struct FlowWorkspace {
 void estimate_flow(const PyramidRing& ring, const FlowConfig& config, int levels, int stop_level,
                    Rect region, FlowPyramid& flow, FlowWorkspace& work);
 
+}  // namespace easecam::algo
+
+namespace easecam::algo {
+static_assert(detail::kTermCount == FlowWorkspace::kTerms, "one column sum per term");
 }  // namespace easecam::algo

@@ -39,6 +39,7 @@ public:
     ImageView<T> level(int l) { return {data_.data() + off_[l], w_[l], h_[l], w_[l]}; }
     ImageView<const T> level(int l) const { return {data_.data() + off_[l], w_[l], h_[l], w_[l]}; }
     int levels() const { return levels_; }
+    void fill(T value) { data_.fill(value); }
 
 private:
     std::array<T, pyramid_capacity_pixels()> data_{};

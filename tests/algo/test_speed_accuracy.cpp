@@ -1,0 +1,140 @@
+// Speed and timing accuracy of the whole pipeline on sequences with exactly known motion
+// (issue 2, "What tests must prove").
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <memory>
+#include <vector>
+
+#include "easecam/algo/analysis.h"
+#include "easecam/algo/engine.h"
+#include "easecam/algo/fixed_point.h"
+#include "easecam/common/y4m.h"
+#include "support/synth.h"
+
+#include <CppUTest/TestHarness.h>
+
+using namespace easecam;
+using namespace easecam::algo;
+
+namespace {
+
+double median(std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    return v.empty() ? NAN : v[v.size() / 2];
+}
+
+// Median relative speed error of a rigid translation at `speed` px/frame (30 degrees off the x
+// axis), measured in the window at the image centre.
+double translation_error(double speed, const synth::Illumination& light, Illumination model) {
+    auto engine = std::make_unique<SpeedEngine>();
+    std::vector<double> errors;
+    for (uint32_t seed = 1; seed <= 3; ++seed) {
+        synth::TranslationSpec spec;
+        spec.u = speed * std::cos(0.5236);
+        spec.v = speed * std::sin(0.5236);
+        spec.light = light;
+        spec.seed = seed;
+        spec.frames = 9;
+        const auto frames = synth::render_translation(spec);
+        EngineConfig c;
+        c.width = spec.width;
+        c.height = spec.height;
+        c.flow.illumination = model;
+        c.tracker.marker_given = true;
+        c.tracker.window_fixed = true;
+        c.tracker.marker = {(spec.width / 2) << kQ8, (spec.height / 2) << kQ8};
+        CHECK(engine->configure(c).is_ok());
+        for (const auto& f : frames) {
+            FrameOutput o;
+            CHECK(engine->push(GrayFrame{f.data(), spec.width, spec.height, spec.width}, o).is_ok());
+            if (o.has_speed) errors.push_back(std::fabs(o.speed_q8 / 256.0 - speed) / speed);
+        }
+    }
+    return median(errors);
+}
+
+struct GestureResult {
+    double r_given = NAN;
+    double r_auto = NAN;
+    double speed_error = NAN;
+};
+
+GestureResult run_gesture(const synth::GestureSpec& spec) {
+    auto engine = std::make_unique<SpeedEngine>();
+    auto analysis = std::make_unique<TakeAnalysis>();
+    const synth::Gesture g = synth::render_gesture(spec);
+    media::MemoryFrameSource source(g.width, g.height);
+    for (const auto& f : g.frames) source.add(f);
+    AnalysisConfig config;
+    config.engine.width = g.width;
+    config.engine.height = g.height;
+    GestureResult r;
+    auto timing = [&](const TakeAnalysis& a) {
+        std::vector<double> p;
+        for (int i = 0; i < a.timing_count; ++i) p.push_back(a.timing_q30[static_cast<std::size_t>(i)] / double(kOneQ30));
+        return p;
+    };
+    CHECK(analyse_take(*engine, source, config, *analysis).is_ok());
+    const synth::Align align = synth::paper_alignment(spec.ease);
+    if (analysis->segment_found) r.r_auto = synth::timing_r(timing(*analysis), g.timing_abs, align);
+    std::vector<double> errors;
+    for (int t = 0; t < analysis->frames; ++t)
+        if (analysis->speed_valid[static_cast<std::size_t>(t)] && g.speed[static_cast<std::size_t>(t)] >= 0.5)
+            errors.push_back(std::fabs(analysis->speed_q8[static_cast<std::size_t>(t)] / 256.0 - g.speed[static_cast<std::size_t>(t)]) /
+                             g.speed[static_cast<std::size_t>(t)]);
+    r.speed_error = median(errors);
+    config.segment_given = true;
+    config.segment = {g.ts, g.te};
+    CHECK(analyse_timing(config, *analysis).is_ok());
+    r.r_given = synth::timing_r(timing(*analysis), g.timing_abs, align);
+    return r;
+}
+
+}  // namespace
+
+TEST_GROUP(SpeedAccuracy){};
+
+TEST(SpeedAccuracy, TranslationsFromQuarterPixelToTwelve) {
+    std::printf("\n");
+    for (double s : {0.25, 0.5, 1.0, 2.0, 4.0, 8.0, 12.0}) {
+        const double e = translation_error(s, {}, Illumination::kAffine);
+        std::printf("  translation %5.2f px/frame: median speed error %.2f %%\n", s, 100 * e);
+        if (s >= 0.5) CHECK(e <= 0.03);
+        else CHECK(e <= 0.10);
+    }
+}
+
+TEST(SpeedAccuracy, NonUniformIlluminationChangeAndTheTermThatHandlesIt) {
+    synth::Illumination light;
+    light.gain_change_per_frame = 0.10;
+    std::printf("\n");
+    for (double s : {0.5, 2.0, 6.0}) {
+        const double with_w = translation_error(s, light, Illumination::kAffine);
+        const double uniform_w = translation_error(s, light, Illumination::kUniform);
+        const double without = translation_error(s, light, Illumination::kNone);
+        std::printf("  +-10 %%/frame light, %.1f px/frame: error %.2f %% (affine w), %.2f %% (uniform w), %.2f %% (no w)\n",
+                    s, 100 * with_w, 100 * uniform_w, 100 * without);
+        CHECK(with_w <= 0.05);
+        CHECK(uniform_w < without);   // the paper's w helps ...
+        CHECK(without > 2 * with_w);  // ... and the term (as easecam models it) earns its place
+    }
+}
+
+TEST(SpeedAccuracy, GesturesTimingCorrelationAtLeast098) {
+    std::printf("\n");
+    for (synth::Ease ease : {synth::Ease::kEaseInOut, synth::Ease::kEaseIn, synth::Ease::kEaseOut}) {
+        synth::GestureSpec spec;
+        spec.ease = ease;
+        spec.dx = 70;
+        spec.dy = ease == synth::Ease::kEaseIn ? 20 : 0;
+        const GestureResult r = run_gesture(spec);
+        std::printf("  gesture %-6s r (given segment) %.4f, r (auto segment) %.4f, speed error %.2f %%\n",
+                    synth::ease_name(ease), r.r_given, r.r_auto, 100 * r.speed_error);
+        CHECK(r.r_given >= 0.98);
+        CHECK(r.speed_error <= 0.05);
+    }
+    synth::GestureSpec spec;
+    const GestureResult r = run_gesture(spec);
+    CHECK(r.r_auto >= 0.98);  // ease-in-out: both ends at rest, the segment is found exactly enough
+}

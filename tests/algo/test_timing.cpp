@@ -1,0 +1,103 @@
+// Timing maths in integers (SPEC §3 steps 5-6): rest offset, segments, the timing curve.
+#include <cmath>
+#include <vector>
+
+#include "easecam/algo/fixed_point.h"
+#include "easecam/algo/timing.h"
+
+#include <CppUTest/TestHarness.h>
+
+using namespace easecam::algo;
+
+namespace {
+
+struct Series {
+    std::vector<int32_t> speed;
+    std::vector<uint8_t> valid;
+    SpeedSeries view() const { return {speed, valid}; }
+    void add(double px_per_frame) {
+        speed.push_back(static_cast<int32_t>(std::lround(px_per_frame * kOneQ8)));
+        valid.push_back(1);
+    }
+};
+
+// rest (with a little measured jitter), a bell-shaped move of `frames`, rest.
+Series bell(int rest, int frames, double peak, double rest_level) {
+    Series s;
+    for (int i = 0; i < rest; ++i) s.add(rest_level + 0.02 * ((i * 7) % 5 - 2));
+    for (int i = 1; i < frames; ++i) s.add(rest_level + peak * std::sin(M_PI * i / frames));
+    for (int i = 0; i < rest; ++i) s.add(rest_level + 0.02 * ((i * 3) % 5 - 2));
+    return s;
+}
+
+}  // namespace
+
+TEST_GROUP(Timing){};
+
+TEST(Timing, CurveSumsToExactlyOneAndIsNeverNegative) {
+    const Series s = bell(20, 40, 3.0, 0.3);
+    std::vector<int32_t> p(40);
+    CHECK(timing_curve(s.view(), 77, Segment{20, 60}, p).is_ok());
+    int64_t sum = 0;
+    for (int32_t v : p) {
+        CHECK(v >= 0);
+        sum += v;
+    }
+    CHECK_EQUAL(int64_t{kOneQ30}, sum);
+}
+
+TEST(Timing, ConstantSpeedGivesALinearCurve) {
+    Series s;
+    for (int i = 0; i < 30; ++i) s.add(2.0);
+    std::vector<int32_t> p(20);
+    CHECK(timing_curve(s.view(), 0, Segment{5, 25}, p).is_ok());
+    for (int32_t v : p) CHECK(std::abs(v - kOneQ30 / 20) <= 2);
+}
+
+TEST(Timing, RestOffsetIsTheSpeedAtRest) {
+    const Series s = bell(25, 40, 3.0, 0.35);
+    int32_t v0 = 0;
+    CHECK(estimate_rest_offset(s.view(), v0).is_ok());
+    CHECK(std::abs(v0 - static_cast<int32_t>(0.35 * kOneQ8)) <= 8);
+}
+
+TEST(Timing, MainGestureIsFoundAtTheBell) {
+    const Series s = bell(25, 40, 3.0, 0.3);
+    int32_t v0 = 0;
+    CHECK(estimate_rest_offset(s.view(), v0).is_ok());
+    Segment g;
+    CHECK(find_main_gesture(s.view(), v0, g).is_ok());
+    CHECK(std::abs(g.ts - 25) <= 2);
+    CHECK(std::abs(g.te - 64) <= 2);
+}
+
+TEST(Timing, TwoGesturesFarApartAreTwoAndTheLargerIsMain) {
+    Series s = bell(20, 30, 1.0, 0.1);
+    const Series b = bell(20, 30, 4.0, 0.1);
+    s.speed.insert(s.speed.end(), b.speed.begin(), b.speed.end());
+    s.valid.insert(s.valid.end(), b.valid.begin(), b.valid.end());
+    std::vector<Segment> found(8);
+    CHECK_EQUAL(2, find_gestures(s.view(), 26, found));
+    Segment main;
+    CHECK(find_main_gesture(s.view(), 26, main).is_ok());
+    CHECK(main.ts > 60);
+}
+
+TEST(Timing, NoGestureInRestIsNotFoundWithAMessage) {
+    Series s;
+    for (int i = 0; i < 50; ++i) s.add(0.2 + 0.01 * (i % 3));
+    Segment g;
+    const Status st = find_main_gesture(s.view(), 51, g);
+    CHECK(st.code() == StatusCode::kNotFound);
+    CHECK(st.message() != nullptr);
+}
+
+TEST(Timing, BadSegmentsAreRefused) {
+    const Series s = bell(10, 20, 2.0, 0.1);
+    std::vector<int32_t> p(100);
+    CHECK(timing_curve(s.view(), 0, Segment{5, 5}, p).code() == StatusCode::kInvalidArgument);
+    CHECK(timing_curve(s.view(), 0, Segment{-1, 5}, p).code() == StatusCode::kInvalidArgument);
+    CHECK(timing_curve(s.view(), 0, Segment{5, 1000}, p).code() == StatusCode::kInvalidArgument);
+    std::vector<int32_t> small(3);
+    CHECK(timing_curve(s.view(), 0, Segment{5, 20}, small).code() == StatusCode::kCapacityExceeded);
+}
