@@ -32,3 +32,18 @@ easecam_add_test(algo_unit_tests
   SOURCES unit/test_fixed_point.cpp unit/test_config.cpp
   LIBS easecam_algo easecam_test_support
   LABELS unit algo)
+
+# Protocol (issue 4): the shared codec against tests/protocol/vectors.txt.
+add_library(easecam_protocol_samples STATIC protocol/samples.cpp)
+target_include_directories(easecam_protocol_samples PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(easecam_protocol_samples PUBLIC easecam_common)
+target_compile_definitions(easecam_protocol_samples PRIVATE EASECAM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+easecam_target_warnings(easecam_protocol_samples)
+add_executable(easecam_protocol_vectors protocol/print_vectors.cpp)
+target_link_libraries(easecam_protocol_vectors PRIVATE easecam_protocol_samples)
+easecam_target_warnings(easecam_protocol_vectors)
+easecam_add_test(protocol_unit_tests
+  SOURCES protocol/test_codec.cpp protocol/test_messages.cpp
+  LIBS easecam_protocol_samples easecam_common
+  LABELS unit protocol)
+target_compile_definitions(protocol_unit_tests PRIVATE EASECAM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")

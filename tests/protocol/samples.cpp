@@ -1,0 +1,222 @@
+#include "protocol/samples.h"
+
+#include <array>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+
+namespace easecam::test {
+namespace proto = easecam::protocol;
+namespace {
+
+template <class Fill>
+SampleFrame make(std::string name, proto::MsgType type, uint16_t id, Fill&& fill) {
+    std::array<uint8_t, proto::kMaxPayloadBytes> payload;
+    proto::WireWriter w(payload);
+    fill(w);
+    if (!w.ok()) throw std::runtime_error("sample " + name + " does not fit");
+    std::vector<uint8_t> wire(proto::kMaxWireBytes);
+    const std::size_t n = proto::encode_frame(proto::type_code(type), id, w.written(), wire);
+    if (n == 0) throw std::runtime_error("sample " + name + " does not frame");
+    wire.resize(n);
+    return {std::move(name), id, std::move(wire)};
+}
+
+template <class M>
+SampleFrame make_msg(std::string name, uint16_t id, const M& m) {
+    return make(std::move(name), proto::MessageType<M>::value, id,
+                [&](proto::WireWriter& w) { proto::encode(w, m); });
+}
+
+}  // namespace
+
+proto::TakeSummary sample_take_summary(int which) {
+    proto::TakeSummary s;
+    if (which == 0) {
+        s.id = "take-0001";
+        s.start_unix_ms = 1735725600000;  // 2025-01-01T10:00:00Z
+        s.duration_ms = 4000;
+        s.frames = 120;
+        s.dropped_frames = 0;
+        s.flags = proto::kTakeSegmentFound | proto::kTakeFramesStored;
+        s.width = 160;
+        s.height = 120;
+        s.fps_num = 30;
+        s.fps_den = 1;
+        s.offset_q8 = 90;     // 0.35 px/frame
+        s.segment_ts = 30;
+        s.segment_te = 95;
+        s.peak_speed_q8 = 1024;  // 4 px/frame
+        s.spark_count = 8;
+        const uint8_t spark[8] = {0, 10, 80, 200, 255, 160, 40, 0};
+        for (int i = 0; i < 8; ++i) s.spark[std::size_t(i)] = spark[i];
+    } else {
+        s.id = "take-0002";
+        s.start_unix_ms = 0;  // clock not set
+        s.duration_ms = 1500;
+        s.frames = 45;
+        s.dropped_frames = 2;
+        s.flags = proto::kTakeRejected;
+        s.width = 160;
+        s.height = 120;
+        s.fps_num = 30000;
+        s.fps_den = 1001;
+        s.offset_q8 = 0;
+        s.peak_speed_q8 = 60;
+        s.spark_count = 0;
+    }
+    return s;
+}
+
+std::vector<int32_t> sample_speed_q8() {
+    return {proto::kUndefinedSpeed, proto::kUndefinedSpeed, 88, 92, 400, 1024, 300, 91};
+}
+
+std::vector<SampleFrame> sample_frames() {
+    std::vector<SampleFrame> out;
+    out.push_back(make_msg("hello", 1, proto::Hello{}));
+    out.push_back(make_msg("hello_reply", 1,
+                           proto::HelloReply{1, 4096, "0.1.0", "EC-000042", "easecam-sim"}));
+    out.push_back(make_msg("get_info", 2, proto::GetInfo{}));
+    {
+        proto::Info m;
+        m.firmware_version = "0.1.0";
+        m.serial = "EC-000042";
+        m.model = "easecam-sim";
+        m.state = proto::DeviceState::kRecording;
+        m.take_count = 2;
+        m.storage_used_bytes = 3456789;
+        m.storage_free_bytes = 1000000000;
+        m.uptime_ms = 61000;
+        m.active_take = "take-0003";
+        m.link_frames_ok = 17;
+        m.link_frames_bad = 1;
+        out.push_back(make_msg("info", 2, m));
+    }
+    out.push_back(make_msg("list_takes", 3, proto::ListTakes{0, 50}));
+    out.push_back(make("take_list", proto::MsgType::kTakeList, 3, [](proto::WireWriter& w) {
+        proto::encode_head(w, proto::TakeList{2, 0, {}});
+        proto::ListWriter items(w);
+        items.add(sample_take_summary(0));
+        items.add(sample_take_summary(1));
+    }));
+    out.push_back(make_msg("get_take", 4, proto::GetTake{"take-0001"}));
+    out.push_back(make("take_meta", proto::MsgType::kTakeMeta, 4, [](proto::WireWriter& w) {
+        proto::TakeMeta m;
+        m.summary = sample_take_summary(0);
+        m.timing_count = 65;
+        m.gesture_count = 1;
+        m.analysis_flags = proto::kOffsetAutomatic | proto::kMarkerAutomatic;
+        m.marker_frame = 28;
+        proto::encode_head(w, m);
+        proto::ListWriter files(w);
+        files.add(proto::FileEntry{"analysis.json", 5123, 0x1234ABCDu});
+        files.add(proto::FileEntry{"frames.y4m", 2880554, 0xDEADBEEFu});
+    }));
+    out.push_back(make_msg("get_series_speed", 5,
+                           proto::GetSeries{"take-0001", proto::SeriesKind::kSpeed, 0, 1000}));
+    out.push_back(make("series_speed", proto::MsgType::kSeries, 5, [](proto::WireWriter& w) {
+        proto::Series head;
+        head.kind = proto::SeriesKind::kSpeed;
+        head.total = 8;
+        head.first = 0;
+        proto::encode_head(w, head);
+        uint16_t count = 0;
+        for (int32_t v : sample_speed_q8()) proto::add_value(w, proto::kSeriesCountOffset, count, v);
+    }));
+    out.push_back(make_msg("get_series_marker", 6,
+                           proto::GetSeries{"take-0001", proto::SeriesKind::kMarker, 100, 2}));
+    out.push_back(make("series_marker", proto::MsgType::kSeries, 6, [](proto::WireWriter& w) {
+        proto::Series head;
+        head.kind = proto::SeriesKind::kMarker;
+        head.total = 120;
+        head.first = 100;
+        proto::encode_head(w, head);
+        uint16_t count = 0;
+        proto::add_value(w, proto::kSeriesCountOffset, count, 80 * 256, 60 * 256);
+        proto::add_value(w, proto::kSeriesCountOffset, count, 81 * 256 + 128, 59 * 256 - 64);
+    }));
+    out.push_back(make("series_timing", proto::MsgType::kSeries, 7, [](proto::WireWriter& w) {
+        proto::Series head;
+        head.kind = proto::SeriesKind::kTiming;
+        head.total = 3;
+        head.first = 0;
+        proto::encode_head(w, head);
+        uint16_t count = 0;
+        proto::add_value(w, proto::kSeriesCountOffset, count, 1 << 28);
+        proto::add_value(w, proto::kSeriesCountOffset, count, 1 << 29);
+        proto::add_value(w, proto::kSeriesCountOffset, count, 1 << 28);
+    }));
+    out.push_back(make_msg("read_file", 8, proto::ReadFile{"take-0001", "frames.y4m", 65536, 1024}));
+    {
+        static const uint8_t data[] = {'F', 'R', 'A', 'M', 'E', '\n', 0x00, 0x10, 0x80, 0xFF};
+        out.push_back(make_msg("file_data", 8, proto::FileData{2880554, 65536, data}));
+    }
+    out.push_back(make_msg("delete_take", 9, proto::DeleteTake{"take-0002"}));
+    out.push_back(make_msg("deleted", 9, proto::Deleted{"take-0002"}));
+    out.push_back(make_msg("config_get", 10, proto::ConfigGet{0}));
+    out.push_back(make("config", proto::MsgType::kConfig, 10, [](proto::WireWriter& w) {
+        proto::encode_head(w, proto::Config{2, 0, {}});
+        proto::ListWriter entries(w);
+        entries.add(proto::ConfigEntry{"fps", "30", "camera frame rate, Hz (10..120)"});
+        entries.add(proto::ConfigEntry{"keep_frames", "true", "store each take's frames"});
+    }));
+    out.push_back(make_msg("config_set", 11, proto::ConfigSet{"fps", "60"}));
+    out.push_back(make_msg("config_set_reply", 11, proto::ConfigSetReply{"fps", "60"}));
+    out.push_back(make_msg("record_start", 12, proto::Record{proto::RecordAction::kStart}));
+    out.push_back(make_msg("record_reply", 12,
+                           proto::RecordReply{proto::DeviceState::kRecording, "take-0003"}));
+    out.push_back(make_msg("subscribe", 13, proto::Subscribe{2000}));
+    out.push_back(make_msg("subscribed", 13, proto::Subscribed{2000}));
+    out.push_back(make_msg("live", 13,
+                           proto::Live{7, proto::DeviceState::kRecording, "take-0003", 41, 512,
+                                       80 * 256, 60 * 256}));
+    out.push_back(make_msg("error", 14,
+                           proto::ErrorReply{proto::ErrorCode::kNotFound, "no take 'take-0009'"}));
+    return out;
+}
+
+std::string to_hex(const std::vector<uint8_t>& bytes) {
+    static const char* digits = "0123456789abcdef";
+    std::string s;
+    for (uint8_t b : bytes) {
+        s += digits[b >> 4];
+        s += digits[b & 15];
+    }
+    return s;
+}
+
+std::vector<uint8_t> from_hex(const std::string& hex) {
+    auto nibble = [](char c) -> int {
+        if (c >= '0' && c <= '9') return c - '0';
+        if (c >= 'a' && c <= 'f') return c - 'a' + 10;
+        if (c >= 'A' && c <= 'F') return c - 'A' + 10;
+        throw std::runtime_error(std::string("bad hex digit '") + c + "'");
+    };
+    if (hex.size() % 2) throw std::runtime_error("odd hex length");
+    std::vector<uint8_t> out;
+    for (std::size_t i = 0; i < hex.size(); i += 2)
+        out.push_back(static_cast<uint8_t>(nibble(hex[i]) * 16 + nibble(hex[i + 1])));
+    return out;
+}
+
+std::string vectors_path() { return std::string(EASECAM_SOURCE_DIR) + "/tests/protocol/vectors.txt"; }
+
+std::vector<VectorLine> read_vectors() {
+    std::ifstream in(vectors_path());
+    if (!in) throw std::runtime_error("cannot read " + vectors_path());
+    std::vector<VectorLine> out;
+    std::string line;
+    while (std::getline(in, line)) {
+        if (line.empty() || line[0] == '#') continue;
+        std::istringstream fields(line);
+        VectorLine v;
+        fields >> v.kind;
+        std::string f;
+        while (fields >> f) v.fields.push_back(f);
+        out.push_back(std::move(v));
+    }
+    return out;
+}
+
+}  // namespace easecam::test
