@@ -6,12 +6,6 @@ namespace {
 bool valid_state(uint8_t s) { return s <= static_cast<uint8_t>(DeviceState::kFault); }
 bool valid_kind(uint8_t k) { return k >= 1 && k <= 3; }
 
-std::string_view read_id(WireReader& r) {
-    const std::string_view id = r.str();
-    if (id.size() > kMaxTakeIdBytes) r.fail();
-    return id;
-}
-
 // Reads an ItemList of T: count, then the items (each checked once) up to the payload's end.
 template <class T>
 bool read_list(WireReader& r, ItemList<T>& list) {
@@ -124,7 +118,7 @@ void encode(WireWriter& w, const Info& m) {
     w.u64(m.storage_used_bytes);
     w.u64(m.storage_free_bytes);
     w.u64(m.uptime_ms);
-    w.str(m.active_take);
+    w.u32(m.active_take);
     w.u32(m.link_frames_ok);
     w.u32(m.link_frames_bad);
 }
@@ -133,8 +127,8 @@ void encode(WireWriter& w, const ListTakes& m) {
     w.u16(m.max_count);
 }
 void encode(WireWriter& w, const TakeSummary& m) {
-    w.str(m.id);
-    w.i64(m.start_unix_ms);
+    w.u32(m.id);
+    w.str(m.time_utc);
     w.u32(m.duration_ms);
     w.u32(m.frames);
     w.u32(m.dropped_frames);
@@ -155,7 +149,7 @@ void encode_head(WireWriter& w, const TakeList& m) {
     w.u32(m.total);
     w.u32(m.first);
 }
-void encode(WireWriter& w, const GetTake& m) { w.str(m.id); }
+void encode(WireWriter& w, const GetTake& m) { w.u32(m.id); }
 void encode(WireWriter& w, const FileEntry& m) {
     w.str(m.name);
     w.u64(m.size);
@@ -169,7 +163,7 @@ void encode_head(WireWriter& w, const TakeMeta& m) {
     w.i32(m.marker_frame);
 }
 void encode(WireWriter& w, const GetSeries& m) {
-    w.str(m.id);
+    w.u32(m.id);
     w.u8(static_cast<uint8_t>(m.kind));
     w.u32(m.first);
     w.u16(m.max_count);
@@ -194,7 +188,7 @@ bool add_value(WireWriter& w, std::size_t count_at, uint16_t& count, int32_t a, 
     return w.ok();
 }
 void encode(WireWriter& w, const ReadFile& m) {
-    w.str(m.id);
+    w.u32(m.id);
     w.str(m.name);
     w.u64(m.offset);
     w.u16(m.max_len);
@@ -206,8 +200,8 @@ void encode(WireWriter& w, const FileData& m) {
     w.u16(static_cast<uint16_t>(m.data.size()));
     w.bytes(m.data);
 }
-void encode(WireWriter& w, const DeleteTake& m) { w.str(m.id); }
-void encode(WireWriter& w, const Deleted& m) { w.str(m.id); }
+void encode(WireWriter& w, const DeleteTake& m) { w.u32(m.id); }
+void encode(WireWriter& w, const Deleted& m) { w.u32(m.id); }
 void encode(WireWriter& w, const ConfigGet& m) { w.u16(m.first); }
 void encode(WireWriter& w, const ConfigEntry& m) {
     w.str(m.key);
@@ -229,14 +223,14 @@ void encode(WireWriter& w, const ConfigSetReply& m) {
 void encode(WireWriter& w, const Record& m) { w.u8(static_cast<uint8_t>(m.action)); }
 void encode(WireWriter& w, const RecordReply& m) {
     w.u8(static_cast<uint8_t>(m.state));
-    w.str(m.take_id);
+    w.u32(m.take_id);
 }
 void encode(WireWriter& w, const Subscribe& m) { w.u16(m.lease_ms); }
 void encode(WireWriter& w, const Subscribed& m) { w.u16(m.lease_ms); }
 void encode(WireWriter& w, const Live& m) {
     w.u32(m.seq);
     w.u8(static_cast<uint8_t>(m.state));
-    w.str(m.take_id);
+    w.u32(m.take_id);
     w.u32(m.frame);
     w.i32(m.speed_q8);
     w.i32(m.marker_x_q8);
@@ -284,7 +278,7 @@ bool decode(std::span<const uint8_t> p, Info& m) {
     m.storage_used_bytes = r.u64();
     m.storage_free_bytes = r.u64();
     m.uptime_ms = r.u64();
-    m.active_take = read_id(r);
+    m.active_take = r.u32();
     m.link_frames_ok = r.u32();
     m.link_frames_bad = r.u32();
     return r.done() && valid_state(state);
@@ -296,8 +290,8 @@ bool decode(std::span<const uint8_t> p, ListTakes& m) {
     return r.done();
 }
 bool decode_item(WireReader& r, TakeSummary& m) {
-    m.id = read_id(r);
-    m.start_unix_ms = r.i64();
+    m.id = r.u32();
+    m.time_utc = r.str();
     m.duration_ms = r.u32();
     m.frames = r.u32();
     m.dropped_frames = r.u32();
@@ -314,7 +308,7 @@ bool decode_item(WireReader& r, TakeSummary& m) {
     if (m.spark_count > kSparkPoints) r.fail();
     const auto spark = r.bytes(m.spark_count);
     for (std::size_t i = 0; i < spark.size(); ++i) m.spark[i] = spark[i];
-    return r.ok() && !m.id.empty();
+    return r.ok() && m.id != 0;
 }
 bool decode(std::span<const uint8_t> p, TakeList& m) {
     WireReader r(p);
@@ -324,8 +318,8 @@ bool decode(std::span<const uint8_t> p, TakeList& m) {
 }
 bool decode(std::span<const uint8_t> p, GetTake& m) {
     WireReader r(p);
-    m.id = read_id(r);
-    return r.done() && !m.id.empty();
+    m.id = r.u32();
+    return r.done() && m.id != 0;
 }
 bool decode_item(WireReader& r, FileEntry& m) {
     m.name = r.str();
@@ -344,12 +338,12 @@ bool decode(std::span<const uint8_t> p, TakeMeta& m) {
 }
 bool decode(std::span<const uint8_t> p, GetSeries& m) {
     WireReader r(p);
-    m.id = read_id(r);
+    m.id = r.u32();
     const uint8_t kind = r.u8();
     m.kind = static_cast<SeriesKind>(kind);
     m.first = r.u32();
     m.max_count = r.u16();
-    return r.done() && valid_kind(kind) && !m.id.empty();
+    return r.done() && valid_kind(kind) && m.id != 0;
 }
 bool decode(std::span<const uint8_t> p, Series& m) {
     WireReader r(p);
@@ -364,11 +358,11 @@ bool decode(std::span<const uint8_t> p, Series& m) {
 }
 bool decode(std::span<const uint8_t> p, ReadFile& m) {
     WireReader r(p);
-    m.id = read_id(r);
+    m.id = r.u32();
     m.name = r.str();
     m.offset = r.u64();
     m.max_len = r.u16();
-    return r.done() && !m.id.empty() && !m.name.empty();
+    return r.done() && m.id != 0 && !m.name.empty();
 }
 bool decode(std::span<const uint8_t> p, FileData& m) {
     WireReader r(p);
@@ -380,12 +374,12 @@ bool decode(std::span<const uint8_t> p, FileData& m) {
 }
 bool decode(std::span<const uint8_t> p, DeleteTake& m) {
     WireReader r(p);
-    m.id = read_id(r);
-    return r.done() && !m.id.empty();
+    m.id = r.u32();
+    return r.done() && m.id != 0;
 }
 bool decode(std::span<const uint8_t> p, Deleted& m) {
     WireReader r(p);
-    m.id = read_id(r);
+    m.id = r.u32();
     return r.done();
 }
 bool decode(std::span<const uint8_t> p, ConfigGet& m) {
@@ -427,7 +421,7 @@ bool decode(std::span<const uint8_t> p, RecordReply& m) {
     WireReader r(p);
     const uint8_t state = r.u8();
     m.state = static_cast<DeviceState>(state);
-    m.take_id = read_id(r);
+    m.take_id = r.u32();
     return r.done() && valid_state(state);
 }
 bool decode(std::span<const uint8_t> p, Subscribe& m) {
@@ -445,7 +439,7 @@ bool decode(std::span<const uint8_t> p, Live& m) {
     m.seq = r.u32();
     const uint8_t state = r.u8();
     m.state = static_cast<DeviceState>(state);
-    m.take_id = read_id(r);
+    m.take_id = r.u32();
     m.frame = r.u32();
     m.speed_q8 = r.i32();
     m.marker_x_q8 = r.i32();

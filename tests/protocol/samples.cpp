@@ -33,8 +33,8 @@ SampleFrame make_msg(std::string name, uint16_t id, const M& m) {
 proto::TakeSummary sample_take_summary(int which) {
     proto::TakeSummary s;
     if (which == 0) {
-        s.id = "take-0001";
-        s.start_unix_ms = 1735725600000;  // 2025-01-01T10:00:00Z
+        s.id = 41;
+        s.time_utc = "2025-01-01T10:00:00.250Z";
         s.duration_ms = 4000;
         s.frames = 120;
         s.dropped_frames = 0;
@@ -51,8 +51,8 @@ proto::TakeSummary sample_take_summary(int which) {
         const uint8_t spark[8] = {0, 10, 80, 200, 255, 160, 40, 0};
         for (int i = 0; i < 8; ++i) s.spark[std::size_t(i)] = spark[i];
     } else {
-        s.id = "take-0002";
-        s.start_unix_ms = 0;  // clock not set
+        s.id = 42;
+        s.time_utc = "";  // clock not set
         s.duration_ms = 1500;
         s.frames = 45;
         s.dropped_frames = 2;
@@ -88,7 +88,7 @@ std::vector<SampleFrame> sample_frames() {
         m.storage_used_bytes = 3456789;
         m.storage_free_bytes = 1000000000;
         m.uptime_ms = 61000;
-        m.active_take = "take-0003";
+        m.active_take = 43;
         m.link_frames_ok = 17;
         m.link_frames_bad = 1;
         out.push_back(make_msg("info", 2, m));
@@ -100,7 +100,7 @@ std::vector<SampleFrame> sample_frames() {
         items.add(sample_take_summary(0));
         items.add(sample_take_summary(1));
     }));
-    out.push_back(make_msg("get_take", 4, proto::GetTake{"take-0001"}));
+    out.push_back(make_msg("get_take", 4, proto::GetTake{41}));
     out.push_back(make("take_meta", proto::MsgType::kTakeMeta, 4, [](proto::WireWriter& w) {
         proto::TakeMeta m;
         m.summary = sample_take_summary(0);
@@ -114,7 +114,7 @@ std::vector<SampleFrame> sample_frames() {
         files.add(proto::FileEntry{"frames.y4m", 2880554, 0xDEADBEEFu});
     }));
     out.push_back(make_msg("get_series_speed", 5,
-                           proto::GetSeries{"take-0001", proto::SeriesKind::kSpeed, 0, 1000}));
+                           proto::GetSeries{41, proto::SeriesKind::kSpeed, 0, 1000}));
     out.push_back(make("series_speed", proto::MsgType::kSeries, 5, [](proto::WireWriter& w) {
         proto::Series head;
         head.kind = proto::SeriesKind::kSpeed;
@@ -125,7 +125,7 @@ std::vector<SampleFrame> sample_frames() {
         for (int32_t v : sample_speed_q8()) proto::add_value(w, proto::kSeriesCountOffset, count, v);
     }));
     out.push_back(make_msg("get_series_marker", 6,
-                           proto::GetSeries{"take-0001", proto::SeriesKind::kMarker, 100, 2}));
+                           proto::GetSeries{41, proto::SeriesKind::kMarker, 100, 2}));
     out.push_back(make("series_marker", proto::MsgType::kSeries, 6, [](proto::WireWriter& w) {
         proto::Series head;
         head.kind = proto::SeriesKind::kMarker;
@@ -147,13 +147,13 @@ std::vector<SampleFrame> sample_frames() {
         proto::add_value(w, proto::kSeriesCountOffset, count, 1 << 29);
         proto::add_value(w, proto::kSeriesCountOffset, count, 1 << 28);
     }));
-    out.push_back(make_msg("read_file", 8, proto::ReadFile{"take-0001", "frames.y4m", 65536, 1024}));
+    out.push_back(make_msg("read_file", 8, proto::ReadFile{41, "frames.y4m", 65536, 1024}));
     {
         static const uint8_t data[] = {'F', 'R', 'A', 'M', 'E', '\n', 0x00, 0x10, 0x80, 0xFF};
         out.push_back(make_msg("file_data", 8, proto::FileData{2880554, 65536, data}));
     }
-    out.push_back(make_msg("delete_take", 9, proto::DeleteTake{"take-0002"}));
-    out.push_back(make_msg("deleted", 9, proto::Deleted{"take-0002"}));
+    out.push_back(make_msg("delete_take", 9, proto::DeleteTake{42}));
+    out.push_back(make_msg("deleted", 9, proto::Deleted{42}));
     out.push_back(make_msg("config_get", 10, proto::ConfigGet{0}));
     out.push_back(make("config", proto::MsgType::kConfig, 10, [](proto::WireWriter& w) {
         proto::encode_head(w, proto::Config{2, 0, {}});
@@ -165,14 +165,14 @@ std::vector<SampleFrame> sample_frames() {
     out.push_back(make_msg("config_set_reply", 11, proto::ConfigSetReply{"fps", "60"}));
     out.push_back(make_msg("record_start", 12, proto::Record{proto::RecordAction::kStart}));
     out.push_back(make_msg("record_reply", 12,
-                           proto::RecordReply{proto::DeviceState::kRecording, "take-0003"}));
+                           proto::RecordReply{proto::DeviceState::kRecording, 43}));
     out.push_back(make_msg("subscribe", 13, proto::Subscribe{2000}));
     out.push_back(make_msg("subscribed", 13, proto::Subscribed{2000}));
     out.push_back(make_msg("live", 13,
-                           proto::Live{7, proto::DeviceState::kRecording, "take-0003", 41, 512,
+                           proto::Live{7, proto::DeviceState::kRecording, 43, 41, 512,
                                        80 * 256, 60 * 256}));
     out.push_back(make_msg("error", 14,
-                           proto::ErrorReply{proto::ErrorCode::kNotFound, "no take 'take-0009'"}));
+                           proto::ErrorReply{proto::ErrorCode::kNotFound, "no take 49 on the device"}));
     return out;
 }
 

@@ -187,13 +187,13 @@ TEST(Messages, DecodedFieldsAreTheSamplesFields) {
         CHECK(proto::decode(d.payload, m));
         CHECK_EQUAL(2u, m.total);
         CHECK_EQUAL(2, m.takes.count);
-        std::vector<std::string> ids;
+        std::vector<uint32_t> ids;
         std::vector<uint8_t> flags;
         m.takes.for_each([&](const proto::TakeSummary& s) {
-            ids.emplace_back(s.id);
+            ids.push_back(s.id);
             flags.push_back(s.flags);
         });
-        CHECK(ids == (std::vector<std::string>{"take-0001", "take-0002"}));
+        CHECK(ids == (std::vector<uint32_t>{41, 42}));
         CHECK_EQUAL(proto::kTakeRejected, flags[1]);
     }
     {
@@ -224,7 +224,7 @@ TEST(Messages, OutOfRangeFieldsAreRefused) {
     }
     {
         proto::WireWriter w(buf);
-        w.str("take-0001");
+        w.u32(41);
         w.u8(9);  // no series kind 9
         w.u32(0);
         w.u16(1);
@@ -241,17 +241,15 @@ TEST(Messages, OutOfRangeFieldsAreRefused) {
         CHECK_FALSE(proto::decode(w.written(), m));
     }
     {
-        const std::string long_id(proto::kMaxTakeIdBytes + 1, 'x');
-        std::array<uint8_t, 128> big;
-        proto::WireWriter w(big);
-        w.str(long_id);
+        proto::WireWriter w(buf);
+        w.u32(0);  // take ids start at 1
         proto::GetTake m;
         CHECK_FALSE(proto::decode(w.written(), m));
     }
 }
 
 TEST(Messages, ListWriterStopsAtTheFrameSizeAndSaysHowMany) {
-    std::array<uint8_t, 180> small;  // room for two summaries (130 bytes), not three (194)
+    std::array<uint8_t, 180> small;  // room for two summaries (128 bytes), not three (203)
     proto::WireWriter w(small);
     proto::encode_head(w, proto::TakeList{3, 0, {}});
     proto::ListWriter list(w);

@@ -18,7 +18,6 @@
 namespace easecam::protocol {
 
 inline constexpr uint16_t kProtocolVersion = 1;
-inline constexpr std::size_t kMaxTakeIdBytes = 64;
 inline constexpr std::size_t kSparkPoints = 24;     // speed sparkline points per take summary
 inline constexpr int32_t kUndefinedSpeed = std::numeric_limits<int32_t>::min();
 
@@ -123,7 +122,7 @@ struct Info {
     uint64_t storage_used_bytes = 0;
     uint64_t storage_free_bytes = 0;
     uint64_t uptime_ms = 0;
-    std::string_view active_take;  // the take being recorded or analysed, else empty
+    uint32_t active_take = 0;      // the take being recorded or analysed, else 0
     uint32_t link_frames_ok = 0;   // frames the device received intact ...
     uint32_t link_frames_bad = 0;  // ... and damaged (CRC, COBS, size)
 };
@@ -133,8 +132,8 @@ struct ListTakes {
     uint16_t max_count = 0xFFFF;
 };
 struct TakeSummary {
-    std::string_view id;
-    int64_t start_unix_ms = 0;  // 0 when the device's clock was not set
+    uint32_t id = 0;            // take id (docs/take-store.md: folder take-%06u), never 0
+    std::string_view time_utc;  // start, "2025-01-01T10:00:00.000Z"; empty when unknown
     uint32_t duration_ms = 0;
     uint32_t frames = 0;
     uint32_t dropped_frames = 0;
@@ -157,7 +156,7 @@ struct TakeList {
 };
 
 struct GetTake {
-    std::string_view id;
+    uint32_t id = 0;
 };
 struct FileEntry {
     std::string_view name;  // e.g. "analysis.json", "frames.y4m"
@@ -174,7 +173,7 @@ struct TakeMeta {
 };
 
 struct GetSeries {
-    std::string_view id;
+    uint32_t id = 0;
     SeriesKind kind = SeriesKind::kSpeed;
     uint32_t first = 0;
     uint16_t max_count = 0xFFFF;
@@ -191,7 +190,7 @@ struct Series {
 };
 
 struct ReadFile {
-    std::string_view id;
+    uint32_t id = 0;
     std::string_view name;
     uint64_t offset = 0;
     uint16_t max_len = 0;
@@ -203,10 +202,10 @@ struct FileData {
 };
 
 struct DeleteTake {
-    std::string_view id;
+    uint32_t id = 0;
 };
 struct Deleted {
-    std::string_view id;
+    uint32_t id = 0;
 };
 
 struct ConfigGet {
@@ -236,7 +235,7 @@ struct Record {
 };
 struct RecordReply {
     DeviceState state = DeviceState::kIdle;
-    std::string_view take_id;  // the take started or stopped
+    uint32_t take_id = 0;  // the take started or stopped (0: none)
 };
 
 struct Subscribe {
@@ -249,7 +248,7 @@ struct Subscribed {
 struct Live {
     uint32_t seq = 0;  // counts every LIVE sent, so the host sees losses
     DeviceState state = DeviceState::kIdle;
-    std::string_view take_id;
+    uint32_t take_id = 0;
     uint32_t frame = 0;           // frame index in the take
     int32_t speed_q8 = kUndefinedSpeed;
     int32_t marker_x_q8 = 0;
