@@ -33,6 +33,12 @@ easecam_add_test(algo_unit_tests
   LIBS easecam_algo easecam_test_support
   LABELS unit algo)
 
+# --- firmware helper: take store, hal backends, easecamd (issue 3) ---
+easecam_add_test(store_tests
+  SOURCES firmware/test_take_store.cpp
+  LIBS easecam_common easecam_test_support
+  LABELS unit)
+
 # Protocol (issue 4): the shared codec against tests/protocol/vectors.txt.
 add_library(easecam_protocol_samples STATIC protocol/samples.cpp)
 target_include_directories(easecam_protocol_samples PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
