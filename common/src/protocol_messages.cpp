@@ -50,6 +50,7 @@ const char* msg_type_name(uint8_t type) {
 
 const char* error_code_name(ErrorCode code) {
     switch (code) {
+        case ErrorCode::kOk: return "ok";
         case ErrorCode::kBadRequest: return "bad request";
         case ErrorCode::kUnknownType: return "unknown request";
         case ErrorCode::kNeedHello: return "hello needed";

@@ -1,5 +1,6 @@
 #include "protocol/samples.h"
 
+#include <algorithm>
 #include <array>
 #include <fstream>
 #include <sstream>
@@ -72,17 +73,45 @@ std::vector<int32_t> sample_speed_q8() {
     return {proto::kUndefinedSpeed, proto::kUndefinedSpeed, 88, 92, 400, 1024, 300, 91};
 }
 
+std::vector<int32_t> sample_marker_q8() {
+    std::vector<int32_t> xy;
+    for (int t = 0; t < 120; ++t) {
+        xy.push_back((40 + t / 3) * 256);
+        xy.push_back(60 * 256);
+    }
+    xy[200] = 80 * 256;
+    xy[201] = 60 * 256;
+    xy[202] = 81 * 256 + 128;
+    xy[203] = 59 * 256 - 64;
+    return xy;
+}
+
+std::vector<int32_t> sample_timing_q30() { return {1 << 28, 1 << 29, 1 << 28}; }
+
+std::vector<uint8_t> sample_frames_file() {
+    std::vector<uint8_t> f(65546);
+    for (std::size_t i = 0; i < f.size(); ++i) f[i] = static_cast<uint8_t>(i * 7 + 3);
+    const uint8_t tail[] = {'F', 'R', 'A', 'M', 'E', '\n', 0x00, 0x10, 0x80, 0xFF};
+    std::copy(std::begin(tail), std::end(tail), f.end() - 10);
+    return f;
+}
+
+std::vector<proto::ConfigEntry> sample_config() {
+    return {{"fps", "30", "camera frame rate, Hz (10..120)"},
+            {"keep_frames", "true", "store each take's frames"}};
+}
+
 std::vector<SampleFrame> sample_frames() {
     std::vector<SampleFrame> out;
     out.push_back(make_msg("hello", 1, proto::Hello{}));
     out.push_back(make_msg("hello_reply", 1,
-                           proto::HelloReply{1, 4096, "0.1.0", "EC-000042", "easecam-sim"}));
+                           proto::HelloReply{1, 4096, kSampleFirmware, kSampleSerial, kSampleModel}));
     out.push_back(make_msg("get_info", 2, proto::GetInfo{}));
     {
         proto::Info m;
-        m.firmware_version = "0.1.0";
-        m.serial = "EC-000042";
-        m.model = "easecam-sim";
+        m.firmware_version = kSampleFirmware;
+        m.serial = kSampleSerial;
+        m.model = kSampleModel;
         m.state = proto::DeviceState::kRecording;
         m.take_count = 2;
         m.storage_used_bytes = 3456789;
@@ -111,7 +140,7 @@ std::vector<SampleFrame> sample_frames() {
         proto::encode_head(w, m);
         proto::ListWriter files(w);
         files.add(proto::FileEntry{"analysis.json", 5123, 0x1234ABCDu});
-        files.add(proto::FileEntry{"frames.y4m", 2880554, 0xDEADBEEFu});
+        files.add(proto::FileEntry{"frames.y4m", 65546, 0xDEADBEEFu});
     }));
     out.push_back(make_msg("get_series_speed", 5,
                            proto::GetSeries{41, proto::SeriesKind::kSpeed, 0, 1000}));
@@ -133,8 +162,9 @@ std::vector<SampleFrame> sample_frames() {
         head.first = 100;
         proto::encode_head(w, head);
         uint16_t count = 0;
-        proto::add_value(w, proto::kSeriesCountOffset, count, 80 * 256, 60 * 256);
-        proto::add_value(w, proto::kSeriesCountOffset, count, 81 * 256 + 128, 59 * 256 - 64);
+        const auto xy = sample_marker_q8();
+        for (std::size_t t = 100; t < 102; ++t)
+            proto::add_value(w, proto::kSeriesCountOffset, count, xy[2 * t], xy[2 * t + 1]);
     }));
     out.push_back(make("series_timing", proto::MsgType::kSeries, 7, [](proto::WireWriter& w) {
         proto::Series head;
@@ -143,14 +173,13 @@ std::vector<SampleFrame> sample_frames() {
         head.first = 0;
         proto::encode_head(w, head);
         uint16_t count = 0;
-        proto::add_value(w, proto::kSeriesCountOffset, count, 1 << 28);
-        proto::add_value(w, proto::kSeriesCountOffset, count, 1 << 29);
-        proto::add_value(w, proto::kSeriesCountOffset, count, 1 << 28);
+        for (int32_t v : sample_timing_q30()) proto::add_value(w, proto::kSeriesCountOffset, count, v);
     }));
     out.push_back(make_msg("read_file", 8, proto::ReadFile{41, "frames.y4m", 65536, 1024}));
     {
-        static const uint8_t data[] = {'F', 'R', 'A', 'M', 'E', '\n', 0x00, 0x10, 0x80, 0xFF};
-        out.push_back(make_msg("file_data", 8, proto::FileData{2880554, 65536, data}));
+        const auto file = sample_frames_file();
+        const std::span<const uint8_t> tail(file.data() + 65536, 10);  // the last 10 bytes
+        out.push_back(make_msg("file_data", 8, proto::FileData{65546, 65536, tail}));
     }
     out.push_back(make_msg("delete_take", 9, proto::DeleteTake{42}));
     out.push_back(make_msg("deleted", 9, proto::Deleted{42}));
@@ -158,8 +187,7 @@ std::vector<SampleFrame> sample_frames() {
     out.push_back(make("config", proto::MsgType::kConfig, 10, [](proto::WireWriter& w) {
         proto::encode_head(w, proto::Config{2, 0, {}});
         proto::ListWriter entries(w);
-        entries.add(proto::ConfigEntry{"fps", "30", "camera frame rate, Hz (10..120)"});
-        entries.add(proto::ConfigEntry{"keep_frames", "true", "store each take's frames"});
+        for (const auto& e : sample_config()) entries.add(e);
     }));
     out.push_back(make_msg("config_set", 11, proto::ConfigSet{"fps", "60"}));
     out.push_back(make_msg("config_set_reply", 11, proto::ConfigSetReply{"fps", "60"}));

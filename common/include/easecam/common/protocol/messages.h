@@ -53,6 +53,7 @@ constexpr uint8_t type_code(MsgType t) { return static_cast<uint8_t>(t); }
 const char* msg_type_name(uint8_t type);
 
 enum class ErrorCode : uint16_t {
+    kOk = 0,            // not an error (never sent): what device-side calls return on success
     kBadRequest = 1,    // the payload did not decode
     kUnknownType = 2,   // no such request
     kNeedHello = 3,     // HELLO must come first (also after the device restarted)
