@@ -3,13 +3,15 @@
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(Eigen3 REQUIRED NO_MODULE)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(LIBSERIALPORT REQUIRED IMPORTED_TARGET libserialport)
 
 file(GLOB EASECAM_HOST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 list(REMOVE_ITEM EASECAM_HOST_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/src/main.cpp)
 add_library(easecam_host STATIC ${EASECAM_HOST_SOURCES} ${CMAKE_CURRENT_SOURCE_DIR}/src/commands.h)
 target_include_directories(easecam_host PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(easecam_host PUBLIC easecam_common easecam_algo CLI11::CLI11
-                      nlohmann_json::nlohmann_json Eigen3::Eigen)
+                      nlohmann_json::nlohmann_json Eigen3::Eigen PkgConfig::LIBSERIALPORT)
 easecam_target_warnings(easecam_host)
 
 add_executable(easecam src/main.cpp)

@@ -2,7 +2,7 @@
 # Installs every Debian package easecam needs to build, test and run.
 # Usage: scripts/install-deps.sh [--with-interop] [--with-opencv] [--with-cross]
 #   default:        compiler, CMake, CppUTest, Eigen, CLI11, nlohmann-json, fmt, aarch64 g++,
-#                   zlib, and the firmware's hardware libraries (libgpiod, libcamera, libsystemd)
+#                   zlib, libserialport (host tool), and the firmware's hardware libraries (libgpiod, libcamera, libsystemd)
 #   --with-opencv:  Debian's OpenCV (the benchmark's and evaluation's peer)
 #   --with-interop: readers that check exported files (Blender, assimp, Node for gltf-validator)
 #   --all:          everything above
@@ -10,7 +10,7 @@
 set -euo pipefail
 
 base=(build-essential cmake ninja-build pkg-config git
-      libcpputest-dev libeigen3-dev libcli11-dev nlohmann-json3-dev libfmt-dev
+      libcpputest-dev libeigen3-dev libcli11-dev nlohmann-json3-dev libfmt-dev libserialport-dev
       g++-aarch64-linux-gnu binutils-aarch64-linux-gnu
       zlib1g-dev libgpiod-dev libcamera-dev libsystemd-dev)
 opencv=(libopencv-dev)

@@ -58,3 +58,7 @@ easecam_add_test(protocol_device_tests
   SOURCES protocol/test_link_server.cpp protocol/fake_device.cpp
   LIBS easecam_link_server easecam_protocol_samples easecam_common
   LABELS unit protocol)
+easecam_add_test(protocol_host_tests
+  SOURCES protocol/test_host_link.cpp protocol/fake_device.cpp protocol/memory_link.cpp protocol/take_fixture.cpp
+  LIBS easecam_host easecam_link_server easecam_protocol_samples easecam_test_support easecam_common
+  LABELS unit protocol)

@@ -122,7 +122,7 @@ std::vector<SampleFrame> sample_frames() {
         m.link_frames_bad = 1;
         out.push_back(make_msg("info", 2, m));
     }
-    out.push_back(make_msg("list_takes", 3, proto::ListTakes{0, 50}));
+    out.push_back(make_msg("list_takes", 3, proto::ListTakes{0, 0xFFFF}));
     out.push_back(make("take_list", proto::MsgType::kTakeList, 3, [](proto::WireWriter& w) {
         proto::encode_head(w, proto::TakeList{2, 0, {}});
         proto::ListWriter items(w);
@@ -143,7 +143,7 @@ std::vector<SampleFrame> sample_frames() {
         files.add(proto::FileEntry{"frames.y4m", 65546, 0xDEADBEEFu});
     }));
     out.push_back(make_msg("get_series_speed", 5,
-                           proto::GetSeries{41, proto::SeriesKind::kSpeed, 0, 1000}));
+                           proto::GetSeries{41, proto::SeriesKind::kSpeed, 0, 0xFFFF}));
     out.push_back(make("series_speed", proto::MsgType::kSeries, 5, [](proto::WireWriter& w) {
         proto::Series head;
         head.kind = proto::SeriesKind::kSpeed;

@@ -1,0 +1,81 @@
+// The operator's take library: a take store (docs/take-store.md) on the PC that `easecam pull`
+// fills from the appliance. A pull downloads each file by offset into LIBRARY/partial/ (so a
+// broken transfer resumes where it stopped, even in the next run), checks its size and CRC-32
+// against what the device reported, then imports the take with the store's own writer (same
+// folder, same MANIFEST as on the device) and verifies it once more.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "easecam/common/expected.h"
+#include "easecam/common/take_store.h"
+#include "link_client.h"
+
+namespace easecam::host {
+
+struct PullProgress {
+    uint32_t take_id = 0;
+    std::string file;
+    uint64_t file_done = 0;
+    uint64_t file_size = 0;
+    uint64_t bytes_done = 0;   // this run, all takes
+    uint64_t bytes_total = 0;  // this run, all takes (what is still to fetch)
+    std::size_t take_index = 0;
+    std::size_t take_count = 0;
+};
+
+struct PullOptions {
+    bool frames = false;            // also frames.y4m
+    bool include_rejected = false;  // --all: takes the designer rejected too
+    std::vector<uint32_t> ids;      // only these (empty: every take on the device)
+    std::function<void(const PullProgress&)> progress;
+    std::function<void(const std::string&)> note;  // one line per take done, or per repair
+};
+
+struct PullReport {
+    std::vector<uint32_t> pulled;       // new in the library, or updated
+    std::vector<uint32_t> repaired;     // the local copy was corrupt and was pulled again
+    std::vector<uint32_t> up_to_date;
+    std::vector<uint32_t> skipped_rejected;
+    uint64_t bytes = 0;                 // file bytes fetched this run
+};
+
+// Why a local copy needs work (or does not).
+struct LocalCheck {
+    enum class State { kMissing, kComplete, kNeedsFiles, kCorrupt, kDifferentTake };
+    State state = State::kMissing;
+    std::vector<std::string> fetch;  // files to fetch
+    std::string why;                 // for kCorrupt / kDifferentTake
+};
+
+class TakeLibrary {
+public:
+    // Opens (creating if needed) the library at `dir`; fails if another easecam holds it.
+    static Expected<TakeLibrary> open(const std::string& dir);
+
+    const std::string& dir() const { return dir_; }
+    store::TakeStore& store() { return store_; }
+    LocalCheck check(const TakeDetails& remote, bool want_frames) const;
+    Expected<PullReport> pull(Client& client, const PullOptions& options);
+
+private:
+    explicit TakeLibrary(std::string dir, store::TakeStore store) : dir_(std::move(dir)), store_(std::move(store)) {}
+    Status fetch_file(Client& client, const TakeDetails& remote, const RemoteFile& file, PullProgress& progress,
+                      const PullOptions& options, uint64_t& fetched);
+    Status install(const TakeDetails& remote, const LocalCheck& local);
+    std::string partial_dir(uint32_t id) const;
+
+    std::string dir_;
+    store::TakeStore store_;
+    uint16_t chunk_ = 2048;  // adapts: halves after a retry, doubles after a run of clean reads
+    int clean_reads_ = 0;
+};
+
+// Where a library take lives, and whether it is there complete (for `easecam list`).
+bool library_has_take(const std::string& library_dir, uint32_t id);
+
+}  // namespace easecam::host
