@@ -17,5 +17,14 @@ struct CommandResult {
 };
 
 void register_extract(CLI::App& app, CommandResult& result);
+// The appliance over the USB link (issue 4; docs/cli.md).
+void register_devices(CLI::App& app, CommandResult& result);
+void register_info(CLI::App& app, CommandResult& result);
+void register_list(CLI::App& app, CommandResult& result);
+void register_pull(CLI::App& app, CommandResult& result);
+void register_rm(CLI::App& app, CommandResult& result);
+void register_record(CLI::App& app, CommandResult& result);
+void register_watch(CLI::App& app, CommandResult& result);
+void register_config(CLI::App& app, CommandResult& result);
 
 }  // namespace easecam::host

@@ -9,6 +9,14 @@ int main(int argc, char** argv) {
     app.set_version_flag("--version", EASECAM_VERSION);
     easecam::host::CommandResult result;
     easecam::host::register_extract(app, result);
+    easecam::host::register_devices(app, result);
+    easecam::host::register_info(app, result);
+    easecam::host::register_list(app, result);
+    easecam::host::register_pull(app, result);
+    easecam::host::register_rm(app, result);
+    easecam::host::register_record(app, result);
+    easecam::host::register_watch(app, result);
+    easecam::host::register_config(app, result);
     try {
         app.parse(argc, argv);
     } catch (const CLI::CallForHelp& e) {

@@ -1,0 +1,71 @@
+// easecam rm: deletes takes on the appliance, only once the library holds them (or --force).
+#include <cstdio>
+#include <memory>
+
+#include "commands.h"
+#include "easecam/common/take_store.h"
+#include "host_paths.h"
+#include "link_options.h"
+#include "take_library.h"
+
+namespace easecam::host {
+
+namespace {
+
+struct RmArgs {
+    LinkOptions link;
+    std::string library;
+    bool force = false;
+    std::vector<std::string> ids;
+};
+
+int run_rm(const RmArgs& args) {
+    auto ids = parse_take_ids(args.ids);
+    if (!ids) return report_error("rm", ids.error().message, kExitUsage);
+    auto c = connect_device(args.link, "rm");
+    if (!c) return report_error("rm", c.error().message);
+    std::optional<TakeLibrary> library;
+    if (!args.force) {
+        auto lib = TakeLibrary::open(args.library.empty() ? default_library_dir() : args.library);
+        if (!lib) return report_error("rm", lib.error().message);
+        library.emplace(std::move(lib.value()));
+    }
+    int failed = 0;
+    for (uint32_t id : *ids) {
+        const std::string name = store::take_dir_name(id);
+        if (library) {
+            auto remote = c->client->take(id);
+            if (!remote) {
+                failed += report_error("rm", name + ": " + remote.error().message) != 0;
+                continue;
+            }
+            // Everything the device has of the take, frames included, must be safe in the library.
+            const LocalCheck local = library->check(*remote, true);
+            if (local.state != LocalCheck::State::kComplete) {
+                failed += report_error("rm", name + " is not complete in " + library->dir() + " (pull it with `easecam pull --frames " +
+                                                 std::to_string(id) + "`), or use --force") != 0;
+                continue;
+            }
+        }
+        if (Status s = c->client->delete_take(id); !s) {
+            failed += report_error("rm", name + ": " + s.error().message) != 0;
+            continue;
+        }
+        std::printf("deleted %s from the appliance\n", name.c_str());
+    }
+    return failed ? kExitFailure : kExitOk;
+}
+
+}  // namespace
+
+void register_rm(CLI::App& app, CommandResult& result) {
+    auto args = std::make_shared<RmArgs>();
+    CLI::App* cmd = app.add_subcommand("rm", "Delete takes on the appliance (only those already safe in the library)");
+    add_link_options(*cmd, args->link);
+    cmd->add_option("ID", args->ids, "Takes to delete (42 or take-000042)")->required();
+    cmd->add_option("-o,--library", args->library, "Library that must hold the takes (default: see docs/cli.md)");
+    cmd->add_flag("-f,--force", args->force, "Delete even takes the library does not hold");
+    cmd->callback([args, &result] { result.exit_code = run_rm(*args); });
+}
+
+}  // namespace easecam::host
