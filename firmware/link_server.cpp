@@ -20,7 +20,7 @@ void ErrorText::set(const char* format, ...) {
     len_ = n < 0 ? 0 : std::min(static_cast<std::size_t>(n), buf_.size() - 1);
 }
 
-LinkServer::LinkServer(const DeviceIdentity& identity, DeviceControl& control, TakeCatalog& catalog,
+LinkServer::LinkServer(const DeviceIdentity& identity, LinkControl& control, TakeCatalog& catalog,
                        ByteSink& sink)
     : identity_(identity), control_(control), catalog_(catalog), sink_(sink) {}
 

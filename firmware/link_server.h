@@ -53,7 +53,7 @@ protected:
 };
 
 // The firmware's state and controls, implemented by the event loop.
-class DeviceControl {
+class LinkControl {
 public:
     virtual protocol::DeviceState state() const = 0;
     virtual uint32_t active_take() const = 0;  // the take being recorded or analysed, 0 = none
@@ -70,7 +70,7 @@ public:
                                        ErrorText& why) = 0;
 
 protected:
-    ~DeviceControl() = default;
+    ~LinkControl() = default;
 };
 
 // One take as the link shows it; the views stay valid until the catalog is refreshed.
@@ -128,7 +128,7 @@ public:
     static constexpr uint16_t kMaxLeaseMs = 10000;
     static constexpr uint64_t kHeartbeatMs = 1000;
 
-    LinkServer(const DeviceIdentity& identity, DeviceControl& control, TakeCatalog& catalog, ByteSink& sink);
+    LinkServer(const DeviceIdentity& identity, LinkControl& control, TakeCatalog& catalog, ByteSink& sink);
 
     void on_bytes(std::span<const uint8_t> bytes, uint64_t now_ms);
     void poll(uint64_t now_ms);
@@ -162,7 +162,7 @@ private:
     void send_live(const LiveSample& sample, protocol::DeviceState state, uint64_t now_ms);
 
     DeviceIdentity identity_;
-    DeviceControl& control_;
+    LinkControl& control_;
     TakeCatalog& catalog_;
     ByteSink& sink_;
     protocol::FrameReceiver rx_;

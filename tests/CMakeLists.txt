@@ -54,6 +54,15 @@ easecam_add_test(store_tests
   SOURCES firmware/test_take_store.cpp
   LIBS easecam_common easecam_test_support
   LABELS unit)
+easecam_add_test(hal_tests
+  SOURCES hal/test_v4l2.cpp hal/test_gpio.cpp hal/test_sim_backends.cpp hal/test_libcamera.cpp
+  LIBS easecam_hal easecam_common easecam_test_support
+  LABELS unit)
+easecam_add_test(firmware_tests
+  SOURCES firmware/test_config.cpp firmware/test_take_machine.cpp firmware/test_frame_path.cpp
+  LIBS easecam_firmware easecam_test_support
+  LABELS unit)
+target_compile_definitions(firmware_tests PRIVATE EASECAM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 
 # Protocol (issue 4): the shared codec against tests/protocol/vectors.txt.
 add_library(easecam_protocol_samples STATIC protocol/samples.cpp)

@@ -17,6 +17,7 @@ struct CommandResult {
 };
 
 void register_extract(CLI::App& app, CommandResult& result);
+void register_show(CLI::App& app, CommandResult& result);
 // The appliance over the USB link (issue 4; docs/cli.md).
 void register_devices(CLI::App& app, CommandResult& result);
 void register_info(CLI::App& app, CommandResult& result);

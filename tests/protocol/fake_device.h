@@ -1,4 +1,4 @@
-// A device built from the sample messages (samples.h): DeviceControl and TakeCatalog that hold
+// A device built from the sample messages (samples.h): LinkControl and TakeCatalog that hold
 // exactly the data behind tests/protocol/vectors.txt, and a sink that keeps what was sent.
 // Used by the device-side vector tests and, through an in-process link, by host-side tests.
 #pragma once
@@ -12,7 +12,7 @@
 
 namespace easecam::test {
 
-class FakeControl final : public firmware::DeviceControl {
+class FakeControl final : public firmware::LinkControl {
 public:
     protocol::DeviceState state_now = protocol::DeviceState::kRecording;
     uint32_t active = 43;
