@@ -84,6 +84,11 @@ easecam_add_test(protocol_device_tests
   LIBS easecam_link_server easecam_protocol_samples easecam_common
   LABELS unit protocol)
 easecam_add_test(protocol_host_tests
-  SOURCES protocol/test_host_link.cpp protocol/fake_device.cpp protocol/memory_link.cpp protocol/take_fixture.cpp
+  SOURCES protocol/test_host_link.cpp protocol/fake_device.cpp protocol/memory_link.cpp protocol/byte_faults.cpp
+          protocol/take_fixture.cpp
   LIBS easecam_host easecam_link_server easecam_protocol_samples easecam_test_support easecam_common
   LABELS unit protocol)
+add_executable(easecam_fault_relay protocol/fault_relay.cpp protocol/byte_faults.cpp)
+target_include_directories(easecam_fault_relay PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(easecam_fault_relay PRIVATE easecam_hal easecam_common CLI11::CLI11)
+easecam_target_warnings(easecam_fault_relay)

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <chrono>
+#include <cmath>
 #include <random>
 
 namespace easecam::host {
@@ -76,7 +77,9 @@ Expected<Client::Reply> Client::attempt_all(MsgType type, const std::vector<uint
     std::vector<uint8_t> wire(proto::kMaxWireBytes);
     wire.resize(proto::encode_frame(proto::type_code(type), id, payload, wire));
     if (wire.empty()) return make_error(std::string("request ") + proto::msg_type_name(proto::type_code(type)) + " too large");
-    const int timeout = is_slow(type) ? options_.slow_timeout_ms : options_.timeout_ms;
+    const bool slow = is_slow(type);
+    // Retransmission timeout from the measured round trip (RFC 6298's estimator).
+    const double rto = srtt_ms_ < 0 ? options_.timeout_ms : srtt_ms_ + std::max(4 * rttvar_ms_, 10.0);
     const uint8_t want = proto::reply_type(type);
     ++counters_.requests;
     std::array<uint8_t, 8192> buf;
@@ -89,8 +92,15 @@ Expected<Client::Reply> Client::attempt_all(MsgType type, const std::vector<uint
             trace("resend " + std::string(proto::msg_type_name(proto::type_code(type))) + " id " + std::to_string(id) +
                   " (attempt " + std::to_string(attempt + 1) + ")");
         }
-        if (Status s = link_.write(wire); !s) return s.error();
-        const int64_t deadline = now_ms() + timeout;
+        if (Status s = link_.write(wire); !s) {
+            last_failure_ = Failure::kLinkLost;
+            return s.error();
+        }
+        const int timeout = slow ? options_.slow_timeout_ms
+                                 : static_cast<int>(std::clamp(rto * double(1 << std::min(attempt, 10)),
+                                                               double(options_.min_timeout_ms), double(options_.timeout_ms)));
+        const int64_t sent_at = now_ms();
+        const int64_t deadline = sent_at + timeout;
         std::optional<Reply> answer;
         bool bad_frame = false;
         while (!answer && !bad_frame) {
@@ -101,7 +111,10 @@ Expected<Client::Reply> Client::attempt_all(MsgType type, const std::vector<uint
                 break;
             }
             auto n = link_.read(buf, static_cast<int>(left));
-            if (!n) return n.error();
+            if (!n) {
+                last_failure_ = Failure::kLinkLost;
+                return n.error();
+            }
             rx_.feed(
                 std::span<const uint8_t>(buf.data(), *n),
                 [&](const proto::Frame& f) {
@@ -124,8 +137,22 @@ Expected<Client::Reply> Client::attempt_all(MsgType type, const std::vector<uint
                     trace(std::string("damaged frame: ") + proto::frame_error_text(e));
                 });
         }
-        if (answer) return std::move(*answer);
+        if (answer) {
+            if (attempt == 0 && !slow) {  // Karn: only unambiguous samples
+                const double sample = double(now_ms() - sent_at);
+                if (srtt_ms_ < 0) {
+                    srtt_ms_ = sample;
+                    rttvar_ms_ = sample / 2;
+                } else {
+                    rttvar_ms_ = 0.75 * rttvar_ms_ + 0.25 * std::abs(srtt_ms_ - sample);
+                    srtt_ms_ = 0.875 * srtt_ms_ + 0.125 * sample;
+                }
+                counters_.srtt_ms = srtt_ms_;
+            }
+            return std::move(*answer);
+        }
     }
+    last_failure_ = Failure::kNoAnswer;
     return make_error("no answer from " + link_.name() + " to " + proto::msg_type_name(proto::type_code(type)) + " after " +
                       std::to_string(options_.retries + 1) + " attempts (" + std::to_string(timeouts) + " timeouts, " +
                       std::to_string(damaged) + " damaged frames)");
@@ -139,8 +166,10 @@ Expected<Client::Reply> Client::call(MsgType type, const std::vector<uint8_t>& p
         if (!r) return r;
         if (r->type != proto::type_code(MsgType::kError)) {
             last_code_ = proto::ErrorCode::kOk;
+            last_failure_ = Failure::kNone;
             return r;
         }
+        last_failure_ = Failure::kRefused;
         proto::ErrorReply e;
         if (!proto::decode(r->payload, e)) return bad_reply(type);
         last_code_ = e.code;

@@ -20,7 +20,11 @@
 namespace easecam::host {
 
 struct ClientOptions {
-    int timeout_ms = 500;         // per attempt, for quick requests
+    // Per attempt, for quick requests: at most this long. Once answers have come, an attempt
+    // waits a few round trips (doubling on each retry, TCP-style), so a lost frame costs
+    // milliseconds, not the whole timeout; the device answers early repeats from its cache.
+    int timeout_ms = 500;
+    int min_timeout_ms = 20;
     int slow_timeout_ms = 5000;   // per attempt, for requests that touch the device's storage
     int retries = 6;              // attempts after the first
     uint16_t first_request_id = 0;  // 0: start at a random id (a new session never reuses ids)
@@ -35,6 +39,7 @@ struct LinkCounters {
     uint32_t bad_frames = 0;   // damaged frames received
     uint32_t stale = 0;        // answers to an earlier attempt or request, dropped
     uint32_t hellos = 0;
+    double srtt_ms = 0;        // smoothed round trip of answered requests
 };
 
 struct DeviceHello {
@@ -133,6 +138,9 @@ public:
     protocol::ErrorCode last_error_code() const { return last_code_; }
     // Attempts the last request took (1 = answered the first time).
     int last_attempts() const { return last_attempts_; }
+    // How the last request failed.
+    enum class Failure { kNone, kRefused, kNoAnswer, kLinkLost };
+    Failure last_failure() const { return last_failure_; }
     const LinkCounters& counters() const { return counters_; }
     ByteLink& link() { return link_; }
 
@@ -157,6 +165,9 @@ private:
     uint16_t request_id_;
     protocol::ErrorCode last_code_ = protocol::ErrorCode::kOk;
     int last_attempts_ = 0;
+    Failure last_failure_ = Failure::kNone;
+    double srtt_ms_ = -1;   // smoothed round trip (first-attempt answers only), -1 = none yet
+    double rttvar_ms_ = 0;
     LinkCounters counters_;
     std::deque<LiveEvent> live_;
 };

@@ -10,7 +10,7 @@ namespace easecam::host {
 void add_link_options(CLI::App& cmd, LinkOptions& o) {
     cmd.add_option("-p,--port", o.port,
                    "Serial port of the appliance (default: $EASECAM_PORT, else the one appliance attached)");
-    cmd.add_option("--timeout", o.timeout_ms, "Milliseconds to wait for each answer before asking again")
+    cmd.add_option("--timeout", o.timeout_ms, "Longest wait in ms for an answer before asking again (shorter once the round trip is known)")
         ->check(CLI::Range(20, 60000))
         ->capture_default_str();
     cmd.add_option("--retries", o.retries, "Times a request is repeated before giving up")

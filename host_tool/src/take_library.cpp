@@ -21,7 +21,7 @@ namespace proto = easecam::protocol;
 namespace {
 
 constexpr uint16_t kMinChunk = 128;
-constexpr int kCleanReadsToGrow = 8;
+constexpr int kChunkWindow = 16;
 
 std::string take_name(uint32_t id) { return store::take_dir_name(id); }
 
@@ -113,6 +113,12 @@ Status TakeLibrary::fetch_file(Client& client, const TakeDetails& remote, const 
         while (have < file.size) {
             const uint16_t len = std::min<uint16_t>(chunk_, client.max_read_len());
             auto chunk = client.read_file(remote.row.id(), file.name, have, len);
+            if (!chunk && client.last_failure() == Client::Failure::kNoAnswer && len > kMinChunk) {
+                // Too long for this line: every try was damaged. Ask for less.
+                chunk_ = std::max<uint16_t>(kMinChunk, static_cast<uint16_t>(len / 2));
+                window_reads_ = window_clean_ = 0;
+                continue;
+            }
             if (!chunk) return make_error(what + " at byte " + std::to_string(have) + ": " + chunk.error().message);
             if (chunk->total_size != file.size)
                 return make_error(what + " changed on the device while being pulled (" + std::to_string(file.size) +
@@ -125,13 +131,14 @@ Status TakeLibrary::fetch_file(Client& client, const TakeDetails& remote, const 
             progress.file_done = have;
             progress.bytes_done += chunk->data.size();
             if (options.progress) options.progress(progress);
-            // Chunk size follows the line: smaller after a retry, larger after clean reads.
-            if (client.last_attempts() > 1) {
-                chunk_ = std::max<uint16_t>(kMinChunk, static_cast<uint16_t>(chunk_ / 2));
-                clean_reads_ = 0;
-            } else if (++clean_reads_ >= kCleanReadsToGrow) {
-                chunk_ = static_cast<uint16_t>(std::min<uint32_t>(client.max_read_len(), uint32_t(chunk_) * 2));
-                clean_reads_ = 0;
+            ++window_reads_;
+            window_clean_ += client.last_attempts() == 1;
+            if (window_reads_ >= kChunkWindow) {
+                if (window_clean_ * 2 < window_reads_)
+                    chunk_ = std::max<uint16_t>(kMinChunk, static_cast<uint16_t>(chunk_ / 2));
+                else if (window_clean_ * 10 >= window_reads_ * 9)
+                    chunk_ = static_cast<uint16_t>(std::min<uint32_t>(client.max_read_len(), uint32_t(chunk_) * 2));
+                window_reads_ = window_clean_ = 0;
             }
         }
         if (::fsync(fd.get()) != 0) return errno_error("cannot sync", path);

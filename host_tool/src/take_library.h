@@ -71,8 +71,11 @@ private:
 
     std::string dir_;
     store::TakeStore store_;
-    uint16_t chunk_ = 2048;  // adapts: halves after a retry, doubles after a run of clean reads
-    int clean_reads_ = 0;
+    // Chunk size follows the line: over a window of reads, halved when fewer than half got
+    // through at the first try, doubled when nearly all did.
+    uint16_t chunk_ = 1024;
+    int window_reads_ = 0;
+    int window_clean_ = 0;
 };
 
 // Where a library take lives, and whether it is there complete (for `easecam list`).
