@@ -92,3 +92,12 @@ add_executable(easecam_fault_relay protocol/fault_relay.cpp protocol/byte_faults
 target_include_directories(easecam_fault_relay PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(easecam_fault_relay PRIVATE easecam_hal easecam_common CLI11::CLI11)
 easecam_target_warnings(easecam_fault_relay)
+# The real easecamd and easecam over pseudo-terminals, directly and through the fault relay.
+easecam_add_test(protocol_sim_tests
+  SOURCES protocol/test_link_sim.cpp protocol/process.cpp
+  LIBS easecam_test_support easecam_common nlohmann_json::nlohmann_json
+  LABELS sim protocol)
+target_compile_definitions(protocol_sim_tests PRIVATE
+  EASECAM_HOST_TOOL="$<TARGET_FILE:easecam>" EASECAM_DAEMON="$<TARGET_FILE:easecamd>"
+  EASECAM_RELAY_TOOL="$<TARGET_FILE:easecam_fault_relay>" EASECAM_SYNTH_TOOL="$<TARGET_FILE:easecam_synth>")
+add_dependencies(protocol_sim_tests easecam easecamd easecam_fault_relay easecam_synth)
