@@ -17,6 +17,11 @@ struct CommandResult {
 };
 
 void register_extract(CLI::App& app, CommandResult& result);
+void register_curve(CLI::App& app, CommandResult& result);
+void register_apply(CLI::App& app, CommandResult& result);
+void register_export(CLI::App& app, CommandResult& result);
+void register_compare(CLI::App& app, CommandResult& result);
+void register_plot(CLI::App& app, CommandResult& result);
 void register_show(CLI::App& app, CommandResult& result);
 // The appliance over the USB link (issue 4; docs/cli.md).
 void register_devices(CLI::App& app, CommandResult& result);

@@ -9,6 +9,11 @@ int main(int argc, char** argv) {
     app.set_version_flag("--version", EASECAM_VERSION);
     easecam::host::CommandResult result;
     easecam::host::register_extract(app, result);
+    easecam::host::register_curve(app, result);
+    easecam::host::register_apply(app, result);
+    easecam::host::register_export(app, result);
+    easecam::host::register_compare(app, result);
+    easecam::host::register_plot(app, result);
     easecam::host::register_show(app, result);
     easecam::host::register_devices(app, result);
     easecam::host::register_info(app, result);
@@ -25,6 +30,8 @@ int main(int argc, char** argv) {
     } catch (const CLI::CallForAllHelp& e) {
         return app.exit(e);
     } catch (const CLI::CallForVersion& e) {
+        return app.exit(e);
+    } catch (const CLI::Success& e) {  // e.g. export --list-formats
         return app.exit(e);
     } catch (const CLI::ParseError& e) {
         app.exit(e);
