@@ -248,8 +248,28 @@ const Entry kEntries[] = {
          return std::string(c.analysis.engine.tracker.mode == algo::RegionMode::kWindow ? "window" : "full_frame");
      }},
     {"analysis.illumination",
-     [](Config& c, std::string_view v) { return boolean(v, c.analysis.engine.flow.illumination_term); },
-     [](const Config& c) { return std::string(c.analysis.engine.flow.illumination_term ? "true" : "false"); }},
+     [](Config& c, std::string_view v) -> Status {
+         // algo's models (easecam extract --illumination); a boolean as in older files
+         constexpr std::pair<const char*, algo::Illumination> kModels[] = {
+             {"affine", algo::Illumination::kAffine}, {"uniform", algo::Illumination::kUniform},
+             {"none", algo::Illumination::kNone}};
+         if (v != "affine" && v != "uniform" && v != "none") {
+             bool on = true;
+             if (boolean(v, on)) {
+                 c.analysis.engine.flow.illumination = on ? algo::Illumination::kAffine : algo::Illumination::kNone;
+                 return {};
+             }
+         }
+         return one_of(v, kModels, c.analysis.engine.flow.illumination);
+     },
+     [](const Config& c) {
+         switch (c.analysis.engine.flow.illumination) {
+             case algo::Illumination::kNone: return std::string("none");
+             case algo::Illumination::kUniform: return std::string("uniform");
+             case algo::Illumination::kAffine: break;
+         }
+         return std::string("affine");
+     }},
     {"analysis.offset",
      [](Config& c, std::string_view v) -> Status {
          double x = 0;

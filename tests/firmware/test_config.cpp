@@ -79,7 +79,7 @@ TEST(FirmwareConfig, ParsesEveryKindOfValue) {
     CHECK_EQUAL(90, c->analysis.offset_q8);  // 0.35 x 256 rounded
     CHECK_EQUAL(7, c->analysis.engine.flow.nbhd_l);
     CHECK(c->analysis.engine.tracker.mode == algo::RegionMode::kFullFrame);
-    CHECK_FALSE(c->analysis.engine.flow.illumination_term);
+    CHECK(c->analysis.engine.flow.illumination == algo::Illumination::kNone);
     STRCMP_EQUAL("gpiochip4", c->button.line.chip.c_str());
     CHECK_EQUAL(22u, c->button.line.offset);
     CHECK_FALSE(c->button.line.active_low);
