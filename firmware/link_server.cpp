@@ -316,8 +316,9 @@ void LinkServer::poll(uint64_t now_ms) {
     if (!subscribed(now_ms)) return;
     const proto::DeviceState state = control_.state();
     if (state != last_live_state_ || now_ms >= last_live_ms_ + kHeartbeatMs) {
-        LiveSample s = last_sample_;
-        s.take_id = control_.active_take() ? control_.active_take() : s.take_id;
+        // While recording, the last analysed frame again; otherwise no speed to show.
+        LiveSample s = state == protocol::DeviceState::kRecording ? last_sample_ : LiveSample{};
+        if (control_.active_take()) s.take_id = control_.active_take();
         send_live(s, state, now_ms);
     }
 }
