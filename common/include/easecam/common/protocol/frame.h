@@ -43,7 +43,7 @@ enum class FrameError : uint8_t {
 };
 const char* frame_error_text(FrameError e);
 
-// Counters the link reports (docs/protocol.md, "Link statistics").
+// Counters of damaged input (the device reports its own in INFO: link_frames_ok/_bad).
 struct FrameStats {
     uint32_t frames = 0;
     uint32_t oversize = 0;
