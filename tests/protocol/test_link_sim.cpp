@@ -131,6 +131,39 @@ TEST(LinkSim, RecordTwoTakesPullThemByteForByte) {
     check_same_take(store_dir, lib, 2);
 }
 
+TEST(LinkSim, FindsTheApplianceAndDeletesOnlyWhatIsSafe) {
+    ::setenv("EASECAM_SCAN", link.c_str(), 1);
+    auto devices = run_command(host_tool({"devices", "--json"}), dir->path());
+    auto info = run_command(host_tool({"info", "--json"}), dir->path());  // no --port: the one attached
+    ::unsetenv("EASECAM_SCAN");
+    CHECK_EQUAL_TEXT(0, devices.status, devices.err.c_str());
+    auto found = nlohmann::json::parse(devices.out);
+    bool ours = false;
+    for (const auto& d : found) ours = ours || (d["port"] == link && d["model"] == "easecam-sim");
+    CHECK_TRUE_TEXT(ours, devices.out.c_str());
+    CHECK_EQUAL_TEXT(0, info.status, info.err.c_str());
+    CHECK(nlohmann::json::parse(info.out)["takes"] == 2);
+
+    const std::string lib = *dir / "library";
+    auto refused = run_command(host_tool({"rm", "--port", link, "-o", lib, "1"}), dir->path());
+    CHECK_EQUAL(1, refused.status);
+    STRCMP_CONTAINS("is not complete in", refused.err.c_str());
+    auto pulled = run_command(host_tool({"pull", "--port", link, "-o", lib, "--frames", "1"}), dir->path());
+    CHECK_EQUAL_TEXT(0, pulled.status, pulled.err.c_str());
+    auto removed = run_command(host_tool({"rm", "--port", link, "-o", lib, "take-000001"}), dir->path());
+    CHECK_EQUAL_TEXT(0, removed.status, removed.err.c_str());
+    STRCMP_CONTAINS("deleted take-000001", removed.out.c_str());
+    auto list = run_command(host_tool({"list", "--json", "--port", link}), dir->path());
+    auto j = nlohmann::json::parse(list.out);
+    CHECK_EQUAL(1u, j.size());
+    CHECK(j[0]["id"] == 2);
+    auto bad_id = run_command(host_tool({"pull", "--port", link, "-o", lib, "nine"}), dir->path());
+    CHECK_EQUAL(2, bad_id.status);
+    auto gone = run_command(host_tool({"pull", "--port", link, "-o", lib, "1"}), dir->path());
+    CHECK_EQUAL(1, gone.status);
+    STRCMP_CONTAINS("no take-000001 on the device", gone.err.c_str());
+}
+
 TEST(LinkSim, PullsThroughOneByteErrorInAThousandWithStalls) {
     const std::string host_link = *dir / "bad-cable.pty";
     auto bad = relay(host_link, {"--rate", "0.001", "--stall-every", "300000", "--stall-ms", "400"});
