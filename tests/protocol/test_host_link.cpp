@@ -20,6 +20,7 @@
 #include "protocol/take_fixture.h"
 #include "support/scratch_dir.h"
 #include "take_catalog.h"
+#include "progress.h"
 #include "take_library.h"
 
 #include <CppUTest/TestHarness.h>
@@ -176,6 +177,26 @@ TEST(HostVectors, DeviceErrorsBecomeMessages) {
     CHECK_FALSE(t.ok());
     STRCMP_EQUAL("no take 49 on the device", t.error().message.c_str());
     CHECK(client.last_error_code() == proto::ErrorCode::kNotFound);
+}
+
+TEST(HostVectors, TheProgressBarShowsShareRateAndTimeLeft) {
+    host::PullProgress p;
+    p.take_id = 42;
+    p.file = "frames.y4m";
+    p.bytes_done = 500000;
+    p.bytes_total = 1000000;
+    p.take_index = 1;
+    p.take_count = 3;
+    const std::string line = host::ProgressBar::render(p, 2.0, 100);
+    STRCMP_CONTAINS("take-000042 frames.y4m (2/3)", line.c_str());
+    STRCMP_CONTAINS(" 50%", line.c_str());
+    STRCMP_CONTAINS("250.0 kB/s", line.c_str());
+    STRCMP_CONTAINS("ETA 0:02", line.c_str());
+    STRCMP_CONTAINS("[##########", line.c_str());
+    CHECK(line.size() <= 100);
+    host::ProgressBar quiet(false);  // not a terminal: draws nothing
+    quiet.update(p);
+    CHECK_FALSE(quiet.enabled());
 }
 
 TEST(HostVectors, TakeIdsParse) {
