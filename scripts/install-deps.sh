@@ -2,8 +2,8 @@
 # Installs every Debian package easecam needs to build, test and run.
 # Usage: scripts/install-deps.sh [--with-interop] [--with-opencv] [--with-cross]
 #   default:        compiler, CMake, CppUTest, Eigen, CLI11, nlohmann-json, fmt, tinygltf, cairo,
-#                   aarch64 g++, zlib, inih, and the firmware's hardware libraries (libgpiod,
-#                   libcamera, libsystemd)
+#                   aarch64 g++, zlib, libserialport (host tool), and the firmware's hardware
+#                   libraries (libinih, libgpiod, libcamera, libsystemd)
 #   --with-opencv:  Debian's OpenCV (the benchmark's and evaluation's peer)
 #   --with-interop: readers that check exported files (Blender + numpy for its glTF importer,
 #                   assimp, Node + the npm gltf-validator under ~/.cache/easecam/npm)
@@ -12,7 +12,7 @@
 set -euo pipefail
 
 base=(build-essential cmake ninja-build pkg-config git
-      libcpputest-dev libeigen3-dev libcli11-dev nlohmann-json3-dev libfmt-dev
+      libcpputest-dev libeigen3-dev libcli11-dev nlohmann-json3-dev libfmt-dev libserialport-dev
       libtinygltf-dev libcairo2-dev fonts-dejavu-core
       g++-aarch64-linux-gnu binutils-aarch64-linux-gnu
       zlib1g-dev libinih-dev libgpiod-dev libcamera-dev libsystemd-dev)
