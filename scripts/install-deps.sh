@@ -1,10 +1,11 @@
 #!/usr/bin/env bash
 # Installs every Debian package easecam needs to build, test and run.
-# Usage: scripts/install-deps.sh [--with-interop] [--with-opencv] [--with-cross]
+# Usage: scripts/install-deps.sh [--with-interop] [--with-opencv] [--with-eval] [--with-cross]
 #   default:        compiler, CMake, CppUTest, Eigen, CLI11, nlohmann-json, fmt, tinygltf, cairo,
 #                   aarch64 g++, zlib, inih, and the firmware's hardware libraries (libgpiod,
 #                   libcamera, libsystemd)
 #   --with-opencv:  Debian's OpenCV (the benchmark's and evaluation's peer)
+#   --with-eval:    ffmpeg (decodes the evaluation's videos and images; its ctest subset needs it)
 #   --with-interop: readers that check exported files (Blender + numpy for its glTF importer,
 #                   assimp, Node + the npm gltf-validator under ~/.cache/easecam/npm)
 #   --all:          everything above
@@ -17,6 +18,7 @@ base=(build-essential cmake ninja-build pkg-config git
       g++-aarch64-linux-gnu binutils-aarch64-linux-gnu
       zlib1g-dev libinih-dev libgpiod-dev libcamera-dev libsystemd-dev)
 opencv=(libopencv-dev)
+eval_tools=(ffmpeg)
 interop=(blender python3-numpy assimp-utils nodejs npm)
 
 want=("${base[@]}")
@@ -24,8 +26,9 @@ for arg in "$@"; do
   case "$arg" in
     --with-opencv) want+=("${opencv[@]}") ;;
     --with-interop) want+=("${interop[@]}") ;;
-    --all) want+=("${opencv[@]}" "${interop[@]}") ;;
-    -h|--help) sed -n '2,10p' "$0"; exit 0 ;;
+    --with-eval) want+=("${eval_tools[@]}") ;;
+    --all) want+=("${opencv[@]}" "${interop[@]}" "${eval_tools[@]}") ;;
+    -h|--help) sed -n '2,11p' "$0"; exit 0 ;;
     *) echo "install-deps: unknown option '$arg' (see --help)" >&2; exit 2 ;;
   esac
 done

@@ -98,3 +98,5 @@ if(TARGET easecam)
   target_compile_definitions(sim_tests PRIVATE EASECAMD="$<TARGET_FILE:easecamd>" EASECAM="$<TARGET_FILE:easecam>")
   add_dependencies(sim_tests easecamd easecam)
 endif()
+# --- bench helper: easecam_bench and the evaluation (issues 2, 8) ---
+include(${CMAKE_CURRENT_SOURCE_DIR}/eval/eval.cmake)

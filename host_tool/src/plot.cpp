@@ -145,6 +145,12 @@ void speed_chart(cairo_t* cr, double left, double top, const PlotColumn& col) {
     const Chart c = frame_chart(cr, left, top, 0, std::max(1, t.frames - 1), 0, vmax * 1.08 + 1e-9,
                                 "Speed v(t) at " + fmt::format("{:g}", t.fps) + " fps", "video frame t",
                                 "speed (px/frame)");
+    // Every gesture the analysis found, faintly; the segment used is drawn over it below.
+    for (const FrameSpan& g : t.gestures) {
+        colour(cr, kGrid, 0.7);
+        cairo_rectangle(cr, c.px(g.ts), c.y0, c.px(g.te) - c.px(g.ts), c.h);
+        cairo_fill(cr);
+    }
     if (col.curve.segment) {
         colour(cr, kSegment, 0.45);
         cairo_rectangle(cr, c.px(col.curve.segment->ts), c.y0, c.px(col.curve.segment->te) - c.px(col.curve.segment->ts),
@@ -164,6 +170,10 @@ void speed_chart(cairo_t* cr, double left, double top, const PlotColumn& col) {
              true);
     legend(cr, c, 0, "speed v(t)", kSpeed);
     legend(cr, c, 1, fmt::format("rest offset {:.2f}", col.curve.offset_px_per_frame), kOffset, true);
+    if (t.gestures.size() > 1) {
+        colour(cr, kInk);
+        text(cr, c.x0 + c.w - 144, c.y0 + 14 + 2 * 15, fmt::format("{} gestures found (grey)", t.gestures.size()), 10);
+    }
 }
 
 void timing_chart(cairo_t* cr, double left, double top, const PlotColumn& col) {
