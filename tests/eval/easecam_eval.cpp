@@ -463,7 +463,10 @@ void section_clips(Report& rep, const Options& opt, algo::SpeedEngine& engine) {
         }
         const int placed = std::max(a->marker_frame, 2);
         const std::string png = opt.figures + "/" + c.name + "-track.png";
-        if (Status s = render_track_figure(*src, *a, cfg.engine, {placed, ts, (ts + te) / 2, te}, 240, png); !s)
+        std::vector<int> show{placed, ts, (ts + te) / 2, te};
+        std::sort(show.begin(), show.end());
+        show.erase(std::unique(show.begin(), show.end()), show.end());
+        if (Status s = render_track_figure(*src, *a, cfg.engine, show, 240, png); !s)
             rep.skip(c.name + " track: " + s.error().message);
         else
             figs << "![" << c.name << " marker track](evaluation/" << c.name << "-track.png)\n\n";
