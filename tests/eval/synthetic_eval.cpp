@@ -41,7 +41,8 @@ std::vector<SyntheticCase> synthetic_suite() {
     v.push_back({"inout-160", base(160, 120, Ease::kEaseInOut, 60, 0, 45)});
     v.push_back({"in-160-diagonal", base(160, 120, Ease::kEaseIn, 50, 30, 40)});
     v.push_back({"out-160-fast", base(160, 120, Ease::kEaseOut, 100, 0, 20)});
-    v.push_back({"linear-160-slow", base(160, 120, Ease::kLinear, 14, 0, 45)});
+    // (No linear case: its true p(i) is constant, so Pearson's r says nothing about it.)
+    v.push_back({"inout-160-slow", base(160, 120, Ease::kEaseInOut, 20, 0, 45)});
     v.push_back({"overshoot-160-vertical", base(160, 120, Ease::kOvershoot, 0, 50, 40)});
     v.push_back({"twostage-320", base(320, 240, Ease::kTwoStage, 150, 40, 60)});
     {

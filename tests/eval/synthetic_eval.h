@@ -16,7 +16,7 @@ struct SyntheticCase {
     std::string name;
     synth::GestureSpec spec;
 };
-// The suite: eases, speeds from 0.3 to 10 px/frame, 160x120 and 320x240, noise, flicker,
+// The suite: eases, peak speeds from 0.7 to 10 px/frame, 160x120 and 320x240, noise, flicker,
 // non-uniform light change, a moving shadow and a spotlight.
 std::vector<SyntheticCase> synthetic_suite();
 

@@ -93,10 +93,6 @@ TEST(EvalSubset, PendulumHalfSwingsFollowTheLaw) {
 TEST(EvalSubset, RenderedGestureSpeedAndTiming) {
     eval::SyntheticCase c = eval::synthetic_suite().front();  // ease-in-out at 160x120
     c.spec.rest_before = c.spec.rest_after = 10;
-#ifdef EASECAM_SANITIZED
-    c.spec.move_frames = 20;  // shorter under the sanitizers; same checks
-    c.spec.dx = 30;
-#endif
     const eval::SyntheticResult r = eval::evaluate_synthetic(c, *engine, false);
     const eval::SyntheticMethod& ours = r.methods.at(0);
     std::printf("\nrendered %s: speed error %.2f %%, r %.4f (true segment), %.4f (automatic)\n", r.description.c_str(),
