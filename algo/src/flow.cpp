@@ -262,7 +262,6 @@ struct LevelContext {
     int level;
     Box a;  // working rectangle at this level
     int32_t max_step_q8;  // largest increment one solve may make at this level
-    bool coarsest;
 };
 
 // Steps 1 and 2: warped stack, temporal filters, then the separable spatial filters.
@@ -455,9 +454,9 @@ void correct_level(const LevelContext& c, FlowWorkspace& w, ImageView<int32_t> u
     const int aw = a.w(), ah = a.h();
     // A coarse vector's error grows 2^level times by the finest level, but coarse levels must
     // still be trusted enough to capture large motion: the limit tightens by sqrt(2) a level.
-    // The coarsest level has no coarser estimate to fall back on, so there any solvable
-    // vector beats zero: its limit is twice as loose.
-    const int32_t limit = c.coarsest ? c.cfg->max_uncertainty_q8 * 2 : c.cfg->max_uncertainty_q8 >> (c.level / 2);
+    // (A looser limit at the coarsest level captures 12 px/frame from a cold start on more
+    // textures, but lets illumination garbage through on real sequences such as Yosemite.)
+    const int32_t limit = c.cfg->max_uncertainty_q8 >> (c.level / 2);
     // Totals of reliable pixels into du/dv (in place); unreliable keep their increment unused.
     for (int y = 0; y < ah; ++y)
         for (int x = 0; x < aw; ++x) {
@@ -541,7 +540,7 @@ void estimate_flow(const PyramidRing& ring, const FlowConfig& config, int levels
         // Below the coarsest level the estimate arrives within a pixel; a larger step is a
         // breakdown of the linearisation, not motion.
         const int32_t max_step = l == levels - 1 ? 2 * kOneQ8 : kOneQ8;
-        LevelContext c{&ring, &config, &taps_t, l, level_box(region, l, margin, img.width, img.height, full), max_step, l == levels - 1};
+        LevelContext c{&ring, &config, &taps_t, l, level_box(region, l, margin, img.width, img.height, full), max_step};
         ImageView<int32_t> u = flow.u(l), v = flow.v(l), unc = flow.uncertainty(l);
         auto iterate = [&] {
             for (int it = 0; it < iters; ++it) {
