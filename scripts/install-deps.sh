@@ -4,7 +4,9 @@
 #   default:        compiler, CMake, CppUTest, Eigen, CLI11, nlohmann-json, fmt, aarch64 g++
 #   --with-opencv:  Debian's OpenCV (the benchmark's and evaluation's peer)
 #   --with-interop: readers that check exported files (Blender, assimp, Node for gltf-validator)
-#   --all:          everything above
+#   --with-cross:   the aarch64 cross-build: arm64 -dev packages (multiarch) and qemu-user
+#                   (scripts/install-cross-deps.sh)
+#   --all:          everything above but --with-cross
 # Safe to run again: packages already present are skipped, so a second run costs a second.
 set -euo pipefail
 
@@ -15,15 +17,18 @@ opencv=(libopencv-dev)
 interop=(blender assimp-utils nodejs npm)
 
 want=("${base[@]}")
+with_cross=""
 for arg in "$@"; do
   case "$arg" in
     --with-opencv) want+=("${opencv[@]}") ;;
     --with-interop) want+=("${interop[@]}") ;;
     --all) want+=("${opencv[@]}" "${interop[@]}") ;;
-    -h|--help) sed -n '2,9p' "$0"; exit 0 ;;
+    --with-cross) with_cross=1 ;;
+    -h|--help) sed -n '2,11p' "$0"; exit 0 ;;
     *) echo "install-deps: unknown option '$arg' (see --help)" >&2; exit 2 ;;
   esac
 done
+[ -z "$with_cross" ] || "$(dirname "$0")/install-cross-deps.sh"
 
 missing=()
 for p in "${want[@]}"; do

@@ -8,6 +8,14 @@ find_package(Eigen3 REQUIRED NO_MODULE)
 #   One CppUTest executable registered as one ctest test named NAME.
 function(easecam_add_test name)
   cmake_parse_arguments(T "" "" "SOURCES;LIBS;LABELS" ${ARGN})
+  # A build without some part (e.g. the aarch64 preset builds no host tool) leaves out the
+  # tests that need it, and says so.
+  foreach(lib IN LISTS T_LIBS)
+    if(lib MATCHES "^easecam_" AND NOT TARGET ${lib})
+      message(STATUS "easecam: test ${name} not built: ${lib} is not part of this build")
+      return()
+    endif()
+  endforeach()
   add_executable(${name} ${T_SOURCES} ${CMAKE_CURRENT_SOURCE_DIR}/support/test_main.cpp)
   target_link_libraries(${name} PRIVATE ${T_LIBS} PkgConfig::CPPUTEST)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
