@@ -4,6 +4,15 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(CPPUTEST REQUIRED IMPORTED_TARGET cpputest)
 find_package(Eigen3 REQUIRED NO_MODULE)
 
+# EASECAM_TEST_LAUNCHER: the prefix a test puts before a built program it runs through a shell
+# (std::system, popen): empty natively, "qemu-aarch64 -L / " in the aarch64 cross-build, where
+# the kernel cannot exec an aarch64 binary by itself (no binfmt_misc in CI).
+set(EASECAM_TEST_LAUNCHER "")
+if(CMAKE_CROSSCOMPILING AND CMAKE_CROSSCOMPILING_EMULATOR)
+  list(JOIN CMAKE_CROSSCOMPILING_EMULATOR " " EASECAM_TEST_LAUNCHER)
+  string(APPEND EASECAM_TEST_LAUNCHER " ")
+endif()
+
 # easecam_add_test(NAME SOURCES... LIBS... [LABELS...] [DATA_DIR])
 #   One CppUTest executable registered as one ctest test named NAME.
 function(easecam_add_test name)
@@ -21,7 +30,8 @@ function(easecam_add_test name)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_definitions(${name} PRIVATE
     EASECAM_SHARED_DATA="${CMAKE_SOURCE_DIR}/../shared/data"
-    EASECAM_BUILD_DIR="${CMAKE_BINARY_DIR}")
+    EASECAM_BUILD_DIR="${CMAKE_BINARY_DIR}"
+    EASECAM_TEST_LAUNCHER="${EASECAM_TEST_LAUNCHER}")
   easecam_target_warnings(${name})
   add_test(NAME ${name} COMMAND ${name} -c)
   if(T_LABELS)

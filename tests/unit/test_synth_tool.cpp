@@ -17,7 +17,7 @@
 namespace {
 
 int run_tool(const std::string& args) {
-    const std::string cmd = std::string(EASECAM_SYNTH_TOOL) + " " + args + " >/dev/null 2>&1";
+    const std::string cmd = std::string(EASECAM_TEST_LAUNCHER) + EASECAM_SYNTH_TOOL + " " + args + " >/dev/null 2>&1";
     const int status = std::system(cmd.c_str());
     return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
