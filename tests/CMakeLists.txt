@@ -7,10 +7,14 @@ find_package(Eigen3 REQUIRED NO_MODULE)
 # EASECAM_TEST_LAUNCHER: the prefix a test puts before a built program it runs through a shell
 # (std::system, popen): empty natively, "qemu-aarch64 -L / " in the aarch64 cross-build, where
 # the kernel cannot exec an aarch64 binary by itself (no binfmt_misc in CI).
+# EASECAM_TEST_TIME_SCALE: what a test that races a deadline or a kill against real work
+# multiplies its wall-clock windows by: 1 natively, 10 under qemu-user (measured ~9x slower).
 set(EASECAM_TEST_LAUNCHER "")
+set(EASECAM_TEST_TIME_SCALE 1)
 if(CMAKE_CROSSCOMPILING AND CMAKE_CROSSCOMPILING_EMULATOR)
   list(JOIN CMAKE_CROSSCOMPILING_EMULATOR " " EASECAM_TEST_LAUNCHER)
   string(APPEND EASECAM_TEST_LAUNCHER " ")
+  set(EASECAM_TEST_TIME_SCALE 10)
 endif()
 
 # easecam_add_test(NAME SOURCES... LIBS... [LABELS...] [DATA_DIR])
@@ -31,7 +35,8 @@ function(easecam_add_test name)
   target_compile_definitions(${name} PRIVATE
     EASECAM_SHARED_DATA="${CMAKE_SOURCE_DIR}/../shared/data"
     EASECAM_BUILD_DIR="${CMAKE_BINARY_DIR}"
-    EASECAM_TEST_LAUNCHER="${EASECAM_TEST_LAUNCHER}")
+    EASECAM_TEST_LAUNCHER="${EASECAM_TEST_LAUNCHER}"
+    EASECAM_TEST_TIME_SCALE=${EASECAM_TEST_TIME_SCALE})
   easecam_target_warnings(${name})
   add_test(NAME ${name} COMMAND ${name} -c)
   if(T_LABELS)
