@@ -36,6 +36,7 @@ endforeach()
 if(EASECAM_BUILD_HOST)
   add_subdirectory(host_tool)
 endif()
+add_subdirectory(board)  # after the programs it packages
 if(EASECAM_BUILD_TESTS)
   add_subdirectory(tests)
 endif()
