@@ -3,6 +3,7 @@
 #   lint            shellcheck on the gadget script, the maintainer scripts, this script
 #   systemd         systemd-analyze verify on the units (installed into a scratch root) and the
 #                   offline security exposure of easecamd.service
+#   sysusers        systemd-sysusers --root on a scratch root creates the user and the gpio group
 #   udev            the rules parsed by udevadm (Debian 12's udev has no `udevadm verify`: the
 #                   rules go into a private mount of /run/udev/rules.d and `udevadm test` loads them)
 #   config          the default configuration accepted by easecamd --check-config
@@ -90,6 +91,21 @@ if have systemd-analyze; then
     fi
 else
     skip "systemd units: systemd-analyze missing (package systemd)"
+fi
+
+# --- sysusers ---
+if have systemd-sysusers; then
+    mkdir -p "$scratch/sysroot/etc"
+    if out=$(systemd-sysusers --root="$scratch/sysroot" "$board/sysusers/easecam.conf" 2>&1) &&
+       grep -q '^easecam:x:[0-9]*:[0-9]*:.*:/var/lib/easecam:/usr/sbin/nologin$' "$scratch/sysroot/etc/passwd" &&
+       grep -q '^gpio:' "$scratch/sysroot/etc/group"; then
+        pass "systemd-sysusers: user easecam (no login, home /var/lib/easecam) and group gpio"
+    else
+        echo "$out"
+        fail "systemd-sysusers board/sysusers/easecam.conf"
+    fi
+else
+    skip "sysusers: systemd-sysusers missing (package systemd)"
 fi
 
 # --- udev rules ---
