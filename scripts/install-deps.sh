@@ -1,9 +1,11 @@
 #!/usr/bin/env bash
 # Installs every Debian package easecam needs to build, test and run.
 # Usage: scripts/install-deps.sh [--with-interop] [--with-opencv] [--with-cross] [--with-board]
-#   default:        compiler, CMake, CppUTest, Eigen, CLI11, nlohmann-json, fmt, aarch64 g++
+#   default:        compiler, CMake, CppUTest, Eigen, CLI11, nlohmann-json, fmt, tinygltf, cairo,
+#                   aarch64 g++
 #   --with-opencv:  Debian's OpenCV (the benchmark's and evaluation's peer)
-#   --with-interop: readers that check exported files (Blender, assimp, Node for gltf-validator)
+#   --with-interop: readers that check exported files (Blender + numpy for its glTF importer,
+#                   assimp, Node + the npm gltf-validator under ~/.cache/easecam/npm)
 #   --with-cross:   the aarch64 cross-build: arm64 -dev packages (multiarch) and qemu-user
 #                   (scripts/install-cross-deps.sh)
 #   --with-board:   the board files' checks (systemd-analyze, udevadm, shellcheck, dpkg-shlibdeps)
@@ -13,9 +15,10 @@ set -euo pipefail
 
 base=(build-essential cmake ninja-build pkg-config git
       libcpputest-dev libeigen3-dev libcli11-dev nlohmann-json3-dev libfmt-dev
+      libtinygltf-dev libcairo2-dev fonts-dejavu-core
       g++-aarch64-linux-gnu binutils-aarch64-linux-gnu)
 opencv=(libopencv-dev)
-interop=(blender assimp-utils nodejs npm)
+interop=(blender python3-numpy assimp-utils nodejs npm)
 board=(systemd udev shellcheck dpkg-dev)
 
 want=("${base[@]}")
@@ -27,18 +30,33 @@ for arg in "$@"; do
     --all) want+=("${opencv[@]}" "${interop[@]}" "${board[@]}") ;;
     --with-cross) with_cross=1 ;;
     --with-board) want+=("${board[@]}") ;;
-    -h|--help) sed -n '2,12p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,13p' "$0"; exit 0 ;;
     *) echo "install-deps: unknown option '$arg' (see --help)" >&2; exit 2 ;;
   esac
 done
 [ -z "$with_cross" ] || "$(dirname "$0")/install-cross-deps.sh"
 
+# The Khronos glTF-Validator comes from npm, into a cache folder (never the repo); the interop
+# tests look for it in $EASECAM_NPM_PREFIX, else ${XDG_CACHE_HOME:-$HOME/.cache}/easecam/npm.
+install_gltf_validator() {
+  local prefix="${EASECAM_NPM_PREFIX:-${XDG_CACHE_HOME:-$HOME/.cache}/easecam/npm}"
+  if [ -f "$prefix/node_modules/gltf-validator/package.json" ]; then return 0; fi
+  echo "install-deps: npm install gltf-validator into $prefix"
+  mkdir -p "$prefix"
+  npm install --no-audit --no-fund --silent --prefix "$prefix" gltf-validator@2.0.0-dev.3.10 >/dev/null
+}
+with_interop=0
+for arg in "$@"; do case "$arg" in --with-interop|--all) with_interop=1 ;; esac; done
+
 missing=()
 for p in "${want[@]}"; do
+  # Node builds that bundle npm (e.g. NodeSource's nodejs) conflict with Debian's npm package.
+  if [ "$p" = npm ] && command -v npm >/dev/null 2>&1; then continue; fi
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
 done
 if [ ${#missing[@]} -eq 0 ]; then
   echo "install-deps: all ${#want[@]} packages present"
+  [ "$with_interop" -eq 0 ] || install_gltf_validator
   exit 0
 fi
 echo "install-deps: installing ${missing[*]}"
@@ -47,4 +65,5 @@ SUDO=""
 export DEBIAN_FRONTEND=noninteractive
 $SUDO apt-get update -qq
 $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+[ "$with_interop" -eq 0 ] || install_gltf_validator
 echo "install-deps: done"
