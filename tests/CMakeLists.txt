@@ -73,6 +73,8 @@ easecam_add_test(support_unit_tests
 target_compile_definitions(support_unit_tests PRIVATE EASECAM_SYNTH_TOOL="$<TARGET_FILE:easecam_synth>")
 add_dependencies(support_unit_tests easecam_synth)
 
+# The host tool's tests; the aarch64 cross-build (preset aarch64) builds no host tool.
+if(TARGET easecam_host)
 easecam_add_test(host_curve_tests
   SOURCES host/test_curve.cpp
   LIBS easecam_host
@@ -100,3 +102,4 @@ easecam_add_test(export_reader_tests
   LIBS easecam_host
   LABELS interop host)
 target_compile_definitions(export_reader_tests PRIVATE EASECAM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endif()  # TARGET easecam_host
