@@ -14,6 +14,7 @@ int main(int argc, char** argv) {
     easecam::host::register_export(app, result);
     easecam::host::register_compare(app, result);
     easecam::host::register_plot(app, result);
+    easecam::host::register_show(app, result);
     try {
         app.parse(argc, argv);
     } catch (const CLI::CallForHelp& e) {
