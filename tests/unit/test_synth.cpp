@@ -449,6 +449,6 @@ TEST(SynthSpeed, HundredFrameGestureRendersQuickly) {
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     CHECK_EQUAL(100, int(g.frames.size()));
     UT_PRINT(("render_gesture 160x120 x 100 frames: " + std::to_string(int(ms)) + " ms").c_str());
-    // Generous: the machine is shared and sanitizer builds are slow.
-    CHECK(ms < 10000);
+    // Generous: the machine is shared and sanitizer builds are slow (qemu-user: scaled).
+    CHECK(ms < 10000.0 * EASECAM_TEST_TIME_SCALE);
 }
