@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Installs every Debian package easecam needs to build, test and run.
 # Usage: scripts/install-deps.sh [--with-interop] [--with-opencv] [--with-cross] [--with-board]
+#        [--with-kernel]
 #   default:        compiler, CMake, CppUTest, Eigen, CLI11, nlohmann-json, fmt, tinygltf, cairo,
 #                   aarch64 g++, zlib, inih, and the firmware's hardware libraries (libgpiod,
 #                   libcamera, libsystemd)
@@ -10,7 +11,8 @@
 #   --with-cross:   the aarch64 cross-build: arm64 -dev packages (multiarch) and qemu-user
 #                   (scripts/install-cross-deps.sh)
 #   --with-board:   the board files' checks (systemd-analyze, udevadm, shellcheck, dpkg-shlibdeps)
-#   --all:          everything above but --with-cross
+#   --with-kernel:  the kernel-in-the-loop tier (qemu-system-x86, busybox-static, kmod, cpio)
+#   --all:          everything above but --with-cross and --with-kernel
 # Safe to run again: packages already present are skipped, so a second run costs a second.
 set -euo pipefail
 
@@ -22,6 +24,7 @@ base=(build-essential cmake ninja-build pkg-config git
 opencv=(libopencv-dev)
 interop=(blender python3-numpy assimp-utils nodejs npm)
 board=(systemd udev shellcheck dpkg-dev)
+kernel=(qemu-system-x86 busybox-static kmod cpio xz-utils file)
 
 want=("${base[@]}")
 with_cross=""
@@ -32,7 +35,8 @@ for arg in "$@"; do
     --all) want+=("${opencv[@]}" "${interop[@]}" "${board[@]}") ;;
     --with-cross) with_cross=1 ;;
     --with-board) want+=("${board[@]}") ;;
-    -h|--help) sed -n '2,13p' "$0"; exit 0 ;;
+    --with-kernel) want+=("${kernel[@]}") ;;
+    -h|--help) sed -n '2,16p' "$0"; exit 0 ;;
     *) echo "install-deps: unknown option '$arg' (see --help)" >&2; exit 2 ;;
   esac
 done

@@ -125,3 +125,12 @@ if(TARGET easecam)
   target_compile_definitions(sim_tests PRIVATE EASECAMD="$<TARGET_FILE:easecamd>" EASECAM="$<TARGET_FILE:easecam>")
   add_dependencies(sim_tests easecamd easecam)
 endif()
+
+# The kernel-in-the-loop tier (tests/kernel/run-kil.sh): Debian's stock kernel under
+# qemu-system-x86_64 runs the gadget script, easecamd (vivid camera, CP2112 button) and easecam.
+# Label kernel, kept out of the default test preset: `ctest --preset kernel`.
+if(TARGET easecamd AND TARGET easecam AND NOT CMAKE_CROSSCOMPILING AND NOT EASECAM_SANITIZE)
+  add_test(NAME kernel_in_the_loop
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/kernel/run-kil.sh --build ${CMAKE_BINARY_DIR})
+  set_tests_properties(kernel_in_the_loop PROPERTIES LABELS kernel TIMEOUT 900 RUN_SERIAL TRUE)
+endif()
