@@ -38,9 +38,10 @@ have() { command -v "$1" >/dev/null 2>&1; }
 
 # --- shellcheck ---
 if have shellcheck; then
-    if out=$(shellcheck -s sh "$board/gadget/easecam-gadget" "$board"/debian/* 2>&1) &&
-       out2=$(shellcheck "$board/check.sh" "$src/scripts/install-cross-deps.sh" 2>&1); then
-        pass "shellcheck: gadget script, maintainer scripts, check.sh, install-cross-deps.sh"
+    if out=$(shellcheck -s sh "$board/gadget/easecam-gadget" "$board"/debian/* "$src/tests/kernel/init.sh" 2>&1) &&
+       out2=$(shellcheck "$board/check.sh" "$src/scripts/install-cross-deps.sh" \
+                  "$src/tests/kernel/run-kil.sh" "$src/tests/kernel/mkinitramfs.sh" 2>&1); then
+        pass "shellcheck: gadget, maintainer, kernel-tier and check scripts, install-cross-deps.sh"
     else
         echo "$out" "${out2:-}"
         fail "shellcheck"
