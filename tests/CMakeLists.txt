@@ -83,6 +83,61 @@ easecam_add_test(support_unit_tests
 target_compile_definitions(support_unit_tests PRIVATE EASECAM_SYNTH_TOOL="$<TARGET_FILE:easecam_synth>")
 add_dependencies(support_unit_tests easecam_synth)
 
+# --- firmware helper: take store, hal backends, easecamd (issue 3) ---
+easecam_add_test(store_tests
+  SOURCES firmware/test_take_store.cpp
+  LIBS easecam_common easecam_test_support
+  LABELS unit)
+easecam_add_test(hal_tests
+  SOURCES hal/test_v4l2.cpp hal/test_gpio.cpp hal/test_sim_backends.cpp hal/test_libcamera.cpp
+  LIBS easecam_hal easecam_common easecam_test_support
+  LABELS unit)
+easecam_add_test(firmware_tests
+  SOURCES firmware/test_config.cpp firmware/test_take_machine.cpp firmware/test_frame_path.cpp
+  LIBS easecam_firmware easecam_test_support
+  LABELS unit)
+target_compile_definitions(firmware_tests PRIVATE EASECAM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+
+# Protocol (issue 4): the shared codec against tests/protocol/vectors.txt.
+add_library(easecam_protocol_samples STATIC protocol/samples.cpp)
+target_include_directories(easecam_protocol_samples PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(easecam_protocol_samples PUBLIC easecam_common)
+target_compile_definitions(easecam_protocol_samples PRIVATE EASECAM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+easecam_target_warnings(easecam_protocol_samples)
+add_executable(easecam_protocol_vectors protocol/print_vectors.cpp)
+target_link_libraries(easecam_protocol_vectors PRIVATE easecam_protocol_samples)
+easecam_target_warnings(easecam_protocol_vectors)
+easecam_add_test(protocol_unit_tests
+  SOURCES protocol/test_codec.cpp protocol/test_messages.cpp
+  LIBS easecam_protocol_samples easecam_common
+  LABELS unit protocol)
+target_compile_definitions(protocol_unit_tests PRIVATE EASECAM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+include(${CMAKE_SOURCE_DIR}/firmware/link_server.cmake)
+easecam_add_test(protocol_device_tests
+  SOURCES protocol/test_link_server.cpp protocol/fake_device.cpp
+  LIBS easecam_link_server easecam_protocol_samples easecam_common
+  LABELS unit protocol)
+easecam_add_test(protocol_host_tests
+  SOURCES protocol/test_host_link.cpp protocol/fake_device.cpp protocol/memory_link.cpp protocol/byte_faults.cpp
+          protocol/take_fixture.cpp
+  LIBS easecam_host easecam_link_server easecam_protocol_samples easecam_test_support easecam_common
+  LABELS unit protocol)
+add_executable(easecam_fault_relay protocol/fault_relay.cpp protocol/byte_faults.cpp)
+target_include_directories(easecam_fault_relay PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(easecam_fault_relay PRIVATE easecam_hal easecam_common CLI11::CLI11)
+easecam_target_warnings(easecam_fault_relay)
+# The real easecamd and easecam over pseudo-terminals, directly and through the fault relay.
+if(TARGET easecam)  # not in the aarch64 build (no host tool)
+easecam_add_test(protocol_sim_tests
+  SOURCES protocol/test_link_sim.cpp protocol/process.cpp
+  LIBS easecam_test_support easecam_common nlohmann_json::nlohmann_json
+  LABELS sim protocol)
+target_compile_definitions(protocol_sim_tests PRIVATE
+  EASECAM_HOST_TOOL="$<TARGET_FILE:easecam>" EASECAM_DAEMON="$<TARGET_FILE:easecamd>"
+  EASECAM_RELAY_TOOL="$<TARGET_FILE:easecam_fault_relay>" EASECAM_SYNTH_TOOL="$<TARGET_FILE:easecam_synth>")
+add_dependencies(protocol_sim_tests easecam easecamd easecam_fault_relay easecam_synth)
+endif()
+
 # The host tool's tests; the aarch64 cross-build (preset aarch64) builds no host tool.
 if(TARGET easecam_host)
 easecam_add_test(host_curve_tests
@@ -113,21 +168,6 @@ easecam_add_test(export_reader_tests
   LABELS interop host)
 target_compile_definitions(export_reader_tests PRIVATE EASECAM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endif()  # TARGET easecam_host
-
-# --- firmware helper: take store, hal backends, easecamd (issue 3) ---
-easecam_add_test(store_tests
-  SOURCES firmware/test_take_store.cpp
-  LIBS easecam_common easecam_test_support
-  LABELS unit)
-easecam_add_test(hal_tests
-  SOURCES hal/test_v4l2.cpp hal/test_gpio.cpp hal/test_sim_backends.cpp hal/test_libcamera.cpp
-  LIBS easecam_hal easecam_common easecam_test_support
-  LABELS unit)
-easecam_add_test(firmware_tests
-  SOURCES firmware/test_config.cpp firmware/test_take_machine.cpp firmware/test_frame_path.cpp
-  LIBS easecam_firmware easecam_test_support
-  LABELS unit)
-target_compile_definitions(firmware_tests PRIVATE EASECAM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 if(TARGET easecam)
   easecam_add_test(sim_tests
     SOURCES sim/test_sim_e2e.cpp
@@ -145,3 +185,6 @@ if(TARGET easecamd AND TARGET easecam AND NOT CMAKE_CROSSCOMPILING AND NOT EASEC
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/kernel/run-kil.sh --build ${CMAKE_BINARY_DIR})
   set_tests_properties(kernel_in_the_loop PROPERTIES LABELS kernel TIMEOUT 900 RUN_SERIAL TRUE)
 endif()
+
+# --- bench helper: easecam_bench and the evaluation (issues 2, 8) ---
+include(${CMAKE_CURRENT_SOURCE_DIR}/eval/eval.cmake)
