@@ -4,16 +4,39 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(CPPUTEST REQUIRED IMPORTED_TARGET cpputest)
 find_package(Eigen3 REQUIRED NO_MODULE)
 
+# EASECAM_TEST_LAUNCHER: the prefix a test puts before a built program it runs through a shell
+# (std::system, popen): empty natively, "qemu-aarch64 -L / " in the aarch64 cross-build, where
+# the kernel cannot exec an aarch64 binary by itself (no binfmt_misc in CI).
+# EASECAM_TEST_TIME_SCALE: what a test that races a deadline or a kill against real work
+# multiplies its wall-clock windows by: 1 natively, 10 under qemu-user (measured ~9x slower).
+set(EASECAM_TEST_LAUNCHER "")
+set(EASECAM_TEST_TIME_SCALE 1)
+if(CMAKE_CROSSCOMPILING AND CMAKE_CROSSCOMPILING_EMULATOR)
+  list(JOIN CMAKE_CROSSCOMPILING_EMULATOR " " EASECAM_TEST_LAUNCHER)
+  string(APPEND EASECAM_TEST_LAUNCHER " ")
+  set(EASECAM_TEST_TIME_SCALE 10)
+endif()
+
 # easecam_add_test(NAME SOURCES... LIBS... [LABELS...] [DATA_DIR])
 #   One CppUTest executable registered as one ctest test named NAME.
 function(easecam_add_test name)
   cmake_parse_arguments(T "" "" "SOURCES;LIBS;LABELS" ${ARGN})
+  # A build without some part (e.g. the aarch64 preset builds no host tool) leaves out the
+  # tests that need it, and says so.
+  foreach(lib IN LISTS T_LIBS)
+    if(lib MATCHES "^easecam_" AND NOT TARGET ${lib})
+      message(STATUS "easecam: test ${name} not built: ${lib} is not part of this build")
+      return()
+    endif()
+  endforeach()
   add_executable(${name} ${T_SOURCES} ${CMAKE_CURRENT_SOURCE_DIR}/support/test_main.cpp)
   target_link_libraries(${name} PRIVATE ${T_LIBS} PkgConfig::CPPUTEST)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_definitions(${name} PRIVATE
     EASECAM_SHARED_DATA="${CMAKE_SOURCE_DIR}/../shared/data"
-    EASECAM_BUILD_DIR="${CMAKE_BINARY_DIR}")
+    EASECAM_BUILD_DIR="${CMAKE_BINARY_DIR}"
+    EASECAM_TEST_LAUNCHER="${EASECAM_TEST_LAUNCHER}"
+    EASECAM_TEST_TIME_SCALE=${EASECAM_TEST_TIME_SCALE})
   easecam_target_warnings(${name})
   add_test(NAME ${name} COMMAND ${name} -c)
   if(T_LABELS)
@@ -104,6 +127,7 @@ target_include_directories(easecam_fault_relay PRIVATE ${CMAKE_CURRENT_SOURCE_DI
 target_link_libraries(easecam_fault_relay PRIVATE easecam_hal easecam_common CLI11::CLI11)
 easecam_target_warnings(easecam_fault_relay)
 # The real easecamd and easecam over pseudo-terminals, directly and through the fault relay.
+if(TARGET easecam)  # not in the aarch64 build (no host tool)
 easecam_add_test(protocol_sim_tests
   SOURCES protocol/test_link_sim.cpp protocol/process.cpp
   LIBS easecam_test_support easecam_common nlohmann_json::nlohmann_json
@@ -112,7 +136,10 @@ target_compile_definitions(protocol_sim_tests PRIVATE
   EASECAM_HOST_TOOL="$<TARGET_FILE:easecam>" EASECAM_DAEMON="$<TARGET_FILE:easecamd>"
   EASECAM_RELAY_TOOL="$<TARGET_FILE:easecam_fault_relay>" EASECAM_SYNTH_TOOL="$<TARGET_FILE:easecam_synth>")
 add_dependencies(protocol_sim_tests easecam easecamd easecam_fault_relay easecam_synth)
+endif()
 
+# The host tool's tests; the aarch64 cross-build (preset aarch64) builds no host tool.
+if(TARGET easecam_host)
 easecam_add_test(host_curve_tests
   SOURCES host/test_curve.cpp
   LIBS easecam_host
@@ -140,6 +167,7 @@ easecam_add_test(export_reader_tests
   LIBS easecam_host
   LABELS interop host)
 target_compile_definitions(export_reader_tests PRIVATE EASECAM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endif()  # TARGET easecam_host
 if(TARGET easecam)
   easecam_add_test(sim_tests
     SOURCES sim/test_sim_e2e.cpp
@@ -148,5 +176,15 @@ if(TARGET easecam)
   target_compile_definitions(sim_tests PRIVATE EASECAMD="$<TARGET_FILE:easecamd>" EASECAM="$<TARGET_FILE:easecam>")
   add_dependencies(sim_tests easecamd easecam)
 endif()
+
+# The kernel-in-the-loop tier (tests/kernel/run-kil.sh): Debian's stock kernel under
+# qemu-system-x86_64 runs the gadget script, easecamd (vivid camera, CP2112 button) and easecam.
+# Label kernel, kept out of the default test preset: `ctest --preset kernel`.
+if(TARGET easecamd AND TARGET easecam AND NOT CMAKE_CROSSCOMPILING AND NOT EASECAM_SANITIZE)
+  add_test(NAME kernel_in_the_loop
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/kernel/run-kil.sh --build ${CMAKE_BINARY_DIR})
+  set_tests_properties(kernel_in_the_loop PROPERTIES LABELS kernel TIMEOUT 900 RUN_SERIAL TRUE)
+endif()
+
 # --- bench helper: easecam_bench and the evaluation (issues 2, 8) ---
 include(${CMAKE_CURRENT_SOURCE_DIR}/eval/eval.cmake)

@@ -406,8 +406,9 @@ TEST(TakeStore, SigkillDuringWritesNeverLeavesABrokenTake) {
                 if (n % 4 == 3 && !s->remove(id - 1)) _exit(8);
             }
         }
-        // Kill somewhere in the first ~60 ms (a take takes a few ms to write).
-        usleep(static_cast<useconds_t>(2000 + rng() % 60000));
+        // Kill somewhere in the first ~60 ms (a take takes a few ms to write; longer under
+        // qemu-user, hence the scale).
+        usleep(static_cast<useconds_t>((2000 + rng() % 60000) * EASECAM_TEST_TIME_SCALE));
         kill(child, SIGKILL);
         int status = 0;
         waitpid(child, &status, 0);
