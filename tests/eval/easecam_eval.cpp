@@ -121,7 +121,7 @@ void section_synthetic(Report& rep, algo::SpeedEngine& engine, bool with_peers) 
                                                  pct(r.methods[k].speed_error), pct(r.methods[0].speed_error)));
             if (r.methods[k].r_true_segment > r.methods[0].r_true_segment + 1e-4)
                 rep.losses.push_back(fmt::format("rendered `{}`: {} timing r {} > easecam {}", r.name, r.methods[k].method,
-                                                 num(r.methods[k].r_true_segment, 3), num(r.methods[0].r_true_segment, 3)));
+                                                 num(r.methods[k].r_true_segment, 4), num(r.methods[0].r_true_segment, 4)));
         }
     }
     o << "| **median** | |";
@@ -281,8 +281,9 @@ void section_pendulum(Report& rep, const Options& opt, algo::SpeedEngine& engine
         "frame. r with v0 = 0 is the physically right offset (the ball rests only for an instant); \"r auto\" uses "
         "each method's automatic rest offset, taken from frames that were never at rest. Profile error: median "
         "|v - A g(t)| / (A g(t)) with the pendulum's speed shape g and the scale A fitted per half swing (frames with "
-        "model speed >= 0.5 px/frame). Period: from the autocorrelation of each speed series (its strongest repetition "
-        "is half a period).\n\n",
+        "model speed >= 0.5 px/frame). Period: from each speed series alone: the turning points (its minima, refined "
+        "by a parabola, searched a half period apart after a rough autocorrelation estimate) regressed against their "
+        "count; their spacing is half a period.\n\n",
         res->width, res->height, res->fps, res->frames, tr.period_s);
     o << "| method | r per half swing (v0 = 0) | min r | min r auto | period (s) | profile error | peak px/frame | ms/frame |\n"
          "|---|---|---:|---:|---:|---:|---:|---:|\n";
@@ -299,8 +300,8 @@ void section_pendulum(Report& rep, const Options& opt, algo::SpeedEngine& engine
         rep.head("pendulum: speed profile error", col, pct(m.profile_error));
         if (&m != &ours) {
             if (min_of(m.r_zero_offset) > min_of(ours.r_zero_offset))
-                rep.losses.push_back(fmt::format("pendulum: {} worst r {} > easecam {}", m.method, num(min_of(m.r_zero_offset), 3),
-                                                 num(min_of(ours.r_zero_offset), 3)));
+                rep.losses.push_back(fmt::format("pendulum: {} worst r {} > easecam {}", m.method, num(min_of(m.r_zero_offset), 4),
+                                                 num(min_of(ours.r_zero_offset), 4)));
             if (m.profile_error < ours.profile_error)
                 rep.losses.push_back(fmt::format("pendulum: {} profile error {} < easecam {}", m.method, pct(m.profile_error),
                                                  pct(ours.profile_error)));
