@@ -1,37 +1,49 @@
 #!/usr/bin/env bash
 # Installs every Debian package easecam needs to build, test and run.
 # Usage: scripts/install-deps.sh [--with-interop] [--with-opencv] [--with-eval] [--with-cross]
+#        [--with-board] [--with-kernel]
 #   default:        compiler, CMake, CppUTest, Eigen, CLI11, nlohmann-json, fmt, tinygltf, cairo,
-#                   aarch64 g++, zlib, inih, and the firmware's hardware libraries (libgpiod,
-#                   libcamera, libsystemd)
+#                   aarch64 g++, zlib, libserialport (host tool), and the firmware's hardware
+#                   libraries (libinih, libgpiod, libcamera, libsystemd)
 #   --with-opencv:  Debian's OpenCV (the benchmark's and evaluation's peer)
 #   --with-eval:    ffmpeg (decodes the evaluation's videos and images; its ctest subset needs it)
 #   --with-interop: readers that check exported files (Blender + numpy for its glTF importer,
 #                   assimp, Node + the npm gltf-validator under ~/.cache/easecam/npm)
-#   --all:          everything above
+#   --with-cross:   the aarch64 cross-build: arm64 -dev packages (multiarch) and qemu-user
+#                   (scripts/install-cross-deps.sh)
+#   --with-board:   the board files' checks (systemd-analyze, udevadm, shellcheck, dpkg-shlibdeps)
+#   --with-kernel:  the kernel-in-the-loop tier (qemu-system-x86, busybox-static, kmod, cpio)
+#   --all:          everything above but --with-cross and --with-kernel
 # Safe to run again: packages already present are skipped, so a second run costs a second.
 set -euo pipefail
 
 base=(build-essential cmake ninja-build pkg-config git
-      libcpputest-dev libeigen3-dev libcli11-dev nlohmann-json3-dev libfmt-dev
+      libcpputest-dev libeigen3-dev libcli11-dev nlohmann-json3-dev libfmt-dev libserialport-dev
       libtinygltf-dev libcairo2-dev fonts-dejavu-core
       g++-aarch64-linux-gnu binutils-aarch64-linux-gnu
       zlib1g-dev libinih-dev libgpiod-dev libcamera-dev libsystemd-dev)
 opencv=(libopencv-dev)
 eval_tools=(ffmpeg)
 interop=(blender python3-numpy assimp-utils nodejs npm)
+board=(systemd udev shellcheck dpkg-dev)
+kernel=(qemu-system-x86 busybox-static kmod cpio xz-utils file)
 
 want=("${base[@]}")
+with_cross=""
 for arg in "$@"; do
   case "$arg" in
     --with-opencv) want+=("${opencv[@]}") ;;
     --with-interop) want+=("${interop[@]}") ;;
     --with-eval) want+=("${eval_tools[@]}") ;;
-    --all) want+=("${opencv[@]}" "${interop[@]}" "${eval_tools[@]}") ;;
-    -h|--help) sed -n '2,11p' "$0"; exit 0 ;;
+    --all) want+=("${opencv[@]}" "${interop[@]}" "${eval_tools[@]}" "${board[@]}") ;;
+    --with-cross) with_cross=1 ;;
+    --with-board) want+=("${board[@]}") ;;
+    --with-kernel) want+=("${kernel[@]}") ;;
+    -h|--help) sed -n '2,17p' "$0"; exit 0 ;;
     *) echo "install-deps: unknown option '$arg' (see --help)" >&2; exit 2 ;;
   esac
 done
+[ -z "$with_cross" ] || "$(dirname "$0")/install-cross-deps.sh"
 
 # The Khronos glTF-Validator comes from npm, into a cache folder (never the repo); the interop
 # tests look for it in $EASECAM_NPM_PREFIX, else ${XDG_CACHE_HOME:-$HOME/.cache}/easecam/npm.

@@ -15,6 +15,14 @@ int main(int argc, char** argv) {
     easecam::host::register_compare(app, result);
     easecam::host::register_plot(app, result);
     easecam::host::register_show(app, result);
+    easecam::host::register_devices(app, result);
+    easecam::host::register_info(app, result);
+    easecam::host::register_list(app, result);
+    easecam::host::register_pull(app, result);
+    easecam::host::register_rm(app, result);
+    easecam::host::register_record(app, result);
+    easecam::host::register_watch(app, result);
+    easecam::host::register_config(app, result);
     try {
         app.parse(argc, argv);
     } catch (const CLI::CallForHelp& e) {
