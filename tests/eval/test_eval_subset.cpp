@@ -58,11 +58,11 @@ TEST(EvalSubset, YosemiteFlowAgainstGroundTruth) {
     const eval::MethodFlow& full = r->methods.at(1);
     std::printf("\nYosemite: window EPE %.3f px, AE %.2f deg; full frame EPE %.3f px, AE %.2f deg\n", window.window.epe,
                 window.window.angular_deg, full.whole.epe, full.whole.angular_deg);
-    // Measured 0.743 / 4.29 (window) and 0.358 / 5.28 (full frame) when set.
-    CHECK(window.window.epe < 0.85);
-    CHECK(window.window.angular_deg < 5.0);
-    CHECK(full.whole.epe < 0.42);
-    CHECK(full.whole.angular_deg < 6.0);
+    // Measured 0.385 / 4.06 (window) and 0.253 / 4.43 (full frame) when set.
+    CHECK(window.window.epe < 0.45);
+    CHECK(window.window.angular_deg < 4.6);
+    CHECK(full.whole.epe < 0.30);
+    CHECK(full.whole.angular_deg < 5.0);
 }
 
 TEST(EvalSubset, PendulumHalfSwingsFollowTheLaw) {
@@ -97,7 +97,7 @@ TEST(EvalSubset, RenderedGestureSpeedAndTiming) {
     const eval::SyntheticMethod& ours = r.methods.at(0);
     std::printf("\nrendered %s: speed error %.2f %%, r %.4f (true segment), %.4f (automatic)\n", r.description.c_str(),
                 100 * ours.speed_error, ours.r_true_segment, ours.r_auto_segment);
-    CHECK(ours.speed_error < 0.04);  // measured 2.96 % when set
+    CHECK(ours.speed_error < 0.035);  // measured 2.83 % when set
     CHECK(ours.r_true_segment >= 0.98);
     CHECK(ours.r_auto_segment >= 0.98);
 }
