@@ -94,6 +94,7 @@ easecam_add_test(hal_tests
   LABELS unit)
 easecam_add_test(firmware_tests
   SOURCES firmware/test_config.cpp firmware/test_take_machine.cpp firmware/test_frame_path.cpp
+          firmware/test_button_latency.cpp
   LIBS easecam_firmware easecam_test_support
   LABELS unit)
 target_compile_definitions(firmware_tests PRIVATE EASECAM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")

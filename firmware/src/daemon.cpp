@@ -89,7 +89,7 @@ Status Daemon::init() {
     // LED first, so that every error after this can be shown.
     switch (config_.led.backend) {
         case LedBackend::kGpio: {
-            hal::GpioSys* gpio = hal::system_gpio();
+            hal::GpioSys* gpio = run_.gpio ? run_.gpio : hal::system_gpio();
             if (!gpio) {
                 EC_WARN("led: built without libgpiod; no status LED");
                 break;
@@ -106,7 +106,7 @@ Status Daemon::init() {
 
     switch (config_.button.backend) {
         case ButtonBackend::kGpio: {
-            hal::GpioSys* gpio = hal::system_gpio();
+            hal::GpioSys* gpio = run_.gpio ? run_.gpio : hal::system_gpio();
             if (!gpio) return make_error("button.backend = gpio, but easecamd was built without libgpiod");
             auto b = hal::GpioButton::open(config_.button.line, *gpio);
             if (!b) return b.error();
@@ -492,6 +492,15 @@ void Daemon::read_button(int64_t now_ns) {
     }
 }
 
+// Without waiting: the button's edges, if its descriptor has any, acted on at once.
+void Daemon::serve_button_now() {
+    if (!button_ || script_ || button_->wait_fd() < 0) return;  // a script is read in step()
+    pollfd p{button_->wait_fd(), POLLIN, 0};
+    if (::poll(&p, 1, 0) != 1 || !(p.revents & POLLIN)) return;
+    read_button(clock_->now_ns());
+    advance_to(clock_->now_ns());
+}
+
 void Daemon::step(int64_t t_ns) {
     if (script_) read_button(t_ns);
     hal::ButtonEdge e;
@@ -529,6 +538,10 @@ void Daemon::pump_camera(int64_t now_ns) {
                 if (d.run_.probe) d.run_.probe->after_frame(before, d.machine_.state(), d.take_frames_);
             }
         } probe_after{*this, before};
+        // The button before every frame, not once per turn: a frame can take longer than a
+        // click (emulation, a loaded board), and a stop must not wait for a turn of frames
+        // that queued up meanwhile (they are not recorded).
+        serve_button_now();
         hal::CameraFrame frame;
         auto r = camera_->next_frame(frame);
         if (!r) {

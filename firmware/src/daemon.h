@@ -23,6 +23,7 @@
 #include "easecam/hal/button.h"
 #include "easecam/hal/camera.h"
 #include "easecam/hal/clock.h"
+#include "easecam/hal/gpio.h"
 #include "easecam/hal/led.h"
 #include "easecam/hal/link.h"
 #include "easecam/hal/recorded_camera.h"
@@ -47,6 +48,7 @@ struct RunOptions {
     bool stay = false;  // ... unless told to stay and serve the link
     std::string version = "0";
     FrameProbe* probe = nullptr;
+    hal::GpioSys* gpio = nullptr;  // GPIO lines through this instead of libgpiod (tests)
 };
 
 class Daemon final : private TakeEffects, public DeviceControl {
@@ -92,6 +94,7 @@ private:
     void step(int64_t t_ns);
     int64_t next_deadline_ns() const;
     void read_button(int64_t now_ns);
+    void serve_button_now();
     void serve_link(short revents);
     void deliver_analysis();
     bool simulation_done() const;

@@ -175,3 +175,60 @@ TEST(Debounce, DeadlineIsSettleAfterTheLastEdge) {
     CHECK_TRUE(d.poll(29 * kNsPerMs, e));
     CHECK_EQUAL(5 * kNsPerMs, e.timestamp_ns);
 }
+
+// A whole click that waited in the kernel's queue while the daemon was busy (a slow frame) is
+// read at once, long after it happened: it is still a press and a release, with their times.
+TEST(Debounce, ClickReadLateInOneBatchIsAPressAndARelease) {
+    Debouncer d(20 * kNsPerMs);
+    const int64_t ms = kNsPerMs;
+    d.edge({true, 1000 * ms});
+    d.edge({false, 1001 * ms});  // contact bounce
+    d.edge({true, 1002 * ms});
+    d.edge({false, 1400 * ms});  // released 400 ms later
+    ButtonEdge e;
+    CHECK_TRUE(d.poll(1900 * ms, e));  // read half a second after the release
+    CHECK_TRUE(e.pressed);
+    CHECK_EQUAL(1000 * ms, e.timestamp_ns);
+    CHECK_TRUE(d.poll(1900 * ms, e));
+    CHECK_FALSE(e.pressed);
+    CHECK_EQUAL(1400 * ms, e.timestamp_ns);
+    CHECK_FALSE(d.poll(1900 * ms, e));
+    CHECK_EQUAL(kNever, d.next_deadline_ns());
+}
+
+// Read late, a settled change still becomes due when it was certain, not before.
+TEST(Debounce, SettledChangeIsDueSettleAfterItsLastEdge) {
+    Debouncer d(20 * kNsPerMs);
+    const int64_t ms = kNsPerMs;
+    d.edge({true, 100 * ms});
+    d.edge({false, 150 * ms});
+    CHECK_EQUAL(120 * ms, d.next_deadline_ns());
+    ButtonEdge e;
+    CHECK_FALSE(d.poll(119 * ms, e));
+    CHECK_TRUE(d.poll(120 * ms, e));
+    CHECK_TRUE(e.pressed);
+    CHECK_EQUAL(170 * ms, d.next_deadline_ns());
+    CHECK_FALSE(d.poll(169 * ms, e));
+    CHECK_TRUE(d.poll(170 * ms, e));
+    CHECK_FALSE(e.pressed);
+}
+
+// Many clicks in one batch: every one of them, in order.
+TEST(Debounce, ManyLateClicksKeepTheirOrder) {
+    Debouncer d(20 * kNsPerMs);
+    const int64_t ms = kNsPerMs;
+    for (int i = 0; i < 5; ++i) {
+        d.edge({true, (100 + 200 * i) * ms});
+        d.edge({false, (200 + 200 * i) * ms});
+    }
+    ButtonEdge e;
+    for (int i = 0; i < 5; ++i) {
+        CHECK_TRUE(d.poll(5000 * ms, e));
+        CHECK_TRUE(e.pressed);
+        CHECK_EQUAL((100 + 200 * i) * ms, e.timestamp_ns);
+        CHECK_TRUE(d.poll(5000 * ms, e));
+        CHECK_FALSE(e.pressed);
+        CHECK_EQUAL((200 + 200 * i) * ms, e.timestamp_ns);
+    }
+    CHECK_FALSE(d.poll(5000 * ms, e));
+}

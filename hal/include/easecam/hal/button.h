@@ -2,6 +2,7 @@
 // scripted timeline (simulation). Contact bounce is removed by hal::Debouncer, for every backend.
 #pragma once
 
+#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <span>
@@ -32,23 +33,39 @@ public:
 // Integrating debouncer: a change of level counts once the raw line has been quiet for
 // `settle_ns`; the event carries the time of the first edge of the burst (when the finger
 // moved), and glitches that return to the stable level are dropped.
+//
+// Decisions follow the edges' own timestamps, not the time they are read: a whole click that
+// waited in the kernel's event queue while the daemon was busy (a slow frame) still gives a
+// press and a release, not a "glitch". Such settled changes wait in a small fixed queue
+// (no heap) until poll() hands them out.
 class Debouncer {
 public:
     explicit Debouncer(int64_t settle_ns) : settle_ns_(settle_ns) {}
     void edge(const ButtonEdge& raw);
-    // A stable change that is due by `now_ns`, if any.
+    // A stable change that is due by `now_ns`, if any (oldest first).
     bool poll(int64_t now_ns, ButtonEdge& out);
     int64_t next_deadline_ns() const;
+    // The level decided so far (changes may still wait to be handed out by poll()).
     bool pressed() const { return stable_; }
     int64_t settle_ns() const { return settle_ns_; }
 
 private:
+    struct Settled {
+        ButtonEdge edge;
+        int64_t due_ns = 0;  // when it became certain: its last raw edge + settle
+    };
+    static constexpr std::size_t kQueue = 32;  // full: the oldest change is dropped
+    void settle_burst();
+
     int64_t settle_ns_;
     bool stable_ = false;
     bool raw_ = false;
     bool burst_ = false;
     int64_t burst_start_ns_ = 0;
     int64_t last_edge_ns_ = 0;
+    std::array<Settled, kQueue> queue_{};
+    std::size_t queue_head_ = 0;
+    std::size_t queue_size_ = 0;
 };
 
 }  // namespace easecam::hal
