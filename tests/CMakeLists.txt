@@ -182,6 +182,10 @@ endif()
 # qemu-system-x86_64 runs the gadget script, easecamd (vivid camera, CP2112 button) and easecam.
 # Label kernel, kept out of the default test preset: `ctest --preset kernel`.
 if(TARGET easecamd AND TARGET easecam AND NOT CMAKE_CROSSCOMPILING AND NOT EASECAM_SANITIZE)
+  # Its host half: judges the pulled take against the recording fed through vivid.
+  add_executable(easecam_kil_check kernel/kil_check.cpp)
+  target_link_libraries(easecam_kil_check PRIVATE easecam_common CLI11::CLI11 nlohmann_json::nlohmann_json)
+  easecam_target_warnings(easecam_kil_check)
   add_test(NAME kernel_in_the_loop
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/kernel/run-kil.sh --build ${CMAKE_BINARY_DIR})
   set_tests_properties(kernel_in_the_loop PROPERTIES LABELS kernel TIMEOUT 900 RUN_SERIAL TRUE)

@@ -2,6 +2,10 @@
  * SMBus/GPIO bridge) through /dev/uhid so that the real hid-cp2112 driver
  * binds and registers an 8-line gpiochip. Input pin levels are set by
  * writing lines "PIN VALUE" (e.g. "0 1") to the control FIFO/file argv[1].
+ * Every level written is reported to at least one GPIO read: hid-cp2112 finds edges by polling
+ * the chip (every 40 ms, from a kworker), and under emulation on a loaded machine a poll can
+ * come later than a short click lasts; a real button is held longer than a poll interval, so
+ * the emulation holds each level until the driver has seen it (changes wait in a queue).
  * usage: cp2112sim CONTROL_FIFO */
 #include <errno.h>
 #include <fcntl.h>
@@ -23,6 +27,15 @@ static const uint8_t rdesc[] = {
 
 static int ufd;
 static uint8_t dir = 0, pins = 0, outv = 0, pushpull = 0xff;
+static uint8_t queued[64]; /* pin levels waiting to be seen, in order */
+static unsigned nqueued;
+static int seen = 1;        /* the current level has been read by the driver */
+
+static void apply(uint8_t levels) {
+  pins = levels;
+  seen = 0;
+  fprintf(stderr, "cp2112sim: pins := 0x%02x\n", pins);
+}
 
 static void send_ev(struct uhid_event *e) {
   if (write(ufd, e, sizeof *e) != sizeof *e) { perror("uhid write"); exit(2); }
@@ -59,8 +72,11 @@ int main(int argc, char **argv) {
         while ((nl = strchr(cbuf, '\n'))) {
           *nl = 0; int pin, val;
           if (sscanf(cbuf, "%d %d", &pin, &val) == 2 && pin >= 0 && pin < 8) {
-            pins = val ? pins | (1 << pin) : pins & ~(1 << pin);
-            fprintf(stderr, "cp2112sim: pin %d := %d\n", pin, val);
+            uint8_t last = nqueued ? queued[nqueued - 1] : pins;
+            uint8_t next = val ? last | (1 << pin) : last & ~(1 << pin);
+            if (seen && !nqueued) apply(next);
+            else if (nqueued < sizeof queued) queued[nqueued++] = next;
+            else fprintf(stderr, "cp2112sim: too many levels waiting, pin %d := %d dropped\n", pin, val);
           }
           memmove(cbuf, nl + 1, cl - (nl + 1 - cbuf)); cl -= nl + 1 - cbuf; cbuf[cl] = 0;
         }
@@ -79,7 +95,15 @@ int main(int argc, char **argv) {
       d[0] = e.u.get_report.rnum;
       switch (e.u.get_report.rnum) {
       case 0x02: d[1] = dir; d[2] = pushpull; d[3] = 0; d[4] = 0; r.u.get_report_reply.size = 5; break;
-      case 0x03: d[1] = (pins & ~dir) | (outv & dir); r.u.get_report_reply.size = 2; break;
+      case 0x03:
+        d[1] = (pins & ~dir) | (outv & dir);
+        r.u.get_report_reply.size = 2;
+        seen = 1;
+        if (nqueued) { /* the driver saw this level: on to the next one */
+          apply(queued[0]);
+          memmove(queued, queued + 1, --nqueued);
+        }
+        break;
       case 0x05: d[1] = 0x0c; d[2] = 0x02; r.u.get_report_reply.size = 3; break;
       case 0x06: d[1] = 0; d[2] = 1; d[3] = 0x86; d[4] = 0xa0; /* 100 kHz */ r.u.get_report_reply.size = 14; break;
       case 0x20: d[1] = 0xff; r.u.get_report_reply.size = 2; break;

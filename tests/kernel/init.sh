@@ -3,10 +3,14 @@
 #   usb:    board/gadget/easecam-gadget on configfs + dummy_hcd; the host side (cdc_acm)
 #           enumerates it with the ids, strings and serial the host udev rule matches, and bytes
 #           cross /dev/ttyACM0 -> /dev/ttyGS0
-#   take:   easecamd with its V4L2 camera on vivid, its libgpiod button on the real hid-cp2112
-#           driver (a CP2112 emulated through /dev/uhid), its LED on a second CP2112 line and its
-#           link on /dev/ttyGS0: two presses record a take, which is stored and verifies
-# Closing line: "kil: N passed, N failed".
+#   take:   easecamd with its V4L2 camera on vivid's output-to-capture loopback (vidfeed plays
+#           /bin/gesture.y4m into it), its libgpiod button on the real hid-cp2112 driver (a CP2112
+#           emulated through /dev/uhid), its LED on a second CP2112 line and its link on
+#           /dev/ttyGS0: two clicks record a take, which is stored and verifies; `easecam pull`
+#           on /dev/ttyACM0 copies it with its frames, and the library goes out to the host on
+#           /dev/vda (a tar) for run-kil.sh's checks against the offline analysis
+# Closing line: "kil guest: N passed, N failed" (run-kil.sh adds its own checks and prints the
+# tier's "kil: N passed, N failed").
 export PATH=/bin:/sbin
 mount -t proc proc /proc; mount -t sysfs sysfs /sys; mount -t devtmpfs devtmpfs /dev
 mount -t tmpfs tmpfs /tmp; mount -t tmpfs tmpfs /run; mkdir -p /dev/shm; mount -t tmpfs tmpfs /dev/shm
@@ -42,8 +46,12 @@ else
 fi
 echo "T_USB $(up)"
 
-# ---------------- a take: vivid camera, CP2112 button and LED, easecamd ----------------
-modprobe vivid n_devs=1 node_types=0x1 num_inputs=1 input_types=0x0   # one webcam-type capture input
+# ---------------- a take: vivid loopback camera, CP2112 button and LED, easecamd ----------------
+# vivid with one HDMI input (/dev/video0) and one HDMI output (/dev/video1), scaler only (no crop
+# or compose state); vidfeed sets the rest (DV timings, Loop Video, no OSD) and plays
+# /bin/gesture.y4m into the output in lockstep with what easecamd captures.
+modprobe vivid n_devs=1 node_types=0x101 num_inputs=1 input_types=0x3 num_outputs=1 output_types=0x1 \
+    ccs_cap_mode=4 ccs_out_mode=4
 modprobe hid_cp2112; modprobe uhid
 mkfifo /run/gpioctl
 cp2112sim /run/gpioctl 2> /run/sim.log &
@@ -51,11 +59,23 @@ i=0; while ! ls -d /sys/bus/hid/devices/*:10C4:EA90.*/gpiochip* > /dev/null 2>&1
 GC=""
 for g in /sys/bus/hid/devices/*:10C4:EA90.*/gpiochip*; do [ -e "$g" ] && GC=$(basename "$g"); done
 echo "0 1" > /run/gpioctl    # the button is released: the line is high (active low)
-if [ -n "$GC" ] && waitfor "/dev/$GC" && waitfor /dev/video0; then
+# waitlog FILE TEXT TENTHS: until FILE holds TEXT
+waitlog() { i=0; while ! grep -q "$2" "$1" 2> /dev/null && [ $i -lt "$3" ]; do sleep 0.1; i=$((i + 1)); done; grep -q "$2" "$1"; }
+# One click of the emulated button (0.4 s), then up to 20 s for easecamd to log WHAT. No retry:
+# a click easecamd misses is a failure of the tier.
+click() {
+    echo "0 0" > /run/gpioctl; sleep 0.4; echo "0 1" > /run/gpioctl
+    if waitlog /run/easecamd.log "$1" 200; then ok "button click -> easecamd: '$1'"; else bad "button click not seen: no '$1'"; return 1; fi
+}
+if [ -n "$GC" ] && waitfor "/dev/$GC" && waitfor /dev/video1 && grep -q vid-cap /sys/class/video4linux/video0/name; then
+    vidfeed /dev/video0 /dev/video1 /bin/gesture.y4m > /run/feed.log 2>&1 & FEED=$!
+    waitlog /run/feed.log "FEED READY" 100 || { bad "vidfeed: $(cat /run/feed.log)"; }
     cat > /tmp/easecamd.conf << CONF
 [camera]
 backend = v4l2
 device = /dev/video0
+pixel_format = GREY
+size = 160x120
 [button]
 chip = /dev/$GC
 line = 0
@@ -71,43 +91,51 @@ device = /dev/ttyGS0
 level = debug
 CONF
     easecamd --config /tmp/easecamd.conf > /run/easecamd.log 2>&1 & D=$!
-    sleep 2
-    # A click, until easecamd logs WHAT. hid-cp2112 finds edges by polling the emulated chip
-    # through uhid; on a loaded machine a poll can come late enough to miss a short click, so a
-    # missed click is repeated (at most 3 times, each reported).
-    click_until() {
-        n=$(grep -c "$1" /run/easecamd.log)
-        for try in 1 2 3; do
-            echo "0 0" > /run/gpioctl; sleep 0.4; echo "0 1" > /run/gpioctl
-            i=0; while [ "$(grep -c "$1" /run/easecamd.log)" -le "$n" ] && [ $i -lt 200 ]; do sleep 0.1; i=$((i + 1)); done
-            [ "$(grep -c "$1" /run/easecamd.log)" -gt "$n" ] && return 0
-            echo "click $try not seen by easecamd (waiting for '$1')"
-        done
-        return 1
-    }
-    click_until 'recording (button)'; sleep 3; click_until 'stopped (button)'
+    waitlog /run/easecamd.log "ready" 300 || bad "easecamd not ready"
+    sleep 1
+    if click 'recording (button)'; then
+        kill -USR1 $FEED    # play the gesture, one recorded frame per captured frame
+        # Under emulation a recorded frame costs easecamd about 0.1-0.3 s: minutes allowed.
+        if waitlog /run/feed.log "FEED DONE" 3000; then ok "$(grep 'FEED DONE' /run/feed.log)"; else bad "vidfeed did not finish: $(tail -n 2 /run/feed.log)"; fi
+        sleep 0.5
+        click 'stopped (button)'
+    fi
     echo "T_CLICKS $(up)"
-    # The analysis runs under emulation on a shared machine: allow minutes, not seconds.
-    i=0; while [ ! -e /tmp/store/takes/take-000001/MANIFEST ] && [ $i -lt 3000 ]; do sleep 0.1; i=$((i + 1)); done
-    sleep 0.5
+    waitlog /run/easecamd.log "take 1: stored" 3000
     if easecam show /tmp/store/takes/take-000001 > /run/show.txt 2>&1; then
-        ok "button -> V4L2 (vivid) -> stored take, verified by easecam show"
+        ok "button -> V4L2 (vivid loopback) -> stored take, verified by easecam show"
         head -n 12 /run/show.txt
     else
-        bad "no verified take after $((i / 10)) s"; cat /run/show.txt
+        bad "no verified take"; cat /run/show.txt
         echo "--- cp2112sim:"; tail -n 8 /run/sim.log
-        echo "--- gpio:"; cat /sys/kernel/debug/gpio 2> /dev/null || { mount -t debugfs none /sys/kernel/debug && cat /sys/kernel/debug/gpio; }
-        echo "--- easecamd (last lines):"; tail -n 8 /run/easecamd.log
+        echo "--- vidfeed:"; tail -n 4 /run/feed.log
     fi
+    echo "T_TAKE $(up)"
+    # The operator's side: the host tool pulls the take over the USB gadget (cdc_acm end).
+    if easecam pull -p /dev/ttyACM0 -o /tmp/library --frames > /run/pull.txt 2>&1 &&
+        easecam show /tmp/library/takes/take-000001 > /dev/null 2>&1; then
+        ok "easecam pull over /dev/ttyACM0 (USB CDC-ACM gadget): take 1 with its frames, verified"
+    else
+        bad "easecam pull over /dev/ttyACM0"
+    fi
+    cat /run/pull.txt
+    echo "T_PULL $(up)"
     grep -vE 'debug: take 1: frame|camera lost' /run/easecamd.log | tail -n 25
-    echo "easecamd: $(grep -c 'camera lost' /run/easecamd.log) 'camera lost' warnings"
-    kill $D; sleep 2; kill -9 $D 2> /dev/null
+    echo "easecamd: $(grep -c 'camera lost' /run/easecamd.log) 'camera lost' warnings (vivid ticks at 59.94 Hz, easecamd takes frames slower under emulation)"
+    kill $D $FEED; sleep 1; kill -9 $D $FEED 2> /dev/null
 else
-    bad "cp2112 gpiochip or vivid missing"; cat /run/sim.log; dmesg | tail -20
+    bad "cp2112 gpiochip or vivid nodes missing"; cat /run/sim.log; dmesg | tail -20
 fi
-echo "T_TAKE $(up)"
+
+# ---------------- the pulled library out to the host (raw virtio disk, a tar) ----------------
+modprobe virtio_pci; modprobe virtio_blk
+if waitfor /dev/vda 50 && [ -d /tmp/library ]; then
+    tar -c -f - -C /tmp library | dd of=/dev/vda bs=64k conv=fsync 2> /dev/null && echo "OUT library written to /dev/vda"
+else
+    bad "no /dev/vda for the host, or no library"
+fi
 
 if easecam-gadget stop && [ ! -e /sys/kernel/config/usb_gadget/easecam ]; then ok "easecam-gadget stop"; else bad "easecam-gadget stop"; fi
 grep -q kil.dmesg /proc/cmdline && dmesg
-echo "kil: $P passed, $F failed"
+echo "kil guest: $P passed, $F failed"
 poweroff -f

@@ -1,9 +1,11 @@
 #!/usr/bin/env bash
 # run-kil.sh --build DIR [--source DIR] [--cache DIR]: the kernel-in-the-loop tier (amd64).
 # Boots Debian's stock kernel under qemu-system-x86_64 (software emulation, no KVM needed) from
-# an initramfs holding easecamd, easecam and board/gadget/easecam-gadget of build DIR, and runs
-# tests/kernel/init.sh there. The kernel package is found through Debian's linux-image-amd64
-# metapackage (ABI names change) and cached. Prints the guest's "kil: N passed, N failed".
+# an initramfs holding easecamd, easecam and board/gadget/easecam-gadget of build DIR, a rendered
+# gesture and the helpers (cp2112sim, vidfeed), and runs tests/kernel/init.sh there; then judges
+# the take the guest pulled over USB against the offline analysis (easecam_kil_check). The
+# kernel package is found through Debian's linux-image-amd64 metapackage (ABI names change) and
+# cached. Closing line: "kil: N passed, N failed" over the guest's and the host's RESULT lines.
 # Without qemu-system-x86_64 or the programs it prints "SKIPPED: ..." and exits 0.
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
@@ -23,7 +25,10 @@ for tool in qemu-system-x86_64 busybox cpio depmod modprobe gcc; do
 done
 [ -e /usr/share/qemu/qboot.rom ] || skip "/usr/share/qemu/qboot.rom missing (qemu-system-x86)"
 easecamd=$build/firmware/easecamd easecam=$build/host_tool/easecam
-if [ ! -x "$easecamd" ] || [ ! -x "$easecam" ]; then skip "easecamd or easecam not built in $build"; fi
+synth=$build/tests/easecam_synth check=$build/tests/easecam_kil_check
+for prog in "$easecamd" "$easecam" "$synth" "$check"; do
+    [ -x "$prog" ] || skip "$prog not built"
+done
 
 # The kernel: the package linux-image-amd64 depends on, downloaded once into the cache.
 mkdir -p "$cache"
@@ -47,15 +52,49 @@ fi
 
 work=$(mktemp -d "${TMPDIR:-/tmp}/easecam-kil.XXXXXX")
 trap 'rm -rf "$work"' EXIT
+t0=$(date +%s)
+# The recording fed through vivid: a rendered ease-in-out with sensor noise (every frame is
+# distinct, so each stored frame names the recorded frame it is).
+"$synth" -o "$work/gesture.y4m" --truth "$work/truth.json" --size 160x120 --fps 30 --ease inout \
+    --frames 20,45,20 --noise 1 --seed 5 > /dev/null
 gcc -static -O2 -o "$work/cp2112sim" "$here/cp2112sim.c"
+gcc -static -O2 -o "$work/vidfeed" "$here/vidfeed.c"
 cp "$src/board/gadget/easecam-gadget" "$work/easecam-gadget"
 "$here/mkinitramfs.sh" "$kroot" "$kver" "$here/init.sh" "$work/initrd.gz" \
-    "dummy_hcd libcomposite usb_f_acm cdc_acm configfs vivid uhid hid_cp2112" \
-    "$easecamd" "$easecam" "$work/easecam-gadget" "$work/cp2112sim"
+    "dummy_hcd libcomposite usb_f_acm cdc_acm configfs vivid uhid hid_cp2112 virtio_pci virtio_blk" \
+    "$easecamd" "$easecam" "$work/easecam-gadget" "$work/cp2112sim" "$work/vidfeed" "$work/gesture.y4m"
+truncate -s 64M "$work/out.img"   # the guest writes the pulled library here, as a tar
 echo "kernel-in-the-loop: booting $kver (qemu-system-x86_64, TCG)"
+# Console lines live (kernel messages left out), and whole in console.log.
 timeout 600 qemu-system-x86_64 -nographic -no-reboot -nic none -bios /usr/share/qemu/qboot.rom \
     -accel tcg -m 1024 -smp 2 -kernel "$vmlinux" -initrd "$work/initrd.gz" \
+    -drive "file=$work/out.img,format=raw,if=virtio" \
     -append "console=ttyS0 quiet panic=-1 ${EASECAM_KIL_APPEND:-}" < /dev/null |
-    tr -d '\r' | tee "$work/console.log" | grep -vE '^\[ *[0-9.]+\] ' || true
-grep -qE '^kil: [0-9]+ passed, 0 failed$' "$work/console.log" || {
-    echo "kernel-in-the-loop: FAILED (no clean closing line)"; exit 1; }
+    sed -u 's/\r$//' | tee "$work/console.log" | grep --line-buffered -vE '^\[ *[0-9.]+\] ' || true
+t_vm=$(date +%s)
+grep -qE '^kil guest: [0-9]+ passed, [0-9]+ failed$' "$work/console.log" || echo "RESULT FAIL the guest did not finish (no closing line)" | tee -a "$work/console.log"
+
+# Host half: the pulled take against the offline analysis, with the host's own easecam.
+take=$work/out/library/takes/take-000001
+mkdir -p "$work/out" && tar -x -f "$work/out.img" -C "$work/out" 2> /dev/null || true
+if [ -f "$take/analysis.json" ] && [ -f "$take/frames.y4m" ]; then
+    "$easecam" extract --json -o "$work/offline-take.json" "$take/frames.y4m" &&
+        "$easecam" extract --json -o "$work/offline-recording.json" "$work/gesture.y4m" &&
+        "$easecam" compare --json "$take" "$work/offline-recording.json" > "$work/compare.json" ||
+        echo "RESULT FAIL easecam extract/compare on the host" | tee -a "$work/console.log"
+    # Tolerances: the device's analysis must equal the offline one on the take's own frames exactly
+    # (the same integer code on the same bytes); the recording reaches the camera byte-exact, and
+    # the lockstep feed misses none of its frames (--max-skips 0); against the recording's own
+    # curve only the frames held at either end differ (before the feed starts, after it ends),
+    # which moves the automatic rest offset a little: r >= 0.99 (measured 0.9999 with 6 and 9 held).
+    "$check" --take "$take" --offline "$work/offline-take.json" --recording "$work/gesture.y4m" \
+        --compare "$work/compare.json" --min-r 0.99 --max-skips 0 | tee -a "$work/console.log" || true
+else
+    echo "RESULT FAIL no pulled take came out of the guest" | tee -a "$work/console.log"
+fi
+passed=$(grep -c '^RESULT PASS' "$work/console.log" || true)
+failed=$(grep -c '^RESULT FAIL' "$work/console.log" || true)
+t1=$(date +%s)
+echo "kernel-in-the-loop: $((t1 - t0)) s (VM $((t_vm - t0)) s, host checks $((t1 - t_vm)) s)"
+echo "kil: $passed passed, $failed failed"
+[ "$failed" -eq 0 ] && [ "$passed" -gt 0 ]
