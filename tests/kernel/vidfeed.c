@@ -14,12 +14,15 @@
  * vivid-kthread-out.c), so a frame stays on the "wire" until the next one is queued. Frame k is
  * queued once a capture buffer was filled after frame k-1 reached the head: a slow consumer
  * (easecamd under emulation) gets every recorded frame once, in order; a fast one gets some
- * twice. Capture fills are seen through VIDIOC_QUERYBUF on the capture node, which the V4L2
+ * twice: a frame is shown twice when the next one reaches the head only after the next capture
+ * tick, so vidfeed reacts at real-time priority (SCHED_FIFO), polling every millisecond, and is
+ * not starved by the device under test on the guest's two vCPUs. Capture fills are seen through VIDIOC_QUERYBUF on the capture node, which the V4L2
  * core answers for any open file ("anyone can query buffers"), without touching easecamd's
  * queue. After the last frame it prints "FEED DONE <frames>" and holds that frame until SIGTERM.
  * Only 8-bit Y4M (mono, or the luma of 4:2:0/4:4:4) is read. */
 #include <errno.h>
 #include <fcntl.h>
+#include <sched.h>
 #include <signal.h>
 #include <stdint.h>
 #include <stdio.h>
@@ -152,7 +155,7 @@ static void wait_fill_after(int cap, long seen) {
   while (fills(cap) <= seen) {
     if (quit) exit(0);
     if (now_s() - t0 > STALL_S) { fprintf(stderr, "vidfeed: nothing captured for %d s\n", STALL_S); exit(1); }
-    nap_ms(2);
+    nap_ms(1);
   }
 }
 
@@ -191,6 +194,8 @@ int main(int argc, char **argv) {
     if (out_mem[i] == MAP_FAILED) die("mmap");
   }
 
+  struct sched_param sp = { .sched_priority = 10 };
+  if (sched_setscheduler(0, SCHED_FIFO, &sp) != 0) fprintf(stderr, "vidfeed: no real-time priority (%s)\n", strerror(errno));
   signal(SIGUSR1, on_usr1);
   signal(SIGTERM, on_term);
   queue_frame(0);
