@@ -76,12 +76,14 @@ grep -qE '^kil guest: [0-9]+ passed, [0-9]+ failed$' "$work/console.log" || echo
 
 # Host half: the pulled take against the offline analysis, with the host's own easecam.
 take=$work/out/library/takes/take-000001
-mkdir -p "$work/out" && tar -x -f "$work/out.img" -C "$work/out" 2> /dev/null || true
+mkdir -p "$work/out"
+tar -x -f "$work/out.img" -C "$work/out" 2> /dev/null || true
 if [ -f "$take/analysis.json" ] && [ -f "$take/frames.y4m" ]; then
-    "$easecam" extract --json -o "$work/offline-take.json" "$take/frames.y4m" &&
+    if ! { "$easecam" extract --json -o "$work/offline-take.json" "$take/frames.y4m" &&
         "$easecam" extract --json -o "$work/offline-recording.json" "$work/gesture.y4m" &&
-        "$easecam" compare --json "$take" "$work/offline-recording.json" > "$work/compare.json" ||
+        "$easecam" compare --json "$take" "$work/offline-recording.json" > "$work/compare.json"; }; then
         echo "RESULT FAIL easecam extract/compare on the host" | tee -a "$work/console.log"
+    fi
     # Tolerances: the device's analysis must equal the offline one on the take's own frames exactly
     # (the same integer code on the same bytes); the recording reaches the camera byte-exact, and
     # the lockstep feed misses none of its frames (--max-skips 0); against the recording's own
