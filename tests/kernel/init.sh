@@ -87,6 +87,8 @@ path = /tmp/store
 min_free_mb = 1
 [link]
 device = /dev/ttyGS0
+[analysis]
+marker = 50,60
 [log]
 level = debug
 CONF

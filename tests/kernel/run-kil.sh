@@ -56,7 +56,7 @@ t0=$(date +%s)
 # The recording fed through vivid: a rendered ease-in-out with sensor noise (every frame is
 # distinct, so each stored frame names the recorded frame it is).
 "$synth" -o "$work/gesture.y4m" --truth "$work/truth.json" --size 160x120 --fps 30 --ease inout \
-    --frames 20,45,20 --noise 1 --seed 5 > /dev/null
+    --frames 20,45,20 --start-x 50 --start-y 60 --noise 1 --seed 5 > /dev/null
 gcc -static -O2 -o "$work/cp2112sim" "$here/cp2112sim.c"
 gcc -static -O2 -o "$work/vidfeed" "$here/vidfeed.c"
 cp "$src/board/gadget/easecam-gadget" "$work/easecam-gadget"
@@ -79,18 +79,20 @@ take=$work/out/library/takes/take-000001
 mkdir -p "$work/out"
 tar -x -f "$work/out.img" -C "$work/out" 2> /dev/null || true
 if [ -f "$take/analysis.json" ] && [ -f "$take/frames.y4m" ]; then
-    if ! { "$easecam" extract --json -o "$work/offline-take.json" "$take/frames.y4m" &&
-        "$easecam" extract --json -o "$work/offline-recording.json" "$work/gesture.y4m" &&
+    if ! { "$easecam" extract --json --marker 50,60 -o "$work/offline-take.json" "$take/frames.y4m" &&
+        "$easecam" extract --json --marker 50,60 -o "$work/offline-recording.json" "$work/gesture.y4m" &&
         "$easecam" compare --json "$take" "$work/offline-recording.json" > "$work/compare.json"; }; then
         echo "RESULT FAIL easecam extract/compare on the host" | tee -a "$work/console.log"
     fi
-    # Tolerances: the device's analysis must equal the offline one on the take's own frames exactly
-    # (the same integer code on the same bytes); the recording reaches the camera byte-exact, and
-    # the lockstep feed misses none of its frames (--max-skips 0); against the recording's own
-    # curve only the frames held at either end differ (before the feed starts, after it ends),
-    # which moves the automatic rest offset a little: r >= 0.99 (measured 0.9999 with 6 and 9 held).
+    # Tolerances (docs/board.md): the device's analysis equals the offline one on the take's own
+    # frames exactly (the same integer code on the same bytes); the recording reaches the camera
+    # byte-exact, and the lockstep feed misses none of its frames (--max-skips 0); against the
+    # recording's own curve only the frames held at either end differ: r >= 0.99 (measured
+    # 1.00000). Both analyses start the marker where the hand starts (analysis.marker in init.sh):
+    # the automatic search made easecamd cheap during the rest, faster than the loop, which then
+    # showed frames twice.
     "$check" --take "$take" --offline "$work/offline-take.json" --recording "$work/gesture.y4m" \
-        --compare "$work/compare.json" --min-r 0.99 --max-skips 0 | tee -a "$work/console.log" || true
+        --compare "$work/compare.json" --truth "$work/truth.json" --min-r 0.99 --max-skips 0 | tee -a "$work/console.log" || true
 else
     echo "RESULT FAIL no pulled take came out of the guest" | tee -a "$work/console.log"
 fi
