@@ -69,7 +69,7 @@ click() {
 }
 if [ -n "$GC" ] && waitfor "/dev/$GC" && waitfor /dev/video1 && grep -q vid-cap /sys/class/video4linux/video0/name; then
     vidfeed /dev/video0 /dev/video1 /bin/gesture.y4m > /run/feed.log 2>&1 & FEED=$!
-    waitlog /run/feed.log "FEED READY" 100 || { bad "vidfeed: $(cat /run/feed.log)"; }
+    if waitlog /run/feed.log "FEED READY" 100; then grep "FEED READY" /run/feed.log; else bad "vidfeed: $(cat /run/feed.log)"; fi
     cat > /tmp/easecamd.conf << CONF
 [camera]
 backend = v4l2

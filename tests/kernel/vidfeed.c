@@ -4,7 +4,7 @@
  *
  * usage: vidfeed CAPDEV OUTDEV FILE.y4m
  *
- * Sets up vivid (6.1): the first DV timing (640x480p59.94) on both nodes, 'Loop Video' = 1 and
+ * Sets up vivid (6.1): the fastest 640x480 DV timing on both nodes, 'Loop Video' = 1 and
  * 'OSD Text Mode' = 2 (none) on the capture node, and the output format to the recording's size
  * in GREY; the capture side (easecamd) asks for the same size and format, and vivid's scaler
  * takes it up to 640x480 and back down, byte-exact (nearest neighbour).
@@ -38,6 +38,7 @@
 #define STALL_S 120 /* no capture for this long: the consumer is gone */
 
 static volatile sig_atomic_t go, quit;
+static double loop_hz;
 static void on_usr1(int s) { (void)s; go = 1; }
 static void on_term(int s) { (void)s; quit = 1; }
 
@@ -103,10 +104,24 @@ static void set_ctrl(int fd, const char *name, int value) {
   exit(2);
 }
 
-static void set_first_dv_timing(int fd) {
-  struct v4l2_enum_dv_timings et = { .index = 0 };
-  if (xioctl(fd, VIDIOC_ENUM_DV_TIMINGS, &et) < 0) die("VIDIOC_ENUM_DV_TIMINGS");
-  if (xioctl(fd, VIDIOC_S_DV_TIMINGS, &et.timings) < 0) die("VIDIOC_S_DV_TIMINGS");
+/* The 640x480 timing with the highest frame rate (DMT 640x480p85 in 6.1's list): the loop's
+ * step is two ticks of it, so the shorter the tick, the slower a consumer may be and still get
+ * every frame once. 640x480 is the smallest standard size, and vivid's scaler reaches 160x120
+ * from it (a factor of 4 at most). */
+static void set_fastest_640x480(int fd) {
+  struct v4l2_dv_timings best = { 0 };
+  double best_hz = 0;
+  for (unsigned i = 0;; i++) {
+    struct v4l2_enum_dv_timings et = { .index = i };
+    if (xioctl(fd, VIDIOC_ENUM_DV_TIMINGS, &et) < 0) break;
+    const struct v4l2_bt_timings *bt = &et.timings.bt;
+    double frame = (double)V4L2_DV_BT_FRAME_WIDTH(bt) * V4L2_DV_BT_FRAME_HEIGHT(bt);
+    double hz = frame > 0 ? bt->pixelclock / frame : 0;
+    if (bt->width == 640 && bt->height == 480 && !bt->interlaced && hz > best_hz) { best = et.timings; best_hz = hz; }
+  }
+  if (best_hz == 0) { fprintf(stderr, "vidfeed: no 640x480 DV timing\n"); exit(2); }
+  if (xioctl(fd, VIDIOC_S_DV_TIMINGS, &best) < 0) die("VIDIOC_S_DV_TIMINGS");
+  loop_hz = best_hz;
 }
 
 /* How many capture buffers vivid has filled so far (from the newest filled buffer's sequence;
@@ -166,8 +181,8 @@ int main(int argc, char **argv) {
   if (cap < 0) die(argv[1]);
   out_fd = open(argv[2], O_RDWR | O_NONBLOCK);
   if (out_fd < 0) die(argv[2]);
-  set_first_dv_timing(cap);
-  set_first_dv_timing(out_fd);
+  set_fastest_640x480(cap);
+  set_fastest_640x480(out_fd);
   set_ctrl(cap, "Loop Video", 1);
   set_ctrl(cap, "OSD Text Mode", 2);
 
@@ -201,7 +216,7 @@ int main(int argc, char **argv) {
   queue_frame(0);
   int type = V4L2_BUF_TYPE_VIDEO_OUTPUT;
   if (xioctl(out_fd, VIDIOC_STREAMON, &type) < 0) die("VIDIOC_STREAMON (output)");
-  printf("FEED READY %u frames of %ux%u\n", nframes, width, height);
+  printf("FEED READY %u frames of %ux%u, loop at %.2f Hz\n", nframes, width, height, loop_hz);
   fflush(stdout);
 
   while (!go && !quit) nap_ms(5);
