@@ -97,7 +97,7 @@ CONF
     sleep 1
     if click 'recording (button)'; then
         kill -USR1 $FEED    # play the gesture, one recorded frame per captured frame
-        # Under emulation a recorded frame costs easecamd about 0.1-0.3 s: minutes allowed.
+        # Under emulation a recorded frame costs easecamd about 40-70 ms, more on a loaded host: minutes allowed.
         if waitlog /run/feed.log "FEED DONE" 3000; then ok "$(grep 'FEED DONE' /run/feed.log)"; else bad "vidfeed did not finish: $(tail -n 2 /run/feed.log)"; fi
         sleep 0.5
         click 'stopped (button)'
