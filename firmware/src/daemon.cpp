@@ -669,7 +669,10 @@ int Daemon::run() {
             deliver_analysis();
         }
         if (fired(i_link)) serve_link(fds[i_link].revents);
-        if (fired(i_button)) read_button(clock_->now_ns());
+        if (fired(i_button)) {  // acted on before the frames that queued up meanwhile
+            read_button(clock_->now_ns());
+            advance_to(clock_->now_ns());
+        }
         if (camera_now || fired(i_camera)) pump_camera(clock_->now_ns());
         advance_to(clock_->now_ns());
         if (watchdog_due_ns_ != hal::kNever && wall_.now_ns() >= watchdog_due_ns_) {
