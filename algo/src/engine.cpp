@@ -58,17 +58,21 @@ Rect SpeedEngine::window_at(PointQ8 m) const {
 
 int32_t SpeedEngine::window_speed(const Rect& win, FlowQ8& marker_flow, int32_t& reliable_permille) {
     const FlowField f = flow_.level(0);
-    // The kTopSpeeds largest cell speeds, kept sorted descending (insertion into a tiny array).
-    int32_t top[kTopSpeeds];
+    // The kTopSpeeds fastest cells, kept sorted by speed, descending (insertion into a tiny
+    // array), with their mean flow and centre: the marker follows the cells that give v(t).
+    struct Cell {
+        int32_t speed_q8, u_q8, v_q8, cx, cy;
+    };
+    Cell top[kTopSpeeds];
     int count = 0;
-    auto offer = [&](int32_t s) {
-        if (count == kTopSpeeds && s <= top[kTopSpeeds - 1]) return;
+    auto offer = [&](const Cell& c) {
+        if (count == kTopSpeeds && c.speed_q8 <= top[kTopSpeeds - 1].speed_q8) return;
         int i = count < kTopSpeeds ? count++ : kTopSpeeds - 1;
-        while (i > 0 && top[i - 1] < s) {
+        while (i > 0 && top[i - 1].speed_q8 < c.speed_q8) {
             top[i] = top[i - 1];
             --i;
         }
-        top[i] = s;
+        top[i] = c;
     };
     int reliable = 0;
     for (int y = win.y; y < win.y + win.h; ++y)
@@ -80,46 +84,51 @@ int32_t SpeedEngine::window_speed(const Rect& win, FlowQ8& marker_flow, int32_t&
         for (int x0 = win.x; x0 + cell <= win.x + win.w; x0 += step) {
             // The cell's flow is the mean of its pixels weighted by their reliability (inverse
             // predicted variance): well-textured pixels decide, flat or corrected ones barely count.
+            // A cell without a single reliable pixel (a plain wall) holds only filled-in or stale
+            // flow: it is not a speed sample.
             int64_t su = 0, sv = 0, sw = 0;
+            int reliable_in_cell = 0;
             for (int y = y0; y < y0 + cell; ++y)
                 for (int x = x0; x < x0 + cell; ++x) {
-                    const int64_t unc = f.uncertainty_q8.at(x, y) > 4096 ? 4096 : f.uncertainty_q8.at(x, y);
+                    const int32_t unc_q8 = f.uncertainty_q8.at(x, y);
+                    if (unc_q8 <= config_.flow.max_uncertainty_q8) ++reliable_in_cell;
+                    const int64_t unc = unc_q8 > 4096 ? 4096 : unc_q8;
                     const int64_t w = (int64_t{1} << 30) / (unc * unc + 64);
                     su += w * f.u_q8.at(x, y);
                     sv += w * f.v_q8.at(x, y);
                     sw += w;
                 }
-            offer(hypot_q(static_cast<int32_t>(su / sw), static_cast<int32_t>(sv / sw)));
+            if (reliable_in_cell == 0) continue;
+            const int32_t u = static_cast<int32_t>(su / sw), v = static_cast<int32_t>(sv / sw);
+            offer({hypot_q(u, v), u, v, x0 + cell / 2, y0 + cell / 2});
         }
     const int area = win.w * win.h;
     reliable_permille = area > 0 ? static_cast<int32_t>((reliable * 1000LL) / area) : 0;
-    const int32_t speed = count == 0 ? 0 : top[count / 2];
+    const int32_t speed = count == 0 ? 0 : top[count / 2].speed_q8;
 
-    // The hand's motion: mean flow of the pixels moving at least half as fast as v(t), and
-    // their centroid (to keep the window centred on the hand).
+    // The hand's motion: the mean flow of the fastest cells that move at least half as fast as
+    // v(t), and their centroid (to keep the window centred on the hand). Pixel-wise means
+    // would mix in the hand's blurred edges and the forearm, and the window would fall behind.
     marker_flow = {};
     if (speed < kTrackMinSpeedQ8) return speed;
-    const int32_t half = speed / 2;
     int64_t su = 0, sv = 0, sx = 0, sy = 0;
     int n = 0;
-    for (int y = win.y; y < win.y + win.h; ++y)
-        for (int x = win.x; x < win.x + win.w; ++x) {
-            const int32_t u = f.u_q8.at(x, y), v = f.v_q8.at(x, y);
-            if (hypot_q(u, v) < half) continue;
-            su += u;
-            sv += v;
-            sx += x;
-            sy += y;
-            ++n;
-        }
+    for (int i = 0; i < count; ++i) {
+        if (top[i].speed_q8 < speed / 2) continue;
+        su += top[i].u_q8;
+        sv += top[i].v_q8;
+        sx += top[i].cx;
+        sy += top[i].cy;
+        ++n;
+    }
     if (n == 0) return speed;
     marker_flow.u_q8 = static_cast<int32_t>(su / n);
     marker_flow.v_q8 = static_cast<int32_t>(sv / n);
     if (speed >= kRecentreMinSpeedQ8 && !config_.tracker.window_fixed) {
         const int32_t cx_q8 = static_cast<int32_t>((sx << kQ8) / n);
         const int32_t cy_q8 = static_cast<int32_t>((sy << kQ8) / n);
-        marker_flow.u_q8 += (cx_q8 - marker_.x_q8) / 8;
-        marker_flow.v_q8 += (cy_q8 - marker_.y_q8) / 8;
+        marker_flow.u_q8 += (cx_q8 - marker_.x_q8) / 4;
+        marker_flow.v_q8 += (cy_q8 - marker_.y_q8) / 4;
     }
     return speed;
 }

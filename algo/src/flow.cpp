@@ -526,75 +526,121 @@ NormalSolution solve_normal_equations(const int64_t* sums, int n, int xc, int yc
 }
 }  // namespace detail
 
+namespace {
+
+// Copies a plane's working rectangle to a packed buffer, or back.
+void save_box(ImageView<const int32_t> plane, const Box& a, int32_t* out) {
+    for (int y = a.y0; y < a.y1; ++y)
+        for (int x = a.x0; x < a.x1; ++x) *out++ = plane.at(x, y);
+}
+void load_box(const int32_t* in, const Box& a, ImageView<int32_t> plane) {
+    for (int y = a.y0; y < a.y1; ++y)
+        for (int x = a.x0; x < a.x1; ++x) plane.at(x, y) = *in++;
+}
+
+// Where the packed candidate (cu, cv, cunc) is more reliable than the plane's, it replaces it.
+void keep_more_reliable(const Box& a, const int32_t* cu, const int32_t* cv, const int32_t* cunc, ImageView<int32_t> u,
+                        ImageView<int32_t> v, ImageView<int32_t> unc) {
+    for (int y = a.y0; y < a.y1; ++y)
+        for (int x = a.x0; x < a.x1; ++x, ++cu, ++cv, ++cunc)
+            if (*cunc < unc.at(x, y)) {
+                u.at(x, y) = *cu;
+                v.at(x, y) = *cv;
+                unc.at(x, y) = *cunc;
+            }
+}
+
+}  // namespace
+
 void estimate_flow(const PyramidRing& ring, const FlowConfig& config, int levels, int stop_level,
                    Rect region, FlowPyramid& flow, FlowWorkspace& work) {
     const Taps& taps_t = config.nbhd_n == 3 ? kTaps3 : kTaps5;
     const int rb = (config.nbhd_l > config.nbhd_m ? config.nbhd_l : config.nbhd_m) / 2;
     const ImageView<const int16_t> l0 = ring.at(0).level(0);
     const bool full = region.x <= 0 && region.y <= 0 && region.w >= l0.width && region.h >= l0.height;
+    const int coarsest = levels - 1;
+    // With the affine model the coarsest level is also solved with the uniform one. There a
+    // neighbourhood spans much of the hand, and a small object moving fast looks like a local
+    // brightness change that the affine w explains away; the uniform w cannot, but it misreads
+    // strong uneven lighting changes that the affine one handles. Both fields are refined at the
+    // next level with the uniform model, and each pixel keeps the more reliable result: judged
+    // by the affine model, a wrong field would look as reliable as the right one, since the
+    // affine w absorbs its misregistration too.
+    const bool two_models = config.illumination == Illumination::kAffine && coarsest - 1 >= stop_level &&
+                            coarsest - 1 >= 1;
+    FlowConfig uniform_config = config;
+    uniform_config.illumination = Illumination::kUniform;
     Box coarser{};
-    for (int l = levels - 1; l >= stop_level; --l) {
+    for (int l = coarsest; l >= stop_level; --l) {
         const ImageView<const int16_t> img = ring.at(0).level(l);
-        const int iters = l == levels - 1 ? config.iterations_coarsest : config.iterations;
+        const int iters = l == coarsest ? config.iterations_coarsest : config.iterations;
         const int margin = 2 + (rb + 2) * iters;
         // Below the coarsest level the estimate arrives within a pixel; a larger step is a
         // breakdown of the linearisation, not motion.
-        const int32_t max_step = l == levels - 1 ? 2 * kOneQ8 : kOneQ8;
+        const int32_t max_step = l == coarsest ? 2 * kOneQ8 : kOneQ8;
         LevelContext c{&ring, &config, &taps_t, l, level_box(region, l, margin, img.width, img.height, full), max_step};
         ImageView<int32_t> u = flow.u(l), v = flow.v(l), unc = flow.uncertainty(l);
         auto iterate = [&] {
             for (int it = 0; it < iters; ++it) {
                 // The coarsest level's first pass uses frames t-1..t+1 only: half the
                 // displacement of the 5-frame stencil, so twice the capture range from a cold start.
-                c.taps_t = (l == levels - 1 && it == 0 && config.nbhd_n == 5) ? &kTaps3 : &taps_t;
+                c.taps_t = (l == coarsest && it == 0 && config.nbhd_n == 5) ? &kTaps3 : &taps_t;
                 smooth_warp(c, as_const(u), as_const(v), work);
                 derivatives(c, work);
                 solve_level(c, work);
                 correct_level(c, work, u, v, unc);
             }
         };
-        if (l < levels - 1) {
-            // Initial estimate: twice the coarser flow.
+        auto start_from_coarser = [&] {  // twice the coarser flow
             for (int y = c.a.y0; y < c.a.y1; ++y)
                 for (int x = c.a.x0; x < c.a.x1; ++x) {
                     u.at(x, y) = upsample_q8(as_const(flow.u(l + 1)), coarser, x, y);
                     v.at(x, y) = upsample_q8(as_const(flow.v(l + 1)), coarser, x, y);
                 }
+        };
+        if (l == coarsest) {
+            // Two starts: the previous frame's flow (still in the planes; gestures change speed
+            // smoothly, so this captures motion beyond the pyramid's reach) and zero (for a move
+            // that starts abruptly). Each pixel keeps the more reliable.
+            save_box(as_const(u), c.a, work.prev_u.data());
+            save_box(as_const(v), c.a, work.prev_v.data());
+            auto two_starts = [&] {
+                for (int y = c.a.y0; y < c.a.y1; ++y)
+                    for (int x = c.a.x0; x < c.a.x1; ++x) u.at(x, y) = v.at(x, y) = 0;
+                iterate();
+                save_box(as_const(u), c.a, work.alt_u.data());
+                save_box(as_const(v), c.a, work.alt_v.data());
+                save_box(as_const(unc), c.a, work.alt_unc.data());
+                load_box(work.prev_u.data(), c.a, u);
+                load_box(work.prev_v.data(), c.a, v);
+                iterate();
+                keep_more_reliable(c.a, work.alt_u.data(), work.alt_v.data(), work.alt_unc.data(), u, v, unc);
+            };
+            two_starts();
+            if (two_models) {
+                save_box(as_const(u), c.a, work.model_u.data());
+                save_box(as_const(v), c.a, work.model_v.data());
+                c.cfg = &uniform_config;
+                two_starts();
+            }
+        } else if (l == coarsest - 1 && two_models) {
+            // The planes above hold the uniform model's field, model_u/v the affine one's; both
+            // are refined here with the uniform model (see two_models).
+            const Box above = coarser;
+            c.cfg = &uniform_config;
+            start_from_coarser();
             iterate();
+            save_box(as_const(u), c.a, work.alt_u.data());
+            save_box(as_const(v), c.a, work.alt_v.data());
+            save_box(as_const(unc), c.a, work.alt_unc.data());
+            load_box(work.model_u.data(), above, flow.u(l + 1));
+            load_box(work.model_v.data(), above, flow.v(l + 1));
+            start_from_coarser();
+            iterate();
+            keep_more_reliable(c.a, work.alt_u.data(), work.alt_v.data(), work.alt_unc.data(), u, v, unc);
         } else {
-            // The coarsest level tries two starts: the previous frame's flow (still in the planes;
-            // gestures change speed smoothly, so this captures motion beyond the pyramid's reach)
-            // and zero (for a move that starts abruptly). Each pixel keeps the more reliable.
-            const int aw = c.a.w();
-            for (int y = c.a.y0; y < c.a.y1; ++y)
-                for (int x = c.a.x0; x < c.a.x1; ++x) {
-                    const std::size_t i = static_cast<std::size_t>((y - c.a.y0) * aw + (x - c.a.x0));
-                    work.alt_u[i] = u.at(x, y);
-                    work.alt_v[i] = v.at(x, y);
-                    u.at(x, y) = 0;
-                    v.at(x, y) = 0;
-                }
+            start_from_coarser();
             iterate();
-            for (int y = c.a.y0; y < c.a.y1; ++y)
-                for (int x = c.a.x0; x < c.a.x1; ++x) {
-                    const std::size_t i = static_cast<std::size_t>((y - c.a.y0) * aw + (x - c.a.x0));
-                    const int32_t zu = u.at(x, y), zv = v.at(x, y);
-                    u.at(x, y) = work.alt_u[i];
-                    v.at(x, y) = work.alt_v[i];
-                    work.alt_u[i] = zu;
-                    work.alt_v[i] = zv;
-                    work.alt_unc[i] = unc.at(x, y);
-                }
-            iterate();
-            for (int y = c.a.y0; y < c.a.y1; ++y)
-                for (int x = c.a.x0; x < c.a.x1; ++x) {
-                    const std::size_t i = static_cast<std::size_t>((y - c.a.y0) * aw + (x - c.a.x0));
-                    if (work.alt_unc[i] < unc.at(x, y)) {
-                        u.at(x, y) = work.alt_u[i];
-                        v.at(x, y) = work.alt_v[i];
-                        unc.at(x, y) = work.alt_unc[i];
-                    }
-                }
         }
         coarser = c.a;
     }

@@ -108,8 +108,17 @@ int find_gestures_with(const SpeedSeries& s, int32_t offset_q8, int32_t spread_q
         }
         int a = t, b = t;
         while (b + 1 < n && offset_free(s, b + 1, offset_q8) > hi) ++b;
-        while (a > 0 && offset_free(s, a, offset_q8) > lo) --a;
-        while (b < n - 1 && offset_free(s, b, offset_q8) > lo) ++b;
+        // Widen to the last frame at rest on either side. The 5-frame stencil spreads each
+        // interval's motion over the frames around it with weights 28, 100, 100, 28 (/256, the
+        // filter taps in flow.cpp), so the frame before a move starts (after it ends) shows an
+        // echo: at most 28/128 of the V of the frame where the hand leaves (reaches) rest when the
+        // move starts at speed, 28/184 for a start with constant acceleration. Such a frame
+        // belongs to the rest, not the move.
+        auto echo = [&](int rest, int moving) {
+            return offset_free(s, rest, offset_q8) * 4 <= offset_free(s, moving, offset_q8);
+        };
+        while (a > 0 && offset_free(s, a, offset_q8) > lo && !echo(a - 1, a)) --a;
+        while (b < n - 1 && offset_free(s, b, offset_q8) > lo && !echo(b + 1, b)) ++b;
         Segment g{a, b};
         if (count > 0 && g.ts <= found[static_cast<std::size_t>(count - 1)].te) {
             found[static_cast<std::size_t>(count - 1)].te = g.te;  // overlapping: one gesture

@@ -60,8 +60,12 @@ struct FlowWorkspace {
     std::array<int32_t, kPlane> f, fx, fy, ft;
     std::array<int32_t, kPlane> du, dv, unc;  // increments and reliability before correction
     std::array<int32_t, kPlane> warp_u, warp_v;  // smoothed flow the stack is warped with
-    // The coarsest level's second start (it is at most a quarter of the frame).
+    // The coarsest level's starts and models, and the candidate field the level below it keeps
+    // the more reliable pixels of (the coarsest level and the one below it are at most a
+    // quarter of the frame: the engine needs at least 2 levels, two models 3).
     std::array<int32_t, level_capacity_pixels(1)> alt_u, alt_v, alt_unc;
+    std::array<int32_t, level_capacity_pixels(1)> prev_u, prev_v;
+    std::array<int32_t, level_capacity_pixels(1)> model_u, model_v;
     static constexpr int kTerms = 21;       // detail::kTermCount: products and moments
     std::array<std::array<int64_t, kMaxWidth>, kTerms> column_sums;
 };
