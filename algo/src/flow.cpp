@@ -550,6 +550,47 @@ void keep_more_reliable(const Box& a, const int32_t* cu, const int32_t* cv, cons
             }
 }
 
+// A start for the coarsest level from an exhaustive integer search: per pixel the velocity d in
+// [-R, R]^2 px/frame whose 5x5 blocks of frames t-1 at x - d and t+1 at x + d differ least (sum
+// of absolute differences after removing the blocks' mean difference, so that a brightness
+// change does not pull the match). Gradient steps at the coarsest level reach about a pixel;
+// the search reaches R, within half a pixel, whatever the texture.
+void block_search_start(const PyramidRing& ring, int level, const Box& a, ImageView<int32_t> u, ImageView<int32_t> v) {
+    constexpr int kR = 2, kB = 2;
+    const ImageView<const int16_t> prev = ring.at(-1).level(level), next = ring.at(1).level(level);
+    const int w = prev.width, h = prev.height;
+    for (int y = a.y0; y < a.y1; ++y)
+        for (int x = a.x0; x < a.x1; ++x) {
+            int64_t best = INT64_MAX;
+            int bu = 0, bv = 0;
+            for (int dv = -kR; dv <= kR; ++dv)
+                for (int du = -kR; du <= kR; ++du) {
+                    int32_t diff[(2 * kB + 1) * (2 * kB + 1)];
+                    int64_t sum = 0;
+                    int n = 0;
+                    for (int j = -kB; j <= kB; ++j)
+                        for (int k = -kB; k <= kB; ++k) {
+                            const int32_t p = prev.at(clampi(x + k - du, 0, w - 1), clampi(y + j - dv, 0, h - 1));
+                            const int32_t q = next.at(clampi(x + k + du, 0, w - 1), clampi(y + j + dv, 0, h - 1));
+                            diff[n++] = q - p;
+                            sum += q - p;
+                        }
+                    const int32_t mean = static_cast<int32_t>(sum / n);
+                    int64_t cost = 0;
+                    for (int i = 0; i < n; ++i) cost += diff[i] > mean ? diff[i] - mean : mean - diff[i];
+                    // Ties go to the smaller motion (a flat patch matches everywhere).
+                    cost = cost * 64 + du * du + dv * dv;
+                    if (cost < best) {
+                        best = cost;
+                        bu = du;
+                        bv = dv;
+                    }
+                }
+            u.at(x, y) = bu * kOneQ8;
+            v.at(x, y) = bv * kOneQ8;
+        }
+}
+
 }  // namespace
 
 void estimate_flow(const PyramidRing& ring, const FlowConfig& config, int levels, int stop_level,
@@ -599,9 +640,10 @@ void estimate_flow(const PyramidRing& ring, const FlowConfig& config, int levels
                 }
         };
         if (l == coarsest) {
-            // Two starts: the previous frame's flow (still in the planes; gestures change speed
-            // smoothly, so this captures motion beyond the pyramid's reach) and zero (for a move
-            // that starts abruptly). Each pixel keeps the more reliable.
+            // Three starts: the previous frame's flow (still in the planes; gestures change speed
+            // smoothly, so this captures motion beyond the pyramid's reach), zero (for a move
+            // that starts abruptly) and an integer block search (for one that starts fast).
+            // Each pixel keeps the most reliable.
             save_box(as_const(u), c.a, work.prev_u.data());
             save_box(as_const(v), c.a, work.prev_v.data());
             auto two_starts = [&] {
@@ -613,6 +655,12 @@ void estimate_flow(const PyramidRing& ring, const FlowConfig& config, int levels
                 save_box(as_const(unc), c.a, work.alt_unc.data());
                 load_box(work.prev_u.data(), c.a, u);
                 load_box(work.prev_v.data(), c.a, v);
+                iterate();
+                keep_more_reliable(c.a, work.alt_u.data(), work.alt_v.data(), work.alt_unc.data(), u, v, unc);
+                save_box(as_const(u), c.a, work.alt_u.data());
+                save_box(as_const(v), c.a, work.alt_v.data());
+                save_box(as_const(unc), c.a, work.alt_unc.data());
+                block_search_start(ring, l, c.a, u, v);
                 iterate();
                 keep_more_reliable(c.a, work.alt_u.data(), work.alt_v.data(), work.alt_unc.data(), u, v, unc);
             };

@@ -98,13 +98,10 @@ TEST_GROUP(SpeedAccuracy){};
 TEST(SpeedAccuracy, TranslationsFromQuarterPixelToTwelve) {
     std::printf("\n");
     for (double s : {0.25, 0.5, 1.0, 2.0, 4.0, 8.0, 12.0}) {
+        // From a cold start: the whole image moves at s from the first frame (the coarsest
+        // level's block-search start is what reaches 12 px/frame).
         const double e = translation_error(s, {}, Illumination::kAffine);
-        std::printf("  translation %5.2f px/frame: median speed error %.2f %%%s\n", s, 100 * e,
-                    s > 8 ? "  (reported, not asserted: see below)" : "");
-        // Known limit (issue 2 notes): a whole-image translation that starts at 12 px/frame
-        // with no ramp is captured from a cold start only on textures with enough coarse
-        // content; ramped gestures reaching 12 px/frame are measured (previous-frame start).
-        if (s > 8) continue;
+        std::printf("  translation %5.2f px/frame: median speed error %.2f %%\n", s, 100 * e);
         if (s >= 0.5) CHECK(e <= 0.03);
         else CHECK(e <= 0.10);
     }

@@ -58,11 +58,11 @@ TEST(EvalSubset, YosemiteFlowAgainstGroundTruth) {
     const eval::MethodFlow& full = r->methods.at(1);
     std::printf("\nYosemite: window EPE %.3f px, AE %.2f deg; full frame EPE %.3f px, AE %.2f deg\n", window.window.epe,
                 window.window.angular_deg, full.whole.epe, full.whole.angular_deg);
-    // Measured 0.385 / 4.06 (window) and 0.253 / 4.43 (full frame) when set.
-    CHECK(window.window.epe < 0.45);
-    CHECK(window.window.angular_deg < 4.6);
-    CHECK(full.whole.epe < 0.30);
-    CHECK(full.whole.angular_deg < 5.0);
+    // Measured 0.305 / 2.75 (window) and 0.195 / 3.56 (full frame) when set.
+    CHECK(window.window.epe < 0.36);
+    CHECK(window.window.angular_deg < 3.2);
+    CHECK(full.whole.epe < 0.23);
+    CHECK(full.whole.angular_deg < 4.0);
 }
 
 TEST(EvalSubset, PendulumHalfSwingsFollowTheLaw) {
