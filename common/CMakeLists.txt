@@ -4,7 +4,7 @@ file(GLOB EASECAM_COMMON_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/s
 add_library(easecam_common STATIC ${EASECAM_COMMON_SOURCES})
 target_include_directories(easecam_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 find_package(nlohmann_json REQUIRED)
-find_package(ZLIB REQUIRED)  # crc32 of the take store's manifests
+find_package(ZLIB REQUIRED)  # crc32 (common/crc32.h)
 target_link_libraries(easecam_common PUBLIC easecam_algo nlohmann_json::nlohmann_json
                       PRIVATE ZLIB::ZLIB)
 easecam_target_warnings(easecam_common)

@@ -4,7 +4,7 @@
 #include <cstdarg>
 #include <cstdio>
 
-#include "easecam/common/protocol/crc32.h"
+#include "easecam/common/crc32.h"
 
 namespace easecam::firmware {
 
@@ -40,8 +40,8 @@ void LinkServer::on_link_reset() {
 void LinkServer::on_frame(const proto::Frame& f, uint64_t now_ms) {
     if (f.type & proto::kReplyBit) return;  // replies and notifications never come to the device
     const uint8_t type_byte = f.type;
-    uint32_t crc = proto::crc32({&type_byte, 1});
-    crc = proto::crc32(f.payload, crc);
+    uint32_t crc = easecam::crc32({&type_byte, 1});
+    crc = easecam::crc32(f.payload, crc);
     const bool is_hello = f.type == proto::type_code(MsgType::kHello);
     if (!is_hello && f.request_id != 0 && f.request_id == last_request_id_ && crc == last_request_crc_ &&
         reply_len_ > 0) {

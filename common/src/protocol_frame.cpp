@@ -1,6 +1,6 @@
 #include "easecam/common/protocol/frame.h"
 
-#include "easecam/common/protocol/crc32.h"
+#include "easecam/common/crc32.h"
 #include "easecam/common/protocol/wire.h"
 
 namespace easecam::protocol {

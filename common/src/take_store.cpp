@@ -1,13 +1,13 @@
 #include "easecam/common/take_store.h"
 
 #include "easecam/algo/fixed_point.h"
+#include "easecam/common/crc32.h"
 
 #include <fcntl.h>
 #include <sys/file.h>
 #include <sys/stat.h>
 #include <sys/statvfs.h>
 #include <unistd.h>
-#include <zlib.h>
 
 #include <algorithm>
 #include <cerrno>
@@ -83,19 +83,6 @@ uint64_t tree_bytes(const std::string& dir) {
 bool path_exists(const std::string& path) {
     struct stat st {};
     return ::lstat(path.c_str(), &st) == 0;
-}
-
-uint32_t crc32_of(std::string_view bytes, uint32_t crc = 0) {
-    uLong c = crc;
-    const auto* p = reinterpret_cast<const Bytef*>(bytes.data());
-    std::size_t left = bytes.size();
-    while (left > 0) {
-        const uInt n = static_cast<uInt>(std::min<std::size_t>(left, 1u << 30));
-        c = ::crc32(c, p, n);
-        p += n;
-        left -= n;
-    }
-    return static_cast<uint32_t>(c);
 }
 
 std::string hex32(uint32_t v) {
@@ -369,7 +356,7 @@ std::string format_manifest(const Manifest& manifest) {
     text += "id " + std::to_string(manifest.id) + "\n";
     for (const ManifestEntry& e : files)
         text += "file " + e.name + " " + std::to_string(e.size) + " crc32 " + hex32(e.crc32) + "\n";
-    text += "end crc32 " + hex32(crc32_of(text)) + "\n";
+    text += "end crc32 " + hex32(easecam::crc32(text)) + "\n";
     return text;
 }
 
@@ -414,7 +401,7 @@ Expected<Manifest> parse_manifest(std::string_view text, const std::string& wher
         } else if (w.size() == 3 && w[0] == "end" && w[1] == "crc32") {
             uint32_t crc = 0;
             if (!parse_hex32(w[2], crc)) return bad("bad end line");
-            if (crc != crc32_of(text.substr(0, line_start)))
+            if (crc != easecam::crc32(text.substr(0, line_start)))
                 return make_error(where + ": checksum mismatch (the manifest is corrupt)");
             ended = true;
         } else {
@@ -440,7 +427,7 @@ Expected<ManifestEntry> checksum_file(const std::string& path, std::string_view 
             return errno_error("cannot read", path);
         }
         if (n == 0) break;
-        crc = crc32_of({buf.data(), static_cast<std::size_t>(n)}, crc);
+        crc = easecam::crc32({buf.data(), static_cast<std::size_t>(n)}, crc);
         e.size += static_cast<uint64_t>(n);
     }
     e.crc32 = crc;
@@ -751,7 +738,7 @@ Status TakeStore::replace_files(TakeId id, const std::vector<std::pair<std::stri
         if (!fd) return errno_error("cannot create", path);
         if (Status s = write_all(fd.get(), bytes, path); !s) return s;
         if (::fsync(fd.get()) != 0) return errno_error("cannot sync", path);
-        ManifestEntry e{name, bytes.size(), crc32_of(bytes)};
+        ManifestEntry e{name, bytes.size(), easecam::crc32(bytes)};
         auto it = std::find_if(manifest->files.begin(), manifest->files.end(),
                                [&](const ManifestEntry& m) { return m.name == name; });
         if (it != manifest->files.end()) *it = e;

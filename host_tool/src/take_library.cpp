@@ -11,7 +11,6 @@
 #include <set>
 
 #include "easecam/common/fd.h"
-#include "easecam/common/protocol/crc32.h"
 
 namespace easecam::host {
 
@@ -24,23 +23,6 @@ constexpr uint16_t kMinChunk = 128;
 constexpr int kChunkWindow = 16;
 
 std::string take_name(uint32_t id) { return store::take_dir_name(id); }
-
-Expected<uint32_t> crc_of_file(const std::string& path, uint64_t& size) {
-    UniqueFd fd(::open(path.c_str(), O_RDONLY | O_CLOEXEC));
-    if (!fd) return errno_error("cannot read", path);
-    std::vector<uint8_t> buf(1 << 20);
-    uint32_t crc = 0;
-    size = 0;
-    for (;;) {
-        const ssize_t n = ::read(fd.get(), buf.data(), buf.size());
-        if (n < 0 && errno == EINTR) continue;
-        if (n < 0) return errno_error("cannot read", path);
-        if (n == 0) break;
-        crc = proto::crc32({buf.data(), static_cast<std::size_t>(n)}, crc);
-        size += static_cast<uint64_t>(n);
-    }
-    return crc;
-}
 
 }  // namespace
 
@@ -143,10 +125,9 @@ Status TakeLibrary::fetch_file(Client& client, const TakeDetails& remote, const 
         }
         if (::fsync(fd.get()) != 0) return errno_error("cannot sync", path);
         fd.reset();
-        uint64_t size = 0;
-        auto crc = crc_of_file(path, size);
-        if (!crc) return crc.error();
-        if (size == file.size && *crc == file.crc32) return {};
+        auto sum = store::checksum_file(path, file.name);
+        if (!sum) return sum.error();
+        if (sum->size == file.size && sum->crc32 == file.crc32) return {};
         // Every frame is CRC-checked, so this is a damaged partial file on our side: refetch.
         if (options.note)
             options.note(what + ": the downloaded copy does not match the device's CRC-32; fetching it again");

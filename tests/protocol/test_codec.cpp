@@ -6,7 +6,7 @@
 #include <vector>
 
 #include "easecam/common/protocol/cobs.h"
-#include "easecam/common/protocol/crc32.h"
+#include "easecam/common/crc32.h"
 #include "easecam/common/protocol/frame.h"
 #include "protocol/samples.h"
 
@@ -54,7 +54,7 @@ TEST(Crc32, MatchesTheVectorsFile) {
         CHECK_EQUAL(2u, v.fields.size());
         const auto input = field_bytes(v.fields[0]);
         const uint32_t expected = static_cast<uint32_t>(std::stoul(v.fields[1], nullptr, 16));
-        UNSIGNED_LONGS_EQUAL(expected, proto::crc32(input));
+        UNSIGNED_LONGS_EQUAL(expected, easecam::crc32(input));
         ++checked;
     }
     CHECK(checked >= 4);
@@ -63,8 +63,14 @@ TEST(Crc32, MatchesTheVectorsFile) {
 TEST(Crc32, IsIncremental) {
     const std::string s = "123456789";
     const auto* p = reinterpret_cast<const uint8_t*>(s.data());
-    const uint32_t first = proto::crc32({p, 4});
-    UNSIGNED_LONGS_EQUAL(0xCBF43926u, proto::crc32({p + 4, 5}, first));
+    const uint32_t first = easecam::crc32({p, 4});
+    UNSIGNED_LONGS_EQUAL(0xCBF43926u, easecam::crc32({p + 4, 5}, first));
+}
+
+// The take store's manifests and file sums use the same function through its text overload.
+TEST(Crc32, TextAndBytesAgree) {
+    UNSIGNED_LONGS_EQUAL(0xCBF43926u, easecam::crc32(std::string_view("123456789")));
+    UNSIGNED_LONGS_EQUAL(0xCBF43926u, easecam::crc32(std::string_view("56789"), easecam::crc32(std::string_view("1234"))));
 }
 
 TEST_GROUP(Cobs){};

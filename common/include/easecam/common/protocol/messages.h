@@ -162,7 +162,7 @@ struct GetTake {
 struct FileEntry {
     std::string_view name;  // e.g. "analysis.json", "frames.y4m"
     uint64_t size = 0;
-    uint32_t crc32 = 0;     // of the whole file (protocol/crc32.h)
+    uint32_t crc32 = 0;     // of the whole file (common/crc32.h)
 };
 struct TakeMeta {
     TakeSummary summary;
