@@ -32,6 +32,7 @@ void LinkServer::on_bytes(std::span<const uint8_t> bytes, uint64_t now_ms) {
 void LinkServer::on_link_reset() {
     rx_.reset();
     hello_done_ = false;
+    version_ = proto::kOldestProtocolVersion;
     reply_len_ = 0;
     last_request_id_ = 0;
     lease_until_ms_ = 0;
@@ -106,9 +107,11 @@ MsgType LinkServer::bad_request(MsgType request, proto::WireWriter& w) {
 MsgType LinkServer::on_hello(std::span<const uint8_t> p, proto::WireWriter& w) {
     proto::Hello m;
     if (!proto::decode(p, m)) return bad_request(MsgType::kHello, w);
-    if (m.version_min > proto::kProtocolVersion || m.version_max < proto::kProtocolVersion) {
-        error_.set("device speaks protocol %u, host %u..%u", unsigned(proto::kProtocolVersion),
-                   unsigned(m.version_min), unsigned(m.version_max));
+    // The highest version both speak (a version-1 host gets version-1 LIVE frames).
+    const uint16_t common = std::min(m.version_max, proto::kProtocolVersion);
+    if (common < m.version_min || common < proto::kOldestProtocolVersion) {
+        error_.set("device speaks protocol %u..%u, host %u..%u", unsigned(proto::kOldestProtocolVersion),
+                   unsigned(proto::kProtocolVersion), unsigned(m.version_min), unsigned(m.version_max));
         return fail(ErrorCode::kVersion, w);
     }
     if (m.max_body < 64) {
@@ -116,9 +119,10 @@ MsgType LinkServer::on_hello(std::span<const uint8_t> p, proto::WireWriter& w) {
         return fail(ErrorCode::kBadValue, w);
     }
     hello_done_ = true;
+    version_ = common;
     reply_limit_ = std::min<std::size_t>(proto::kMaxPayloadBytes,
                                          std::size_t(m.max_body) - proto::kHeaderBytes - proto::kCrcBytes);
-    proto::encode(w, proto::HelloReply{proto::kProtocolVersion, static_cast<uint16_t>(proto::kMaxBodyBytes),
+    proto::encode(w, proto::HelloReply{common, static_cast<uint16_t>(proto::kMaxBodyBytes),
                                        identity_.firmware_version, identity_.serial, identity_.model});
     return MsgType::kHelloReply;
 }
@@ -294,6 +298,7 @@ MsgType LinkServer::on_subscribe(std::span<const uint8_t> p, proto::WireWriter& 
 
 void LinkServer::send_live(const LiveSample& sample, proto::DeviceState state, uint64_t now_ms) {
     proto::Live m;
+    m.version = version_;
     m.seq = live_seq_++;
     m.state = state;
     m.take_id = sample.take_id;
@@ -301,6 +306,8 @@ void LinkServer::send_live(const LiveSample& sample, proto::DeviceState state, u
     m.speed_q8 = sample.speed_q8;
     m.marker_x_q8 = sample.marker_x_q8;
     m.marker_y_q8 = sample.marker_y_q8;
+    m.flags = sample.marker_placed ? proto::kLiveMarkerPlaced : 0;
+    m.reliable_permille = static_cast<uint16_t>(std::clamp<int32_t>(sample.reliable_permille, 0, 1000));
     const std::size_t n = proto::encode_message(m, live_request_id_, live_wire_);
     if (n > 0) sink_.write({live_wire_.data(), n});
     last_live_ms_ = now_ms;

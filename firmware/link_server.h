@@ -121,6 +121,8 @@ struct LiveSample {
     int32_t speed_q8 = protocol::kUndefinedSpeed;
     int32_t marker_x_q8 = 0;
     int32_t marker_y_q8 = 0;
+    bool marker_placed = false;     // false while the engine still searches for the hand
+    int32_t reliable_permille = 0;  // share of reliable vectors in the speed window, 0..1000
 };
 
 class LinkServer {
@@ -139,6 +141,7 @@ public:
     bool subscribed(uint64_t now_ms) const { return lease_until_ms_ > now_ms; }
     uint32_t requests_answered() const { return answered_; }
     uint32_t repeats_answered() const { return repeats_; }
+    uint16_t protocol_version() const { return version_; }  // agreed in the last HELLO
 
 private:
     void on_frame(const protocol::Frame& frame, uint64_t now_ms);
@@ -168,6 +171,7 @@ private:
     protocol::FrameReceiver rx_;
 
     bool hello_done_ = false;
+    uint16_t version_ = protocol::kOldestProtocolVersion;  // agreed in HELLO
     std::size_t reply_limit_ = protocol::kMaxPayloadBytes;  // payload bytes the host accepts
     std::array<uint8_t, protocol::kMaxPayloadBytes> payload_{};
     std::array<uint8_t, protocol::kMaxWireBytes> reply_wire_{};  // last reply = repeat cache

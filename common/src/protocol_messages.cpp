@@ -236,6 +236,9 @@ void encode(WireWriter& w, const Live& m) {
     w.i32(m.speed_q8);
     w.i32(m.marker_x_q8);
     w.i32(m.marker_y_q8);
+    if (m.version < 2) return;
+    w.u8(m.flags);
+    w.u16(m.reliable_permille);
 }
 void encode(WireWriter& w, const ErrorReply& m) {
     w.u16(static_cast<uint16_t>(m.code));
@@ -445,7 +448,14 @@ bool decode(std::span<const uint8_t> p, Live& m) {
     m.speed_q8 = r.i32();
     m.marker_x_q8 = r.i32();
     m.marker_y_q8 = r.i32();
-    return r.done() && valid_state(state);
+    m.version = 1;
+    m.flags = 0;
+    m.reliable_permille = 0;
+    if (r.done()) return valid_state(state);
+    m.version = 2;
+    m.flags = r.u8();
+    m.reliable_permille = r.u16();
+    return r.done() && valid_state(state) && m.reliable_permille <= 1000 && (m.flags & ~kLiveMarkerPlaced) == 0;
 }
 bool decode(std::span<const uint8_t> p, ErrorReply& m) {
     WireReader r(p);

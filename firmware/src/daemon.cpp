@@ -319,7 +319,7 @@ Status Daemon::record_frame(const hal::CameraFrame& frame) {
     algo::FrameOutput out;
     if (algo::Status s = engine_->push(luma, out); s && out.has_speed) {
         status_.live_speed_q8 = out.speed_q8;
-        if (handler_) handler_->on_live_speed(out.frame, out.speed_q8);
+        if (handler_) handler_->on_live_frame(out);
         EC_DEBUG("take %u: frame %d speed %.2f px/frame", meta_.id, out.frame, out.speed_q8 / 256.0);
     }
     ++take_frames_;

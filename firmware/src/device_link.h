@@ -9,6 +9,7 @@
 #include <span>
 #include <string>
 
+#include "easecam/algo/engine.h"
 #include "easecam/common/expected.h"
 #include "easecam/common/take_store.h"
 #include "easecam/hal/link.h"
@@ -50,8 +51,8 @@ public:
     // The link can take more output (called while wants_write()).
     virtual void on_writable() {}
     virtual bool wants_write() const { return false; }
-    // Live speed of each recorded frame (per-frame path: must not allocate).
-    virtual void on_live_speed(int32_t /*frame*/, int32_t /*speed_q8*/) {}
+    // Live speed and marker of each analysed frame of the take (per-frame path: must not allocate).
+    virtual void on_live_frame(const algo::FrameOutput& /*out*/) {}
     virtual void on_status(const DeviceStatus& /*status*/) {}
     virtual void on_take_stored(store::TakeId /*id*/) {}
 };

@@ -77,8 +77,10 @@ public:
     }
     void on_writable() override { flush(); }
     bool wants_write() const override { return out_len_ > 0; }
-    void on_live_speed(int32_t frame, int32_t speed_q8) override {
-        server_.publish_live({active_take(), static_cast<uint32_t>(frame), speed_q8, 0, 0}, now_ms());
+    void on_live_frame(const algo::FrameOutput& out) override {
+        server_.publish_live({active_take(), static_cast<uint32_t>(out.frame), out.speed_q8, out.marker.x_q8,
+                              out.marker.y_q8, out.marker_placed, out.reliable_permille},
+                             now_ms());
         flush();
     }
     void on_status(const DeviceStatus&) override {

@@ -35,6 +35,21 @@ Error bad_reply(MsgType t) {
                       " does not decode (incompatible firmware?)");
 }
 
+LiveEvent live_event(const proto::Live& m) {
+    LiveEvent e;
+    e.version = m.version;
+    e.seq = m.seq;
+    e.state = m.state;
+    e.take_id = m.take_id;
+    e.frame = m.frame;
+    e.speed_q8 = m.speed_q8;
+    e.marker_x_q8 = m.marker_x_q8;
+    e.marker_y_q8 = m.marker_y_q8;
+    e.marker_placed = (m.flags & proto::kLiveMarkerPlaced) != 0;
+    e.reliable_permille = m.reliable_permille;
+    return e;
+}
+
 }  // namespace
 
 const RemoteFile* TakeDetails::file(const std::string& name) const {
@@ -121,7 +136,7 @@ Expected<Client::Reply> Client::attempt_all(MsgType type, const std::vector<uint
                     if (f.type == proto::type_code(MsgType::kLive)) {
                         proto::Live m;
                         if (proto::decode(f.payload, m))
-                            live_.push_back({m.seq, m.state, m.take_id, m.frame, m.speed_q8, m.marker_x_q8, m.marker_y_q8});
+                            live_.push_back(live_event(m));
                         return;
                     }
                     if (answer || f.request_id != id || (f.type != want && f.type != proto::type_code(MsgType::kError))) {
@@ -193,7 +208,7 @@ Expected<DeviceHello> Client::hello() {
     ++counters_.hellos;
     link_.discard_input();
     rx_.reset();
-    auto r = call_message(proto::Hello{proto::kProtocolVersion, proto::kProtocolVersion,
+    auto r = call_message(proto::Hello{options_.protocol_min, options_.protocol_max,
                                        static_cast<uint16_t>(proto::kMaxBodyBytes)});
     if (!r) return r.error();
     proto::HelloReply m;
@@ -362,7 +377,7 @@ Expected<std::optional<LiveEvent>> Client::next_live(int timeout_ms) {
             [&](const proto::Frame& f) {
                 proto::Live m;
                 if (f.type == proto::type_code(MsgType::kLive) && proto::decode(f.payload, m))
-                    live_.push_back({m.seq, m.state, m.take_id, m.frame, m.speed_q8, m.marker_x_q8, m.marker_y_q8});
+                    live_.push_back(live_event(m));
                 else
                     ++counters_.stale;
             },

@@ -28,6 +28,9 @@ struct ClientOptions {
     int slow_timeout_ms = 5000;   // per attempt, for requests that touch the device's storage
     int retries = 6;              // attempts after the first
     uint16_t first_request_id = 0;  // 0: start at a random id (a new session never reuses ids)
+    // The protocol versions HELLO offers (tests pose as an older host with protocol_max = 1).
+    uint16_t protocol_min = protocol::kOldestProtocolVersion;
+    uint16_t protocol_max = protocol::kProtocolVersion;
     std::function<void(const std::string&)> trace;  // --verbose: one line per event
 };
 
@@ -96,6 +99,7 @@ struct ConfigItem {
 };
 
 struct LiveEvent {
+    uint16_t version = protocol::kProtocolVersion;  // the LIVE layout it came in
     uint32_t seq = 0;
     protocol::DeviceState state = protocol::DeviceState::kIdle;
     uint32_t take_id = 0;
@@ -103,6 +107,9 @@ struct LiveEvent {
     int32_t speed_q8 = protocol::kUndefinedSpeed;
     int32_t marker_x_q8 = 0;
     int32_t marker_y_q8 = 0;
+    bool marker_placed = false;       // version 2 on; a version-1 device never says
+    uint16_t reliable_permille = 0;   // version 2 on
+    bool has_marker() const { return version >= 2 && marker_placed; }
 };
 
 struct FileChunk {

@@ -105,7 +105,7 @@ std::vector<SampleFrame> sample_frames() {
     std::vector<SampleFrame> out;
     out.push_back(make_msg("hello", 1, proto::Hello{}));
     out.push_back(make_msg("hello_reply", 1,
-                           proto::HelloReply{1, 4096, kSampleFirmware, kSampleSerial, kSampleModel}));
+                           proto::HelloReply{2, 4096, kSampleFirmware, kSampleSerial, kSampleModel}));
     out.push_back(make_msg("get_info", 2, proto::GetInfo{}));
     {
         proto::Info m;
@@ -196,9 +196,24 @@ std::vector<SampleFrame> sample_frames() {
                            proto::RecordReply{proto::DeviceState::kRecording, 43}));
     out.push_back(make_msg("subscribe", 13, proto::Subscribe{2000}));
     out.push_back(make_msg("subscribed", 13, proto::Subscribed{2000}));
-    out.push_back(make_msg("live", 13,
-                           proto::Live{7, proto::DeviceState::kRecording, 43, 41, 512,
-                                       80 * 256, 60 * 256}));
+    {
+        // The same notification in both layouts: "live" for a version-1 host, "live_v2" adds
+        // the marker's state and reliability.
+        proto::Live m;
+        m.seq = 7;
+        m.state = proto::DeviceState::kRecording;
+        m.take_id = 43;
+        m.frame = 41;
+        m.speed_q8 = 512;
+        m.marker_x_q8 = 80 * 256;
+        m.marker_y_q8 = 60 * 256;
+        m.flags = proto::kLiveMarkerPlaced;
+        m.reliable_permille = 930;
+        m.version = 1;
+        out.push_back(make_msg("live", 13, m));
+        m.version = 2;
+        out.push_back(make_msg("live_v2", 13, m));
+    }
     out.push_back(make_msg("error", 14,
                            proto::ErrorReply{proto::ErrorCode::kNotFound, "no take 49 on the device"}));
     return out;

@@ -231,11 +231,33 @@ TEST(HostAgainstDevice, EveryCallWorksOnACleanLine) {
     CHECK(c.last_error_code() == proto::ErrorCode::kBadValue);
     STRCMP_CONTAINS("10..120", c.set_config("fps", "500").error().message.c_str());
     CHECK(c.subscribe(1000).ok());
-    server->publish_live({43, 5, 700, 0, 0}, link->now_ms);
+    server->publish_live({43, 5, 700, 80 * 256, 61 * 256, true, 875}, link->now_ms);
     auto live = c.next_live(100);
     CHECK(live.ok() && live->has_value());
     CHECK_EQUAL(700, (*live)->speed_q8);
+    CHECK_EQUAL(2, (*live)->version);
+    CHECK((*live)->has_marker());
+    CHECK_EQUAL(61 * 256, (*live)->marker_y_q8);
+    CHECK_EQUAL(875, (*live)->reliable_permille);
     CHECK_EQUAL(0u, c.counters().resends);
+}
+
+// A host that speaks only version 1 (as the first easecam did) still gets every LIVE, without
+// the marker's state.
+TEST(HostAgainstDevice, AVersionOneHostStillGetsLiveUpdates) {
+    connect({});
+    auto options = fast_options();
+    options.protocol_max = 1;
+    host::Client c(*link, options);
+    CHECK_EQUAL(1, c.hello()->version);
+    CHECK(c.subscribe(1000).ok());
+    server->publish_live({43, 5, 700, 80 * 256, 61 * 256, true, 875}, link->now_ms);
+    auto live = c.next_live(100);
+    CHECK(live.ok() && live->has_value());
+    CHECK_EQUAL(1, (*live)->version);
+    CHECK_EQUAL(700, (*live)->speed_q8);
+    CHECK_EQUAL(80 * 256, (*live)->marker_x_q8);
+    CHECK_FALSE((*live)->has_marker());
 }
 
 TEST(HostAgainstDevice, ReadsEndByteExactThroughFaults) {

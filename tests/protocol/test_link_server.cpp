@@ -113,8 +113,8 @@ TEST(LinkServer, AnswersEveryRequestVectorWithItsReplyVector) {
     expect("subscribe", "subscribed", 5000);
     for (int i = 0; i < 7; ++i) server->publish_live({43, uint32_t(i), 0, 0, 0}, 5001);  // seq 0..6
     sink.bytes.clear();
-    server->publish_live({43, 41, 512, 80 * 256, 60 * 256}, 5002);
-    CHECK(sink.bytes == v.at("live"));
+    server->publish_live({43, 41, 512, 80 * 256, 60 * 256, true, 930}, 5002);
+    CHECK(sink.bytes == v.at("live_v2"));  // the host offered versions 1..2
     CHECK(exchange(frame(proto::GetTake{49}, 14)) == v.at("error"));
 }
 
@@ -134,11 +134,37 @@ TEST(LinkServer, RequiresHelloFirst) {
 }
 
 TEST(LinkServer, RefusesVersionsItDoesNotSpeak) {
-    const auto r = parse(exchange(frame(proto::Hello{2, 3, 4096}, 1)));
+    const auto r = parse(exchange(frame(proto::Hello{3, 4, 4096}, 1)));
     proto::ErrorReply e;
     CHECK(proto::decode(r.payloads.at(0), e));
     CHECK(e.code == proto::ErrorCode::kVersion);
-    STRCMP_CONTAINS("protocol 1", std::string(e.message).c_str());
+    STRCMP_CONTAINS("protocol 1..2", std::string(e.message).c_str());
+    // a newer host that still speaks 2 gets 2
+    proto::HelloReply hr;
+    CHECK(proto::decode(parse(exchange(frame(proto::Hello{2, 5, 4096}, 2))).payloads.at(0), hr));
+    CHECK_EQUAL(2, hr.version);
+}
+
+// A host that speaks only version 1 gets version-1 LIVE frames: the vector "live", byte for byte.
+TEST(LinkServer, AVersionOneHostGetsTheVersionOneLiveLayout) {
+    const auto v = vectors_by_name();
+    proto::HelloReply hr;
+    CHECK(proto::decode(parse(exchange(frame(proto::Hello{1, 1, 4096}, 1))).payloads.at(0), hr));
+    CHECK_EQUAL(1, hr.version);
+    CHECK_EQUAL(1, server->protocol_version());
+    exchange(v.at("subscribe"), 5000);
+    for (int i = 0; i < 7; ++i) server->publish_live({43, uint32_t(i), 0, 0, 0, false, 0}, 5001);  // seq 0..6
+    sink.bytes.clear();
+    server->publish_live({43, 41, 512, 80 * 256, 60 * 256, true, 930}, 5002);
+    CHECK(sink.bytes == v.at("live"));
+    proto::Live m;
+    CHECK(proto::decode(parse(sink.bytes).payloads.at(0), m));
+    CHECK_EQUAL(1, m.version);
+    CHECK_EQUAL(80 * 256, m.marker_x_q8);
+    // after the link is reset, a version-2 host gets version 2 again
+    server->on_link_reset();
+    hello();
+    CHECK_EQUAL(2, server->protocol_version());
 }
 
 TEST(LinkServer, ARepeatedRequestGetsTheSameAnswerWithoutDoingItTwice) {

@@ -118,6 +118,8 @@ std::map<std::string, easecam::test::VectorLine> msg_vectors() {
     return out;
 }
 
+constexpr std::size_t kLiveV1Bytes = 4 + 1 + 4 + 4 + 4 + 4 + 4;
+
 }  // namespace
 
 TEST_GROUP(Messages){};
@@ -158,6 +160,12 @@ TEST(Messages, TruncatedOrPaddedPayloadsAreRefused) {
         const auto d = unframe(from_hex(v.fields.at(2)));
         for (std::size_t n = 0; n < d.payload.size(); ++n) {
             std::vector<uint8_t> cut(d.payload.begin(), d.payload.begin() + long(n));
+            if (name == "live_v2" && n == kLiveV1Bytes) {  // by design: that is a version-1 LIVE
+                proto::Live m;
+                CHECK(proto::decode(cut, m));
+                CHECK_EQUAL(1, m.version);
+                continue;
+            }
             if (reencode(d.type, cut)) FAIL(("vector " + name + " accepted when cut to " + std::to_string(n)).c_str());
         }
         auto padded = d.payload;
@@ -177,6 +185,32 @@ TEST(Messages, RandomPayloadsNeverCrashTheDecoders) {
         if (reencode(type, p)) ++accepted;
     }
     CHECK(accepted > 0);  // some tiny messages (e.g. SUBSCRIBE) are valid at random
+}
+
+TEST(Messages, LiveComesInBothLayouts) {
+    const auto vectors = msg_vectors();
+    proto::Live v1, v2;
+    const auto d1 = unframe(from_hex(vectors.at("live").fields.at(2)));
+    const auto d2 = unframe(from_hex(vectors.at("live_v2").fields.at(2)));
+    CHECK(proto::decode(d1.payload, v1));
+    CHECK(proto::decode(d2.payload, v2));
+    CHECK_EQUAL(kLiveV1Bytes, d1.payload.size());
+    CHECK_EQUAL(kLiveV1Bytes + 3, d2.payload.size());
+    CHECK_EQUAL(1, v1.version);
+    CHECK_EQUAL(2, v2.version);
+    CHECK_EQUAL(v1.marker_x_q8, v2.marker_x_q8);
+    CHECK_EQUAL(60 * 256, v2.marker_y_q8);
+    CHECK_EQUAL(0, v1.flags);  // a version-1 device never says whether the marker is placed
+    CHECK_EQUAL(proto::kLiveMarkerPlaced, v2.flags);
+    CHECK_EQUAL(930, v2.reliable_permille);
+    // out of range: reliability above 1000, unknown flag bits
+    auto bad = d2.payload;
+    bad[kLiveV1Bytes + 1] = 0xE9;  // 1001 = 0x03E9
+    bad[kLiveV1Bytes + 2] = 0x03;
+    CHECK_FALSE(proto::decode(bad, v2));
+    bad = d2.payload;
+    bad[kLiveV1Bytes] = 0x80;
+    CHECK_FALSE(proto::decode(bad, v2));
 }
 
 TEST(Messages, DecodedFieldsAreTheSamplesFields) {

@@ -17,7 +17,10 @@
 
 namespace easecam::protocol {
 
-inline constexpr uint16_t kProtocolVersion = 1;
+// The newest protocol version this code speaks, and the oldest it still speaks. Version 2 adds
+// the marker's state and reliability to LIVE; everything else is as in version 1.
+inline constexpr uint16_t kProtocolVersion = 2;
+inline constexpr uint16_t kOldestProtocolVersion = 1;
 inline constexpr std::size_t kSparkPoints = 24;     // speed sparkline points per take summary
 inline constexpr int32_t kUndefinedSpeed = std::numeric_limits<int32_t>::min();
 
@@ -100,7 +103,7 @@ struct ItemList {
 // ---- requests and replies -------------------------------------------------------------
 
 struct Hello {              // host -> device, first on every connection
-    uint16_t version_min = kProtocolVersion;
+    uint16_t version_min = kOldestProtocolVersion;
     uint16_t version_max = kProtocolVersion;
     uint16_t max_body = static_cast<uint16_t>(kMaxBodyBytes);  // largest body the host accepts
 };
@@ -246,14 +249,23 @@ struct Subscribed {
     uint16_t lease_ms = 0;
 };
 
+// Live::flags (version 2 on)
+inline constexpr uint8_t kLiveMarkerPlaced = 0x01;  // the marker is on the hand (else x, y mean nothing)
+
 struct Live {
+    // The layout: 1 (the first seven fields) or 2 (all). The device writes the version agreed in
+    // HELLO, so a version-1 host still decodes it; decode() sets it from the payload's length.
+    uint16_t version = kProtocolVersion;
     uint32_t seq = 0;  // counts every LIVE sent, so the host sees losses
     DeviceState state = DeviceState::kIdle;
     uint32_t take_id = 0;
     uint32_t frame = 0;           // frame index in the take
     int32_t speed_q8 = kUndefinedSpeed;
-    int32_t marker_x_q8 = 0;
+    int32_t marker_x_q8 = 0;      // marker at `frame`, pixels x 256
     int32_t marker_y_q8 = 0;
+    // version 2 on:
+    uint8_t flags = 0;               // kLiveMarkerPlaced
+    uint16_t reliable_permille = 0;  // share of reliable flow vectors in the speed window, 0..1000
 };
 
 struct ErrorReply {
