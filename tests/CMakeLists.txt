@@ -129,7 +129,7 @@ easecam_target_warnings(easecam_fault_relay)
 # The real easecamd and easecam over pseudo-terminals, directly and through the fault relay.
 if(TARGET easecam)  # not in the aarch64 build (no host tool)
 easecam_add_test(protocol_sim_tests
-  SOURCES protocol/test_link_sim.cpp protocol/process.cpp
+  SOURCES protocol/test_link_sim.cpp protocol/test_watch_realtime.cpp protocol/process.cpp
   LIBS easecam_test_support easecam_common nlohmann_json::nlohmann_json
   LABELS sim protocol)
 target_compile_definitions(protocol_sim_tests PRIVATE

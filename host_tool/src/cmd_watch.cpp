@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <memory>
 #include <string>
@@ -44,7 +45,7 @@ std::string fixed(double v, int decimals) {
 }
 
 // One update: a redrawn line on a terminal, else a line of words (or of JSON) per update.
-void print_event(const LiveEvent& ev, const WatchArgs& args, bool redraw) {
+void print_event(const LiveEvent& ev, const WatchArgs& args, bool redraw, double t_s) {
     const bool defined = ev.speed_q8 != protocol::kUndefinedSpeed;
     const double speed = defined ? static_cast<double>(ev.speed_q8) / algo::kOneQ8 : 0.0;
     const double mx = static_cast<double>(ev.marker_x_q8) / algo::kOneQ8;
@@ -55,7 +56,7 @@ void print_event(const LiveEvent& ev, const WatchArgs& args, bool redraw) {
     const std::string take = ev.take_id ? store::take_dir_name(ev.take_id) : "-";
     const char* state = protocol::device_state_name(ev.state);
     if (args.json) {
-        nlohmann::json j = {{"seq", ev.seq}, {"state", state}, {"frame", ev.frame}};
+        nlohmann::json j = {{"t_s", std::round(t_s * 1000) / 1000}, {"seq", ev.seq}, {"state", state}, {"frame", ev.frame}};
         j["take"] = ev.take_id ? nlohmann::json(ev.take_id) : nlohmann::json(nullptr);
         j["speed"] = defined ? nlohmann::json(speed) : nlohmann::json(nullptr);
         j["marker"] = marker ? nlohmann::json{{"x", mx}, {"y", my}} : nlohmann::json(nullptr);
@@ -109,7 +110,7 @@ int run_watch(const WatchArgs& args) {
         first = false;
         expected_seq = ev.seq + 1;
         ++shown;
-        print_event(ev, args, tty && !args.json);
+        print_event(ev, args, tty && !args.json, std::chrono::duration<double>(clock::now() - start).count());
     }
     if (tty && !args.json) std::printf("\n");
     (void)c->client->subscribe(0);  // stop LIVE at once rather than at the end of the lease
@@ -127,7 +128,7 @@ void register_watch(CLI::App& app, CommandResult& result) {
     cmd->add_option("--count", args->count, "Stop after this many updates");
     cmd->add_option("--full-scale", args->full_scale, "Speed (px/frame) at the right end of the meter")->capture_default_str();
     cmd->add_flag("--json", args->json,
-                  "One JSON object a line: seq, state, take, frame, speed, marker ({x, y} or null), reliable");
+                  "One JSON object a line: t_s, seq, state, take, frame, speed, marker ({x, y} or null), reliable");
     cmd->footer("On a terminal one line is redrawn; piped, one line per update:\n"
                 "STATE TAKE frame N speed V marker X,Y reliable R (null where unknown).");
     cmd->callback([args, &result] { result.exit_code = run_watch(*args); });
