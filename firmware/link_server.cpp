@@ -261,7 +261,8 @@ MsgType LinkServer::on_config_get(std::span<const uint8_t> p, proto::WireWriter&
 MsgType LinkServer::on_config_set(std::span<const uint8_t> p, proto::WireWriter& w) {
     proto::ConfigSet req;
     if (!proto::decode(p, req)) return bad_request(MsgType::kConfigSet, w);
-    const ErrorCode code = control_.config_set(req.key, req.value, error_);
+    proto::ConfigApplies applies = proto::ConfigApplies::kNow;
+    const ErrorCode code = control_.config_set(req.key, req.value, applies, error_);
     if (code != ErrorCode::kOk) return fail(code, w);
     std::string_view stored = req.value;
     for (uint16_t i = 0; i < control_.config_count(); ++i) {
@@ -271,7 +272,7 @@ MsgType LinkServer::on_config_set(std::span<const uint8_t> p, proto::WireWriter&
             break;
         }
     }
-    proto::encode(w, proto::ConfigSetReply{req.key, stored});
+    proto::encode(w, proto::ConfigSetReply{version_, req.key, stored, applies});
     return MsgType::kConfigSetReply;
 }
 

@@ -61,9 +61,10 @@ public:
     // Entry `index` < config_count(); its views stay valid until the next call on this object.
     virtual protocol::ConfigEntry config_entry(uint16_t index) const = 0;
     // Sets one key (checked: unknown key -> kNotFound, bad value -> kBadValue with the range in
-    // `why`). The stored value is then read back through config_entry().
+    // `why`, not now -> kBusy, not over the link -> kInvalidState). On success `applies` says
+    // when it takes effect, and the stored value is read back through config_entry().
     virtual protocol::ErrorCode config_set(std::string_view key, std::string_view value,
-                                           ErrorText& why) = 0;
+                                           protocol::ConfigApplies& applies, ErrorText& why) = 0;
     // Starts or stops a take (the host's second way to press the button). On success
     // `take_id` is the take started or stopped.
     virtual protocol::ErrorCode record(protocol::RecordAction action, uint32_t& take_id,

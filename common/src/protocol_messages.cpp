@@ -67,6 +67,15 @@ const char* error_code_name(ErrorCode code) {
     return "unknown error";
 }
 
+const char* config_applies_name(ConfigApplies a) {
+    switch (a) {
+        case ConfigApplies::kNow: return "now";
+        case ConfigApplies::kNextTake: return "next-take";
+        case ConfigApplies::kRestart: return "restart";
+    }
+    return "?";
+}
+
 const char* device_state_name(DeviceState s) {
     switch (s) {
         case DeviceState::kIdle: return "idle";
@@ -220,6 +229,7 @@ void encode(WireWriter& w, const ConfigSet& m) {
 void encode(WireWriter& w, const ConfigSetReply& m) {
     w.str(m.key);
     w.str(m.value);
+    if (m.version >= 2) w.u8(static_cast<uint8_t>(m.applies));
 }
 void encode(WireWriter& w, const Record& m) { w.u8(static_cast<uint8_t>(m.action)); }
 void encode(WireWriter& w, const RecordReply& m) {
@@ -413,7 +423,13 @@ bool decode(std::span<const uint8_t> p, ConfigSetReply& m) {
     WireReader r(p);
     m.key = r.str();
     m.value = r.str();
-    return r.done();
+    m.version = 1;
+    m.applies = ConfigApplies::kNow;
+    if (r.done()) return true;
+    m.version = 2;
+    const uint8_t applies = r.u8();
+    m.applies = static_cast<ConfigApplies>(applies);
+    return r.done() && applies <= static_cast<uint8_t>(ConfigApplies::kRestart);
 }
 bool decode(std::span<const uint8_t> p, Record& m) {
     WireReader r(p);

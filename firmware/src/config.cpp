@@ -1,9 +1,12 @@
 #include "config.h"
 
 #include <ini.h>
+#include <sys/stat.h>
 
 #include <algorithm>
 #include <charconv>
+#include <cctype>
+#include <cerrno>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
@@ -367,7 +370,69 @@ const Entry kEntries[] = {
      [](const Config& c) { return name_of(kLogLevels, c.log_level); }},
     {"service.watchdog_ms", [](Config& c, std::string_view v) { return int_in(v, 0, 600000, c.watchdog_ms); },
      [](const Config& c) { return std::to_string(c.watchdog_ms); }},
+    {"service.settings_file", [](Config& c, std::string_view v) { return text(v, c.settings_file); },
+     [](const Config& c) { return c.settings_file; }},
 };
+
+struct KeyInfo {
+    const char* key;
+    ConfigApply apply;
+    const char* help;
+};
+
+// When a change over the link applies, and the key's one-line help (docs/configuration.md).
+constexpr KeyInfo kKeyInfo[] = {
+    {"camera.backend", ConfigApply::kRestart, "camera: v4l2, libcamera or recorded (a Y4M file)"},
+    {"camera.device", ConfigApply::kRestart, "V4L2 device node"},
+    {"camera.id", ConfigApply::kRestart, "libcamera camera id (empty: the first)"},
+    {"camera.pixel_format", ConfigApply::kRestart, "V4L2 format: auto, GREY, YUYV, NV12, YU12"},
+    {"camera.size", ConfigApply::kRestart, "frame size WIDTHxHEIGHT, both even (up to 640x480)"},
+    {"camera.fps", ConfigApply::kRestart, "frame rate, N or N/D, 1-240 Hz"},
+    {"camera.buffers", ConfigApply::kRestart, "capture buffers, 2-16"},
+    {"camera.frames", ConfigApply::kRestart, "recorded: the Y4M file"},
+    {"camera.realtime", ConfigApply::kRestart, "recorded: play at the recorded rate (true/false)"},
+    {"camera.drop", ConfigApply::kRestart, "recorded: file frames to lose, e.g. 4,9,10"},
+    {"camera.stall", ConfigApply::kRestart, "recorded: FRAME:MS delays"},
+    {"take.max_seconds", ConfigApply::kNextTake, "a take stops by itself after this long, 1-600 s"},
+    {"take.min_frames", ConfigApply::kNextTake, "shorter takes are discarded, 5-1000 frames"},
+    {"take.long_press_ms", ConfigApply::kNextTake, "a press this long while idle rejects the last take, 300-10000 ms"},
+    {"analysis.window", ConfigApply::kNextTake, "speed window WxH in pixels, or auto"},
+    {"analysis.levels", ConfigApply::kNextTake, "pyramid levels, 0 (automatic) to 6"},
+    {"analysis.nbhd", ConfigApply::kNextTake, "flow neighbourhood LxMxN (e.g. 5x5x5)"},
+    {"analysis.speed_cell", ConfigApply::kNextTake, "speed sample cell in pixels, 0 (automatic) to 64"},
+    {"analysis.region", ConfigApply::kNextTake, "flow around the marker (window) or full_frame"},
+    {"analysis.illumination", ConfigApply::kNextTake, "brightness model: none, uniform or affine"},
+    {"analysis.offset", ConfigApply::kNextTake, "rest offset v0: auto or px/frame"},
+    {"analysis.marker", ConfigApply::kNextTake, "marker start: auto or X,Y in pixels"},
+    {"button.backend", ConfigApply::kRestart, "button: gpio, script or none"},
+    {"button.chip", ConfigApply::kRestart, "button GPIO chip"},
+    {"button.line", ConfigApply::kRestart, "button GPIO line, 0-1023"},
+    {"button.active_low", ConfigApply::kRestart, "pressed reads low (true/false)"},
+    {"button.pull_up", ConfigApply::kRestart, "enable the line's pull-up (true/false)"},
+    {"button.debounce_ms", ConfigApply::kRestart, "debounce time, 0-200 ms"},
+    {"button.script", ConfigApply::kRestart, "script: the button timeline file"},
+    {"button.fifo", ConfigApply::kRestart, "script: a control FIFO"},
+    {"led.backend", ConfigApply::kRestart, "status LED: gpio, sim or none"},
+    {"led.chip", ConfigApply::kRestart, "LED GPIO chip"},
+    {"led.line", ConfigApply::kRestart, "LED GPIO line, 0-1023"},
+    {"led.active_low", ConfigApply::kRestart, "the LED lights when the line is low (true/false)"},
+    {"store.path", ConfigApply::kFileOnly, "the take store folder"},
+    {"store.budget_mb", ConfigApply::kRestart, "most the store may hold, MiB (0: the filesystem's)"},
+    {"store.min_free_mb", ConfigApply::kRestart, "filesystem space always left free, MiB"},
+    {"link.backend", ConfigApply::kFileOnly, "link: serial, pty or none"},
+    {"link.device", ConfigApply::kFileOnly, "serial port (the USB gadget's)"},
+    {"link.baud", ConfigApply::kFileOnly, "serial rate, 9600-921600"},
+    {"link.symlink", ConfigApply::kFileOnly, "pty: a symlink to the peer"},
+    {"log.level", ConfigApply::kNow, "error, warning, info or debug"},
+    {"service.watchdog_ms", ConfigApply::kRestart, "watchdog period, ms (0: as systemd asks)"},
+    {"service.settings_file", ConfigApply::kFileOnly, "where config set keeps its changes: auto, none or a path"},
+};
+
+const KeyInfo* find_info(std::string_view key) {
+    for (const KeyInfo& k : kKeyInfo)
+        if (key == k.key) return &k;
+    return nullptr;
+}
 
 const Entry* find_entry(std::string_view key) {
     for (const Entry& e : kEntries)
@@ -404,6 +469,8 @@ struct ParseState {
     Config config;
     Reader reader;
     std::string name;
+    bool settings_file = false;  // the settings file: keys kept in the configuration file only are refused
+    std::vector<std::pair<std::string, std::string>>* pairs = nullptr;  // every key = value read
     std::vector<std::pair<int, std::string>> errors;  // line, message
     std::map<std::string, int> seen;                  // key -> line
 };
@@ -428,7 +495,10 @@ int on_pair(void* user, const char* section, const char* name, const char* value
     if (auto it = st->seen.find(key); it != st->seen.end())
         return fail("'" + key + "' is set twice (first on line " + std::to_string(it->second) + ")");
     st->seen[key] = line;
+    if (st->settings_file && config_apply(key) == ConfigApply::kFileOnly)
+        return fail(key + " cannot be set in the settings file, only in the configuration file");
     if (Status s = e->set(st->config, value); !s) return fail(key + " " + s.error().message);
+    if (st->pairs) st->pairs->emplace_back(key, value);
     return 1;
 }
 
@@ -445,7 +515,8 @@ namespace {
 
 // Parses into `config`; returns all messages ("" when fine). Combinations are checked by the
 // caller, once every source of settings has been applied.
-std::string parse_into(std::string_view text, const std::string& name, Config& config) {
+std::string parse_into(std::string_view text, const std::string& name, Config& config, bool settings_file = false,
+                       std::vector<std::pair<std::string, std::string>>* pairs = nullptr) {
     // inih's knobs (process-wide): no continuation lines, '#' and ';' comments after a space.
     ini_allow_multiline = false;
     ini_allow_inline_comments = true;
@@ -455,6 +526,8 @@ std::string parse_into(std::string_view text, const std::string& name, Config& c
     st.config = std::move(config);
     st.reader.text = text;
     st.name = name;
+    st.settings_file = settings_file;
+    st.pairs = pairs;
     const int first_error = ini_parse_stream(read_line, &st.reader, on_pair, &st);
     for (int l : st.reader.too_long) st.errors.emplace_back(l, "line too long (at most about 200 characters)");
     if (first_error > 0 && std::none_of(st.errors.begin(), st.errors.end(),
@@ -525,6 +598,170 @@ std::vector<std::string> config_keys() {
     std::vector<std::string> keys;
     for (const Entry& e : kEntries) keys.emplace_back(e.key);
     return keys;
+}
+
+ConfigApply config_apply(std::string_view key) {
+    const KeyInfo* k = find_info(key);
+    return k ? k->apply : ConfigApply::kFileOnly;
+}
+
+std::string_view config_help(std::string_view key) {
+    const KeyInfo* k = find_info(key);
+    return k ? k->help : "";
+}
+
+std::string settings_path_for(const Config& c) {
+    if (c.settings_file == "none") return {};
+    if (c.settings_file != "auto") return c.settings_file;
+    // Beside the take store: the one place the service may write (board/systemd/easecamd.service).
+    std::string store = c.store.path;
+    while (store.size() > 1 && store.back() == '/') store.pop_back();
+    const std::size_t slash = store.find_last_of('/');
+    const std::string parent = slash == std::string::npos ? "." : slash == 0 ? "" : store.substr(0, slash);
+    return parent + "/easecamd-settings.conf";
+}
+
+namespace {
+
+Status apply_all(Config& c, const std::vector<Setting>& settings) {
+    for (const Setting& s : settings)
+        if (Status st = apply_setting(c, s.key, s.value); !st) return make_error(s.origin + ": " + st.error().message);
+    return {};
+}
+
+// The settings file's text: every key in the order of kEntries, under its section.
+std::string format_settings(const std::vector<std::pair<std::string, std::string>>& pairs) {
+    std::string out =
+        "# easecamd settings: the changes made over the link with `easecam config set`.\n"
+        "# Written by easecamd (docs/configuration.md), read after its configuration file.\n";
+    std::string section;
+    for (const Entry& e : kEntries) {
+        const auto it = std::find_if(pairs.begin(), pairs.end(), [&](const auto& p) { return p.first == e.key; });
+        if (it == pairs.end()) continue;
+        const std::string key = e.key;
+        const std::size_t dot = key.find('.');
+        if (key.substr(0, dot) != section) {
+            section = key.substr(0, dot);
+            out += "\n[" + section + "]\n";
+        }
+        out += key.substr(dot + 1) + " = " + it->second + "\n";
+    }
+    return out;
+}
+
+}  // namespace
+
+Expected<ConfigStack> ConfigStack::assemble(const std::vector<Setting>& presets, const std::string& file_path,
+                                            const std::vector<Setting>& overrides, std::string& file_errors,
+                                            Config& partial) {
+    ConfigStack st;
+    file_errors.clear();
+    Config c;
+    if (Status s = apply_all(c, presets); !s) return s.error();
+    if (!file_path.empty()) {
+        c = load_config_lenient(file_path, c, file_errors);
+        partial = c;
+        if (!file_errors.empty()) return make_error(file_errors);
+    }
+    st.after_file_ = c;
+    st.overrides_ = overrides;
+    // Where the settings file is follows from everything but itself.
+    Config probe = c;
+    if (Status s = apply_all(probe, overrides); !s) return s.error();
+    st.settings_path_ = settings_path_for(probe);
+    if (!st.settings_path_.empty()) {
+        struct stat info {};
+        if (::stat(st.settings_path_.c_str(), &info) == 0) {
+            auto text = read_file(st.settings_path_);
+            if (!text) {
+                file_errors = text.error().message;
+                return text.error();
+            }
+            st.settings_text_ = std::move(text.value());
+        } else if (errno != ENOENT) {
+            file_errors = errno_error("cannot read", st.settings_path_).message;
+            return make_error(file_errors);
+        }
+    }
+    // The settings file is parsed like the configuration file, then the command line wins.
+    Config full = c;
+    if (std::string errors = parse_into(st.settings_text_, st.settings_path_, full, true); !errors.empty()) {
+        file_errors = errors;
+        partial = full;
+        return make_error(errors);
+    }
+    if (Status s = apply_all(full, overrides); !s) return s.error();
+    if (Status s = check_config(full); !s) return s.error();
+    st.config_ = full;
+    return st;
+}
+
+ConfigStack ConfigStack::fixed(const Config& config) {
+    ConfigStack st;
+    st.after_file_ = config;
+    st.config_ = config;
+    return st;
+}
+
+Expected<Config> ConfigStack::with_settings(std::string_view settings_text) const {
+    Config c = after_file_;
+    if (std::string errors = parse_into(settings_text, settings_path_, c, true); !errors.empty())
+        return make_error(errors);
+    if (Status s = apply_all(c, overrides_); !s) return s.error();
+    if (Status s = check_config(c); !s) return s.error();
+    return c;
+}
+
+ConfigChange ConfigStack::change(std::string_view key, std::string_view value) const {
+    ConfigChange ch;
+    ch.key = std::string(key);
+    const auto refuse = [&](ConfigRefusal why, std::string message) {
+        ch.refusal = why;
+        ch.message = std::move(message);
+        return ch;
+    };
+    const Entry* e = find_entry(key);
+    if (!e) return refuse(ConfigRefusal::kUnknownKey, "no configuration key '" + ch.key + "'");
+    ch.apply = config_apply(key);
+    if (ch.apply == ConfigApply::kFileOnly)
+        return refuse(ConfigRefusal::kNotOverLink,
+                      ch.key + " is not changed over the link (a wrong value could cut the link off or lose the "
+                               "takes); change it in easecamd's configuration file");
+    if (settings_path_.empty())
+        return refuse(ConfigRefusal::kNotOverLink,
+                      "easecamd keeps no settings file (service.settings_file = none), so it cannot save changes");
+    if (value.find_first_of("\r\n") != std::string_view::npos ||
+        (!value.empty() && (std::isspace(static_cast<unsigned char>(value.front())) ||
+                            std::isspace(static_cast<unsigned char>(value.back())))))
+        return refuse(ConfigRefusal::kBadValue, ch.key + " must be one line without spaces around it");
+    // The value alone, with the message a file would get for it ...
+    Config probe = config_;
+    if (Status s = apply_setting(probe, key, value); !s) return refuse(ConfigRefusal::kBadValue, s.error().message);
+    ch.value = e->get(probe);
+    // ... then the whole new settings file, assembled as a start would.
+    std::vector<std::pair<std::string, std::string>> pairs;
+    Config scratch = after_file_;
+    (void)parse_into(settings_text_, settings_path_, scratch, true, &pairs);
+    auto it = std::find_if(pairs.begin(), pairs.end(), [&](const auto& p) { return p.first == key; });
+    if (it != pairs.end()) it->second = ch.value;
+    else pairs.emplace_back(ch.key, ch.value);
+    ch.settings_text = format_settings(pairs);
+    auto next = with_settings(ch.settings_text);
+    if (!next) return refuse(ConfigRefusal::kBadValue, ch.key + " = " + ch.value + ": " + next.error().message);
+    if (e->get(next.value()) != ch.value) {
+        for (auto o = overrides_.rbegin(); o != overrides_.rend(); ++o)
+            if (o->key == key)
+                return refuse(ConfigRefusal::kNotOverLink, ch.key + " is set on easecamd's command line (" + o->origin +
+                                                               "), which overrides the settings file");
+        return refuse(ConfigRefusal::kBadValue, ch.key + " = " + ch.value + " cannot be kept in a settings file");
+    }
+    ch.config = std::move(next.value());
+    return ch;
+}
+
+void ConfigStack::accept(const ConfigChange& change) {
+    settings_text_ = change.settings_text;
+    config_ = change.config;
 }
 
 }  // namespace easecam::firmware

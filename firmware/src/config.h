@@ -70,6 +70,9 @@ struct Config {
     } link;
     log::Level log_level = log::Level::kInfo;
     int watchdog_ms = 0;  // 0: as systemd asks ($WATCHDOG_USEC), else never
+    // service.settings_file: where `easecam config set` keeps its changes; "auto" =
+    // easecamd-settings.conf in the folder holding store.path, "none" = nowhere.
+    std::string settings_file = "auto";
 };
 
 // Sets "section.key" from text; the error (without location) says what is wrong.
@@ -93,5 +96,72 @@ std::vector<std::string> config_keys();
 
 // The analysis configuration for frames of a given size (the granted camera format).
 algo::AnalysisConfig analysis_for(const Config& config, int width, int height);
+
+// ---- changes over the link (`easecam config set`; docs/configuration.md, "Changes over the link")
+
+// When a change made over the link takes effect, per key.
+enum class ConfigApply {
+    kNow,       // at once (log.level)
+    kNextTake,  // from the next take on (take.*, analysis.*)
+    kRestart,   // saved now, used when easecamd next starts (the hardware, the store's limits)
+    kFileOnly,  // never over the link (link.*, store.path, service.settings_file): a wrong value
+                // would cut the link off or move the takes and the settings away
+};
+ConfigApply config_apply(std::string_view key);
+// One line per key: what it is, unit, range (CONFIG's help field).
+std::string_view config_help(std::string_view key);
+
+// One key = value from somewhere (a --sim preset, --set, a shortcut flag); `origin` names it.
+struct Setting {
+    std::string key, value, origin;
+};
+
+// The settings file a configuration names ("" for none).
+std::string settings_path_for(const Config& config);
+
+enum class ConfigRefusal { kNone, kUnknownKey, kBadValue, kNotOverLink };
+
+// A checked change: what the settings file becomes and what the configuration would then be.
+struct ConfigChange {
+    ConfigRefusal refusal = ConfigRefusal::kNone;
+    std::string message;  // why it was refused
+    std::string key;
+    std::string value;    // as stored (e.g. "yes" becomes "true")
+    ConfigApply apply = ConfigApply::kRestart;
+    std::string settings_text;  // the whole new settings file
+    Config config;              // the configuration a start would now assemble
+};
+
+// The configuration in force and what it is made of, in order: the defaults, `presets` (--sim),
+// the configuration file, the settings file (what `easecam config set` saved), then
+// `overrides` (--set and the shortcut flags); checked as a whole. The same function builds it
+// at start-up and checks a change, so a change is refused exactly when a start would refuse it.
+class ConfigStack {
+public:
+    // `file_errors` gets what is wrong with either file, `partial` what could be read of them
+    // (for the LED of the configuration error).
+    static Expected<ConfigStack> assemble(const std::vector<Setting>& presets, const std::string& file_path,
+                                          const std::vector<Setting>& overrides, std::string& file_errors,
+                                          Config& partial);
+    // A configuration given whole (tests, in-process daemons): it cannot save changes.
+    static ConfigStack fixed(const Config& config);
+
+    const Config& config() const { return config_; }  // what a start would assemble now
+    const std::string& settings_path() const { return settings_path_; }
+    const std::string& settings_text() const { return settings_text_; }
+    // Checks `key = value` as a change of the settings file; nothing is written.
+    ConfigChange change(std::string_view key, std::string_view value) const;
+    // Takes the change as saved (after its settings_text was written to settings_path()).
+    void accept(const ConfigChange& change);
+
+private:
+    Expected<Config> with_settings(std::string_view settings_text) const;
+
+    Config after_file_;               // defaults, presets, the configuration file
+    std::vector<Setting> overrides_;  // --set and the shortcuts
+    std::string settings_path_;       // "" = changes cannot be saved
+    std::string settings_text_;
+    Config config_;
+};
 
 }  // namespace easecam::firmware

@@ -35,11 +35,12 @@ MachineConfig machine_config(const Config& c) {
 
 }  // namespace
 
-Daemon::Daemon(const Config& config, const RunOptions& run)
-    : config_(config),
+Daemon::Daemon(ConfigStack config, const RunOptions& run)
+    : stack_(std::move(config)),
+      config_(stack_.config()),
       run_(run),
-      debouncer_(int64_t{config.button.debounce_ms} * hal::kNsPerMs),
-      machine_(machine_config(config), *this) {}
+      debouncer_(int64_t{config_.button.debounce_ms} * hal::kNsPerMs),
+      machine_(machine_config(config_), *this) {}
 
 Daemon::~Daemon() {
     {
@@ -51,10 +52,64 @@ Daemon::~Daemon() {
     if (camera_ && camera_running_) camera_->stop();
 }
 
-Expected<std::unique_ptr<Daemon>> Daemon::create(const Config& config, const RunOptions& run) {
-    std::unique_ptr<Daemon> d(new Daemon(config, run));
+Expected<std::unique_ptr<Daemon>> Daemon::create(ConfigStack config, const RunOptions& run) {
+    std::unique_ptr<Daemon> d(new Daemon(std::move(config), run));
     if (Status s = d->init(); !s) return s.error();
     return d;
+}
+
+Expected<std::unique_ptr<Daemon>> Daemon::create(const Config& config, const RunOptions& run) {
+    return create(ConfigStack::fixed(config), run);
+}
+
+ConfigSetResult Daemon::set_config(std::string_view key, std::string_view value) {
+    using Outcome = ConfigSetResult::Outcome;
+    ConfigSetResult r;
+    const auto refuse = [&](Outcome o, std::string message) {
+        r.outcome = o;
+        r.message = std::move(message);
+        return r;
+    };
+    // Saving syncs the storage the frames go to: never in the middle of a take.
+    const State state = machine_.state();
+    if (state == State::kRecording || state == State::kAnalysing)
+        return refuse(Outcome::kBusy, std::string("a take is being ") +
+                                          (state == State::kRecording ? "recorded" : "analysed") +
+                                          "; change the configuration once it is stored");
+    ConfigChange change = stack_.change(key, value);
+    switch (change.refusal) {
+        case ConfigRefusal::kNone: break;
+        case ConfigRefusal::kUnknownKey: return refuse(Outcome::kUnknownKey, change.message);
+        case ConfigRefusal::kBadValue: return refuse(Outcome::kBadValue, change.message);
+        case ConfigRefusal::kNotOverLink: return refuse(Outcome::kNotOverLink, change.message);
+    }
+    // What applies before a restart must also suit the camera format granted at start-up.
+    Config running = config_;
+    if (change.apply != ConfigApply::kRestart) {
+        if (Status s = apply_setting(running, change.key, change.value); !s)
+            return refuse(Outcome::kBadValue, s.error().message);
+        const algo::AnalysisConfig a = analysis_for(running, format_.width, format_.height);
+        if (algo::Status s = algo::validate(a.engine); format_.width > 0 && !s)
+            return refuse(Outcome::kBadValue, change.key + " = " + change.value + " does not suit the camera's " +
+                                                  std::to_string(format_.width) + "x" +
+                                                  std::to_string(format_.height) + " frames: " + s.message());
+    }
+    if (Status s = write_file_atomic(stack_.settings_path(), change.settings_text); !s)
+        return refuse(Outcome::kIoError, "cannot save the change: " + s.error().message);
+    stack_.accept(change);
+    r.value = change.value;
+    r.apply = change.apply;
+    if (change.apply == ConfigApply::kRestart) {
+        EC_INFO("config: %s = %s saved in %s; takes effect when easecamd restarts", change.key.c_str(),
+                change.value.c_str(), stack_.settings_path().c_str());
+        return r;
+    }
+    config_ = running;
+    log::set_level(config_.log_level);
+    machine_.set_config(machine_config(config_));
+    if (format_.width > 0) take_config_ = analysis_for(config_, format_.width, format_.height);
+    EC_INFO("config: %s = %s (saved in %s)", change.key.c_str(), change.value.c_str(), stack_.settings_path().c_str());
+    return r;
 }
 
 Status Daemon::init() {

@@ -51,6 +51,9 @@ struct RunOptions {
 
 class Daemon final : private TakeEffects, public DeviceControl {
 public:
+    // With the configuration's sources, so that `easecam config set` can save changes ...
+    static Expected<std::unique_ptr<Daemon>> create(ConfigStack config, const RunOptions& run);
+    // ... or a configuration given whole, which cannot.
     static Expected<std::unique_ptr<Daemon>> create(const Config& config, const RunOptions& run);
     ~Daemon();
     Daemon(const Daemon&) = delete;
@@ -63,6 +66,8 @@ public:
     // DeviceControl (the link's view).
     const DeviceStatus& status() const override { return status_; }
     const Config& config() const override { return config_; }
+    const Config& saved_config() const override { return stack_.config(); }
+    ConfigSetResult set_config(std::string_view key, std::string_view value) override;
     store::TakeStore* store() override { return store_ ? &*store_ : nullptr; }
     Status request_start() override { return machine_.request_start(clock_->now_ns()); }
     Status request_stop() override { return machine_.request_stop(clock_->now_ns()); }
@@ -71,7 +76,7 @@ public:
     const hal::PtyLink* pty() const { return pty_; }
 
 private:
-    Daemon(const Config& config, const RunOptions& run);
+    Daemon(ConfigStack config, const RunOptions& run);
     Status init();
 
     // TakeEffects.
@@ -98,7 +103,8 @@ private:
     Expected<store::TakeId> run_analysis();
     void worker_main();
 
-    Config config_;
+    ConfigStack stack_;
+    Config config_;  // in force: the stack's, but keys that need a restart keep their start-up values
     RunOptions run_;
     std::unique_ptr<hal::Clock> clock_;
     hal::ManualClock* virtual_clock_ = nullptr;  // the fast simulation's clock

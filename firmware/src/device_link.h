@@ -8,7 +8,9 @@
 #include <memory>
 #include <span>
 #include <string>
+#include <string_view>
 
+#include "config.h"
 #include "easecam/algo/engine.h"
 #include "easecam/common/expected.h"
 #include "easecam/common/take_store.h"
@@ -17,7 +19,6 @@
 
 namespace easecam::firmware {
 
-struct Config;
 
 struct DeviceStatus {
     State state = State::kIdle;
@@ -29,10 +30,24 @@ struct DeviceStatus {
     int width = 0, height = 0, fps_num = 0, fps_den = 1;  // granted camera format
 };
 
+// What became of a configuration change asked over the link.
+struct ConfigSetResult {
+    enum class Outcome { kDone, kUnknownKey, kBadValue, kNotOverLink, kBusy, kIoError };
+    Outcome outcome = Outcome::kDone;
+    std::string message;  // why not
+    std::string value;    // as stored
+    ConfigApply apply = ConfigApply::kRestart;
+};
+
 class DeviceControl {
 public:
     virtual const DeviceStatus& status() const = 0;
+    // The configuration in force, and the one a restart would use (with every saved change).
     virtual const Config& config() const = 0;
+    virtual const Config& saved_config() const = 0;
+    // `easecam config set`: checked as the configuration file is, saved (atomically) in the
+    // settings file, applied now or from the next take when the key allows it.
+    virtual ConfigSetResult set_config(std::string_view key, std::string_view value) = 0;
     // The store, or nullptr while it cannot be opened (the status says why).
     virtual store::TakeStore* store() = 0;
     virtual Status request_start() = 0;

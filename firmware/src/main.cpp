@@ -11,6 +11,7 @@
 #include <cstring>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <CLI/CLI.hpp>
@@ -33,54 +34,47 @@ int fail_usage(const std::string& message) {
 }
 
 struct CliOptions {
-    std::string config_path, frames, button, fifo, link, store_dir, drop, stall, log_level;
+    std::string config_path, frames, button, fifo, link, store_dir, drop, stall, log_level, settings;
     std::vector<std::string> sets;
     bool sim = false, stay = false, realtime = false, check = false;
     std::string on_bad_config;
 };
 
-// The configuration in force: defaults, the --sim presets, the file, --set, then the shortcut
-// flags; checked as a whole. `file_errors` gets what is wrong with the file itself, and
-// `partial` what could be read of it (for the LED of the configuration error).
-easecam::Expected<easecam::firmware::Config> assemble(const CliOptions& o, std::string& file_errors,
-                                                      easecam::firmware::Config& partial) {
+// The configuration in force: defaults, the --sim presets, the file, the settings file (what
+// `easecam config set` saved), --set, then the shortcut flags; checked as a whole
+// (ConfigStack). `file_errors` gets what is wrong with the files themselves, and `partial` what
+// could be read of them (for the LED of the configuration error).
+easecam::Expected<easecam::firmware::ConfigStack> assemble(const CliOptions& o, std::string& file_errors,
+                                                           easecam::firmware::Config& partial) {
     using namespace easecam;
     using namespace easecam::firmware;
-    Config config;
-    const auto set = [&](const std::string& key, const std::string& value, const std::string& origin) -> Status {
-        if (Status s = apply_setting(config, key, value); !s) return make_error(origin + ": " + s.error().message);
-        return {};
-    };
+    std::vector<Setting> presets, overrides;
     if (o.sim) {
-        const std::pair<const char*, std::string> presets[] = {
+        const std::pair<const char*, std::string> sim[] = {
             {"camera.backend", "recorded"}, {"led.backend", "sim"}, {"link.backend", "pty"},
             {"store.path", "easecam-store"},
             {"button.backend", o.button.empty() && o.fifo.empty() ? "none" : "script"}};
-        for (const auto& [k, v] : presets)
-            if (Status s = set(k, v, "--sim"); !s) return s.error();
-    }
-    file_errors.clear();
-    if (!o.config_path.empty()) {
-        config = load_config_lenient(o.config_path, config, file_errors);
-        partial = config;
-        if (!file_errors.empty()) return make_error(file_errors);
+        for (const auto& [k, v] : sim) presets.push_back({k, v, "--sim"});
     }
     for (const std::string& kv : o.sets) {
         const std::size_t eq = kv.find('=');
         if (eq == std::string::npos) return make_error("--set " + kv + ": want KEY=VALUE");
-        if (Status s = set(kv.substr(0, eq), kv.substr(eq + 1), "--set " + kv); !s) return s.error();
+        overrides.push_back({kv.substr(0, eq), kv.substr(eq + 1), "--set " + kv});
     }
-    const std::pair<const std::string*, const char*> flags[] = {
-        {&o.frames, "camera.frames"}, {&o.button, "button.script"}, {&o.fifo, "button.fifo"},
-        {&o.link, "link.symlink"},    {&o.store_dir, "store.path"}, {&o.drop, "camera.drop"},
-        {&o.stall, "camera.stall"},   {&o.log_level, "log.level"}};
-    for (const auto& [value, key] : flags)
-        if (!value->empty())
-            if (Status s = set(key, *value, std::string("--") + key); !s) return s.error();
-    if (o.realtime)
-        if (Status s = set("camera.realtime", "true", "--realtime"); !s) return s.error();
-    if (Status s = check_config(config); !s) return s.error();
-    return config;
+    struct Flag {
+        const std::string* value;
+        const char* key;
+        const char* name;
+    };
+    const Flag flags[] = {{&o.frames, "camera.frames", "--frames"},   {&o.button, "button.script", "--button"},
+                          {&o.fifo, "button.fifo", "--button-fifo"},  {&o.link, "link.symlink", "--link"},
+                          {&o.store_dir, "store.path", "--store"},    {&o.drop, "camera.drop", "--drop"},
+                          {&o.stall, "camera.stall", "--stall"},      {&o.log_level, "log.level", "--log-level"},
+                          {&o.settings, "service.settings_file", "--settings"}};
+    for (const Flag& f : flags)
+        if (!f.value->empty()) overrides.push_back({f.key, *f.value, f.name});
+    if (o.realtime) overrides.push_back({"camera.realtime", "true", "--realtime"});
+    return ConfigStack::assemble(presets, o.config_path, overrides, file_errors, partial);
 }
 
 bool same_file_state(const struct stat& a, const struct stat& b) {
@@ -88,7 +82,7 @@ bool same_file_state(const struct stat& a, const struct stat& b) {
            a.st_ino == b.st_ino;
 }
 
-// The configuration file is broken and easecamd runs as a service: blink the configuration
+// The configuration file (or the settings file) is broken and easecamd runs as a service: blink the configuration
 // error on the LED (taken from the keys that did parse), say why in the log and the service
 // status, and start over (exec) once the file has been fixed. Never returns unless exec fails.
 int wait_for_fixed_config(const CliOptions& options, const easecam::firmware::Config& partial, char** argv) {
@@ -108,8 +102,15 @@ int wait_for_fixed_config(const CliOptions& options, const easecam::firmware::Co
     service::status("error: bad configuration (see the log)");
     EC_ERROR("waiting for %s to be fixed", path.c_str());
     const int64_t watchdog = service::watchdog_period_ns();
-    struct stat seen {};
-    ::stat(path.c_str(), &seen);
+    // Either file may be the broken one: the configuration file or the settings file.
+    const std::string settings = settings_path_for(partial);
+    const auto fingerprint = [&] {
+        struct stat a {}, b {};
+        ::stat(path.c_str(), &a);
+        if (!settings.empty()) ::stat(settings.c_str(), &b);
+        return std::pair{a, b};
+    };
+    auto seen = fingerprint();
     int64_t next_check = clock.now_ns();
     int64_t next_ping = clock.now_ns();
     for (;;) {
@@ -124,8 +125,8 @@ int wait_for_fixed_config(const CliOptions& options, const easecam::firmware::Co
         }
         if (clock.now_ns() < next_check) continue;
         next_check = clock.now_ns() + hal::kNsPerSecond;
-        struct stat now_st {};
-        if (::stat(path.c_str(), &now_st) != 0 || same_file_state(now_st, seen)) continue;
+        const auto now_st = fingerprint();
+        if (same_file_state(now_st.first, seen.first) && same_file_state(now_st.second, seen.second)) continue;
         seen = now_st;
         std::string file_errors;
         Config ignored;
@@ -163,6 +164,8 @@ int main(int argc, char** argv) {
     app.add_option("--button-fifo", o.fifo, "Control FIFO taking press, release, click, 'hold SECONDS' (button.fifo)");
     app.add_option("--link", o.link, "Make PATH a symlink to the pseudo-terminal's peer (link.symlink)");
     app.add_option("--store", o.store_dir, "Take store folder (store.path)");
+    app.add_option("--settings", o.settings,
+                   "Where `easecam config set` keeps its changes: a file, auto or none (service.settings_file)");
     app.add_flag("--stay", o.stay, "Simulation: keep running (serving the link) after the recording and script end");
     app.add_flag("--realtime", o.realtime, "Simulation: play the recording at its recorded rate (camera.realtime)");
     app.add_option("--drop", o.drop, "Simulation: frames of the recording to lose, e.g. 10,11,40 (camera.drop)");
@@ -190,15 +193,15 @@ int main(int argc, char** argv) {
         return wait_for_fixed_config(o, partial, argv);
     }
     if (o.check) {
-        std::printf("%s\n", config_to_json(config.value()).dump(2).c_str());
+        std::printf("%s\n", config_to_json(config->config()).dump(2).c_str());
         return 0;
     }
-    log::set_level(config->log_level);
+    log::set_level(config->config().log_level);
     RunOptions run;
     run.sim = o.sim;
     run.stay = o.stay;
     run.version = EASECAM_VERSION;
-    auto daemon = Daemon::create(config.value(), run);
+    auto daemon = Daemon::create(std::move(config.value()), run);
     if (!daemon) {
         EC_ERROR("%s", daemon.error().message.c_str());
         return kExitFailure;

@@ -62,10 +62,7 @@ public:
         : device_(device), link_(link), serial_(device_serial()),
           model_(device.config().camera.backend == CameraBackend::kRecorded ? "easecam-sim" : "easecam"),
           identity_{EASECAM_LINK_VERSION, serial_, model_}, server_(identity_, *this, *this, *this) {
-        // The configuration as text, once: it does not change while the daemon runs.
-        const nlohmann::json config = config_to_json(device.config());
-        for (auto it = config.begin(); it != config.end(); ++it)
-            config_.emplace_back(it.key(), it->is_string() ? it->get<std::string>() : it->dump());
+        load_config();
         open_catalog();
     }
 
@@ -143,17 +140,43 @@ private:
     }
     uint16_t config_count() const override { return static_cast<uint16_t>(config_.size()); }
     proto::ConfigEntry config_entry(uint16_t index) const override {
-        return {config_[index].first, config_[index].second, {}};
+        const ConfigText& c = config_[index];
+        return {c.key, c.value, c.help};
     }
-    proto::ErrorCode config_set(std::string_view key, std::string_view value, ErrorText& why) override {
-        Config copy = device_.config();
-        if (Status s = apply_setting(copy, key, value); !s) {
-            why.set("%s", s.error().message.c_str());
-            return proto::ErrorCode::kBadValue;
+    proto::ErrorCode config_set(std::string_view key, std::string_view value, proto::ConfigApplies& applies,
+                                ErrorText& why) override {
+        const ConfigSetResult r = device_.set_config(key, value);
+        using Outcome = ConfigSetResult::Outcome;
+        if (r.outcome != Outcome::kDone) why.set("%s", r.message.c_str());
+        switch (r.outcome) {
+            case Outcome::kDone: break;
+            case Outcome::kUnknownKey: return proto::ErrorCode::kNotFound;
+            case Outcome::kBadValue: return proto::ErrorCode::kBadValue;
+            case Outcome::kNotOverLink: return proto::ErrorCode::kInvalidState;
+            case Outcome::kBusy: return proto::ErrorCode::kBusy;
+            case Outcome::kIoError: return proto::ErrorCode::kIoError;
         }
-        why.set("%.*s = %.*s is valid, but this firmware takes configuration only from its file "
-                "(docs/configuration.md)", int(key.size()), key.data(), int(value.size()), value.data());
-        return proto::ErrorCode::kInvalidState;
+        applies = r.apply == ConfigApply::kNow       ? proto::ConfigApplies::kNow
+                  : r.apply == ConfigApply::kNextTake ? proto::ConfigApplies::kNextTake
+                                                      : proto::ConfigApplies::kRestart;
+        load_config();
+        return proto::ErrorCode::kOk;
+    }
+
+    // The configuration as CONFIG shows it: the saved value of each key, with its help, and
+    // the value in force while a saved change waits for a restart. Rebuilt after each change.
+    void load_config() {
+        const nlohmann::json saved = config_to_json(device_.saved_config());
+        const nlohmann::json running = config_to_json(device_.config());
+        const auto text = [](const nlohmann::json& v) { return v.is_string() ? v.get<std::string>() : v.dump(); };
+        config_.clear();
+        for (auto it = saved.begin(); it != saved.end(); ++it) {
+            ConfigText c{it.key(), text(*it), std::string(config_help(it.key()))};
+            const std::string now = text(running.at(it.key()));
+            if (now != c.value) c.help += " [in force until easecamd restarts: " + now + "]";
+            if (c.help.size() > 255) c.help.resize(255);
+            config_.push_back(std::move(c));
+        }
     }
     proto::ErrorCode record(proto::RecordAction action, uint32_t& take_id, ErrorText& why) override {
         const bool start = action == proto::RecordAction::kStart;
@@ -194,7 +217,10 @@ private:
     std::string serial_;
     std::string model_;
     DeviceIdentity identity_;
-    std::vector<std::pair<std::string, std::string>> config_;
+    struct ConfigText {
+        std::string key, value, help;
+    };
+    std::vector<ConfigText> config_;
     store::TakeStore* store_ = nullptr;
     std::optional<StoreCatalog> catalog_;
     LinkServer server_;

@@ -56,6 +56,8 @@ struct MachineConfig {
 class TakeMachine {
 public:
     TakeMachine(MachineConfig config, TakeEffects& effects) : config_(config), effects_(effects) {}
+    // A new configuration (between takes: `easecam config set`).
+    void set_config(const MachineConfig& config) { config_ = config; }
 
     // Initial state: idle, or an error found while starting up.
     void start(int64_t now_ns);

@@ -46,11 +46,22 @@ int run_set(const ConfigArgs& args) {
     if (!c) return report_error("config", c.error().message);
     auto r = c->client->set_config(args.key, args.value);
     if (!r) {
+        // unknown key, bad value, a key the link may not change: the arguments must change;
+        // busy (a take is being recorded), storage: try again
         const auto code = c->client->last_error_code();
-        const bool usage = code == protocol::ErrorCode::kNotFound || code == protocol::ErrorCode::kBadValue;
+        const bool usage = code == protocol::ErrorCode::kNotFound || code == protocol::ErrorCode::kBadValue ||
+                           code == protocol::ErrorCode::kInvalidState;
         return report_error("config", args.key + ": " + r.error().message, usage ? kExitUsage : kExitFailure);
     }
-    std::printf("%s = %s\n", r->key.c_str(), r->value.c_str());
+    const char* when = "";
+    if (r->applies_known) {
+        switch (r->applies) {
+            case protocol::ConfigApplies::kNow: break;
+            case protocol::ConfigApplies::kNextTake: when = " (from the next take on)"; break;
+            case protocol::ConfigApplies::kRestart: when = " (saved; takes effect when easecamd restarts)"; break;
+        }
+    }
+    std::printf("%s = %s%s\n", r->key.c_str(), r->value.c_str(), when);
     return kExitOk;
 }
 
@@ -65,10 +76,14 @@ void register_config(CLI::App& app, CommandResult& result) {
     get->add_option("key", args->key, "Only this key's value");
     get->add_flag("--json", args->json, "Print one JSON object of key: value");
     get->callback([args, &result] { result.exit_code = run_get(*args); });
-    CLI::App* set = cmd->add_subcommand("set", "Change one key (the appliance checks the value)");
+    CLI::App* set = cmd->add_subcommand(
+        "set", "Change one key: the appliance checks the value as it checks its file, saves it and applies it");
     add_link_options(*set, args->link);
     set->add_option("key", args->key, "Configuration key (see `easecam config get`)")->required();
     set->add_option("value", args->value, "New value")->required();
+    set->footer("Prints KEY = VALUE as stored, and when it takes effect: at once, from the next take on, or after a\n"
+                "restart of easecamd. Refused while a take is being recorded or analysed (exit 1), and for an\n"
+                "unknown key, a bad value or a key kept in the appliance's configuration file only (exit 2).");
     set->callback([args, &result] { result.exit_code = run_set(*args); });
 }
 

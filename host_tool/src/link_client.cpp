@@ -345,7 +345,10 @@ Expected<ConfigItem> Client::set_config(const std::string& key, const std::strin
     if (!r) return r.error();
     proto::ConfigSetReply m;
     if (!proto::decode(r->payload, m)) return bad_reply(MsgType::kConfigSet);
-    return ConfigItem{std::string(m.key), std::string(m.value), {}};
+    ConfigItem item{std::string(m.key), std::string(m.value), {}};
+    item.applies = m.applies;
+    item.applies_known = m.version >= 2;
+    return item;
 }
 
 Expected<std::pair<uint32_t, proto::DeviceState>> Client::record(proto::RecordAction action) {

@@ -96,6 +96,9 @@ struct ConfigItem {
     std::string key;
     std::string value;
     std::string help;
+    // After set_config: when the change takes effect (a device of protocol version 1 does not say).
+    protocol::ConfigApplies applies = protocol::ConfigApplies::kNow;
+    bool applies_known = false;
 };
 
 struct LiveEvent {

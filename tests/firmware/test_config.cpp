@@ -1,10 +1,16 @@
 // easecamd's configuration parser: defaults, every form of value, and refusals that name file,
 // line and reason; docs/configuration.md documents every key.
+#include <unistd.h>
+
 #include <fstream>
+#include <memory>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include "config.h"
+#include "easecam/common/fd.h"
+#include "support/scratch_dir.h"
 
 #include <CppUTest/TestHarness.h>
 
@@ -168,4 +174,129 @@ TEST(FirmwareConfig, EveryKeyIsDocumented) {
         CHECK_TRUE_TEXT(has(doc, "`" + name + "`") && has(doc, section), ("undocumented key " + key).c_str());
     }
     CHECK_EQUAL(keys.size(), config_to_json(Config{}).size());
+}
+
+// ---- changes over the link: ConfigStack (docs/configuration.md, "Changes over the link") ----
+
+TEST_GROUP(ConfigChanges) {
+    std::unique_ptr<easecam::test::ScratchDir> dir;
+    std::string conf, settings;
+    std::string file_errors;
+    Config partial;
+    void setup() override {
+        dir = std::make_unique<easecam::test::ScratchDir>("easecam-config-set");
+        conf = *dir / "easecamd.conf";
+        settings = *dir / "easecamd-settings.conf";
+        easecam::test::spit(conf, "# the administrator's file\n[take]\nmax_seconds = 30\n[store]\npath = " +
+                                      (*dir / "takes") + "\n");
+    }
+    ConfigStack stack(std::vector<Setting> overrides = {}) {
+        auto s = ConfigStack::assemble({}, conf, overrides, file_errors, partial);
+        CHECK_TRUE_TEXT(s.ok(), s.ok() ? "" : s.error().message.c_str());
+        return std::move(s.value());
+    }
+    // What a change would do, saved as easecamd saves it.
+    void save(ConfigStack& st, const ConfigChange& ch) {
+        CHECK_TRUE_TEXT(ch.refusal == ConfigRefusal::kNone, ch.message.c_str());
+        CHECK(write_file_atomic(st.settings_path(), ch.settings_text).ok());
+        st.accept(ch);
+    }
+};
+
+TEST(ConfigChanges, TheSettingsFileSitsBesideTheStore) {
+    auto st = stack();
+    CHECK_EQUAL(settings, st.settings_path());
+    CHECK_EQUAL(std::string("/var/lib/easecam/easecamd-settings.conf"), settings_path_for(Config{}));
+    Config none;
+    none.settings_file = "none";
+    CHECK(settings_path_for(none).empty());
+}
+
+TEST(ConfigChanges, AGoodValueIsSavedAndReadBackAtTheNextStart) {
+    auto st = stack();
+    const ConfigChange ch = st.change("take.max_seconds", "20");
+    CHECK(ch.apply == ConfigApply::kNextTake);
+    CHECK_EQUAL(std::string("20"), ch.value);
+    CHECK_EQUAL(20, ch.config.take.max_seconds);
+    save(st, ch);
+    const ConfigChange b = st.change("camera.realtime", "yes");  // stored in its canonical form
+    CHECK_EQUAL(std::string("true"), b.value);
+    CHECK(b.apply == ConfigApply::kRestart);
+    save(st, b);
+    save(st, st.change("log.level", "debug"));
+    CHECK(st.change("log.level", "debug").apply == ConfigApply::kNow);
+    // a later change of the same key replaces it
+    save(st, st.change("take.max_seconds", "25"));
+    const std::string text = easecam::test::slurp(settings);
+    CHECK(has(text, "[take]\nmax_seconds = 25\n"));
+    CHECK(has(text, "[camera]\nrealtime = true\n"));
+    CHECK_FALSE(has(text, "max_seconds = 20"));
+    CHECK_FALSE(has(easecam::test::slurp(conf), "25"));  // the administrator's file is never rewritten
+    // the next start reads them back, over the configuration file
+    auto again = stack();
+    CHECK_EQUAL(25, again.config().take.max_seconds);
+    CHECK(again.config().camera.realtime);
+    CHECK(again.config().log_level == log::Level::kDebug);
+    // and the command line still wins over both
+    auto cli = stack({{"take.max_seconds", "40", "--set take.max_seconds=40"}});
+    CHECK_EQUAL(40, cli.config().take.max_seconds);
+}
+
+TEST(ConfigChanges, BadValuesGetTheFilesMessage) {
+    auto st = stack();
+    const ConfigChange bad = st.change("take.max_seconds", "0");
+    CHECK(bad.refusal == ConfigRefusal::kBadValue);
+    // the same words a configuration file gets for the same line
+    auto file = parse_config("[take]\nmax_seconds = 0\n", "f.conf");
+    CHECK_FALSE(file.ok());
+    CHECK(has(file.error().message, bad.message));
+    CHECK_EQUAL(std::string("take.max_seconds must be an integer from 1 to 600, not '0'"), bad.message);
+    CHECK(st.change("camera.fsp", "60").refusal == ConfigRefusal::kUnknownKey);
+    CHECK(has(st.change("camera.fsp", "60").message, "camera.fsp"));
+    CHECK(st.change("log.level", "debug\n[link]").refusal == ConfigRefusal::kBadValue);
+    CHECK(st.change("log.level", " debug").refusal == ConfigRefusal::kBadValue);
+    // combinations are checked as at start-up
+    const ConfigChange big = st.change("analysis.window", "400x400");
+    CHECK(big.refusal == ConfigRefusal::kBadValue);
+    CHECK_TRUE_TEXT(has(big.message, "does not fit camera.size"), big.message.c_str());
+    CHECK(st.change("camera.backend", "recorded").refusal == ConfigRefusal::kBadValue);  // no camera.frames
+    // nothing was written
+    CHECK_FALSE((::access(settings.c_str(), F_OK) == 0));
+}
+
+TEST(ConfigChanges, SomeKeysAreNotChangedOverTheLink) {
+    auto st = stack({{"camera.frames", "x.y4m", "--frames"}});
+    for (const char* key : {"link.device", "link.backend", "store.path", "service.settings_file"}) {
+        const ConfigChange ch = st.change(key, "none");
+        CHECK_TRUE_TEXT(ch.refusal == ConfigRefusal::kNotOverLink, key);
+        CHECK(has(ch.message, "configuration file"));
+    }
+    // a key the command line sets would never take effect
+    const ConfigChange cli = st.change("camera.frames", "other.y4m");
+    CHECK(cli.refusal == ConfigRefusal::kNotOverLink);
+    CHECK_TRUE_TEXT(has(cli.message, "--frames"), cli.message.c_str());
+    // without a settings file nothing can be saved
+    auto fixed = ConfigStack::fixed(Config{});
+    CHECK(fixed.change("log.level", "debug").refusal == ConfigRefusal::kNotOverLink);
+}
+
+TEST(ConfigChanges, ABrokenOrForbiddenSettingsFileIsReportedLikeTheConfigurationFile) {
+    easecam::test::spit(settings, "[take]\nmax_seconds = 9999\n");
+    auto bad = ConfigStack::assemble({}, conf, {}, file_errors, partial);
+    CHECK_FALSE(bad.ok());
+    CHECK_TRUE_TEXT(has(file_errors, settings + ":2: take.max_seconds must be"), file_errors.c_str());
+    easecam::test::spit(settings, "[link]\ndevice = /dev/ttyUSB9\n");
+    CHECK_FALSE(ConfigStack::assemble({}, conf, {}, file_errors, partial).ok());
+    CHECK_TRUE_TEXT(has(file_errors, settings + ":2: link.device cannot be set in the settings file"), file_errors.c_str());
+    // a temp file left by a power cut in the middle of a save is ignored
+    ::unlink(settings.c_str());
+    easecam::test::spit(settings + ".tmp", "[take]\nmax_sec");
+    CHECK(ConfigStack::assemble({}, conf, {}, file_errors, partial).ok());
+}
+
+TEST(ConfigChanges, EveryKeyHasHelpAndAMoment) {
+    for (const std::string& key : config_keys()) CHECK_TRUE_TEXT(!config_help(key).empty(), key.c_str());
+    CHECK(config_apply("analysis.marker") == ConfigApply::kNextTake);
+    CHECK(config_apply("camera.fps") == ConfigApply::kRestart);
+    CHECK(config_apply("link.baud") == ConfigApply::kFileOnly);
 }

@@ -17,7 +17,8 @@ proto::ConfigEntry FakeControl::config_entry(uint16_t index) const {
     return {config[index].first, config[index].second, help[index]};
 }
 
-proto::ErrorCode FakeControl::config_set(std::string_view key, std::string_view value, firmware::ErrorText& why) {
+proto::ErrorCode FakeControl::config_set(std::string_view key, std::string_view value, proto::ConfigApplies& applies,
+                                         firmware::ErrorText& why) {
     for (auto& [k, v] : config) {
         if (k != key) continue;
         if (key == "fps" && (value.size() > 3 || value.empty() || std::stoi(std::string(value)) < 10 ||
@@ -26,6 +27,7 @@ proto::ErrorCode FakeControl::config_set(std::string_view key, std::string_view 
             return proto::ErrorCode::kBadValue;
         }
         v = std::string(value);
+        applies = key == "fps" ? proto::ConfigApplies::kRestart : proto::ConfigApplies::kNow;  // a camera setting
         return proto::ErrorCode::kOk;
     }
     why.set("no configuration key '%.*s'", int(key.size()), key.data());

@@ -26,7 +26,8 @@ public:
     uint32_t active_take() const override { return active; }
     uint16_t config_count() const override { return static_cast<uint16_t>(config.size()); }
     protocol::ConfigEntry config_entry(uint16_t index) const override;
-    protocol::ErrorCode config_set(std::string_view key, std::string_view value, firmware::ErrorText& why) override;
+    protocol::ErrorCode config_set(std::string_view key, std::string_view value, protocol::ConfigApplies& applies,
+                                   firmware::ErrorText& why) override;
     protocol::ErrorCode record(protocol::RecordAction action, uint32_t& take_id, firmware::ErrorText& why) override;
 };
 

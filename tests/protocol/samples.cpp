@@ -190,7 +190,9 @@ std::vector<SampleFrame> sample_frames() {
         for (const auto& e : sample_config()) entries.add(e);
     }));
     out.push_back(make_msg("config_set", 11, proto::ConfigSet{"fps", "60"}));
-    out.push_back(make_msg("config_set_reply", 11, proto::ConfigSetReply{"fps", "60"}));
+    out.push_back(make_msg("config_set_reply", 11, proto::ConfigSetReply{1, "fps", "60", proto::ConfigApplies::kNow}));
+    out.push_back(make_msg("config_set_reply_v2", 11,
+                           proto::ConfigSetReply{2, "fps", "60", proto::ConfigApplies::kRestart}));
     out.push_back(make_msg("record_start", 12, proto::Record{proto::RecordAction::kStart}));
     out.push_back(make_msg("record_reply", 12,
                            proto::RecordReply{proto::DeviceState::kRecording, 43}));

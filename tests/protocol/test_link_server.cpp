@@ -108,7 +108,7 @@ TEST(LinkServer, AnswersEveryRequestVectorWithItsReplyVector) {
     expect("read_file", "file_data");
     expect("delete_take", "deleted");
     expect("config_get", "config");
-    expect("config_set", "config_set_reply");
+    expect("config_set", "config_set_reply_v2");
     expect("record_start", "record_reply");
     expect("subscribe", "subscribed", 5000);
     for (int i = 0; i < 7; ++i) server->publish_live({43, uint32_t(i), 0, 0, 0}, 5001);  // seq 0..6

@@ -199,3 +199,66 @@ TEST(LinkSim, ACutLineFailsClearlyAndTheNextPullResumes) {
     UT_PRINT(second.out.c_str());
     CHECK(second.out.find(" MB fetched") == std::string::npos);
 }
+
+// `easecam config set` end to end: checked as the file is, saved beside the store, applied now,
+// from the next take or after a restart, and still in force after easecamd starts again.
+TEST(LinkSim, ConfigSetIsCheckedSavedAndSurvivesARestart) {
+    const auto config = [&](std::vector<std::string> args) {
+        args.insert(args.begin(), "config");
+        args.push_back("--port");
+        args.push_back(link);
+        return run_command(host_tool(args), dir->path(), 20000);
+    };
+    auto next_take = config({"set", "take.max_seconds", "20"});
+    CHECK_EQUAL_TEXT(0, next_take.status, next_take.err.c_str());
+    STRCMP_EQUAL("take.max_seconds = 20 (from the next take on)\n", next_take.out.c_str());
+    STRCMP_EQUAL("20\n", config({"get", "take.max_seconds"}).out.c_str());
+    auto now = config({"set", "log.level", "debug"});
+    STRCMP_EQUAL("log.level = debug\n", now.out.c_str());
+    auto restart = config({"set", "camera.fps", "60"});
+    CHECK_EQUAL_TEXT(0, restart.status, restart.err.c_str());
+    STRCMP_CONTAINS("camera.fps = 60 (saved; takes effect when easecamd restarts)", restart.out.c_str());
+    auto listing = config({"get"});
+    STRCMP_CONTAINS("[in force until easecamd restarts: 30]", listing.out.c_str());
+    CHECK(nlohmann::json::parse(config({"get", "--json"}).out)["camera.fps"] == "60");
+    // refusals: a bad value (the file's message), a key the link may not change, one the
+    // command line sets, an unknown key; each exit 2, and none of them is saved
+    auto bad = config({"set", "take.max_seconds", "0"});
+    CHECK_EQUAL(2, bad.status);
+    STRCMP_CONTAINS("easecam config: take.max_seconds: take.max_seconds must be an integer from 1 to 600, not '0'",
+                    bad.err.c_str());
+    auto link_key = config({"set", "link.device", "/dev/ttyUSB0"});
+    CHECK_EQUAL(2, link_key.status);
+    STRCMP_CONTAINS("configuration file", link_key.err.c_str());
+    auto cli_key = config({"set", "camera.frames", "other.y4m"});
+    CHECK_EQUAL(2, cli_key.status);
+    STRCMP_CONTAINS("easecamd's command line (--frames)", cli_key.err.c_str());
+    CHECK_EQUAL(2, config({"set", "camera.fsp", "60"}).status);
+    const std::string settings = *dir / "easecamd-settings.conf";
+    const std::string saved = slurp(settings);
+    STRCMP_CONTAINS("[take]\nmax_seconds = 20\n", saved.c_str());
+    STRCMP_CONTAINS("[camera]\nfps = 60\n", saved.c_str());
+    CHECK(saved.find("ttyUSB0") == std::string::npos);
+
+    // easecamd starts again (the same command line): the saved values are in force
+    daemon.reset();
+    ::unlink(link.c_str());
+    daemon = std::make_unique<Child>(
+        std::vector<std::string>{EASECAM_DAEMON, "--sim", "--frames", *dir / "gesture.y4m", "--link", link, "--store",
+                                 store_dir, "--stay"},
+        *dir / "daemon2.out", *dir / "daemon2.err");
+    CHECK_TRUE_TEXT(wait_for(link, 10000), "easecamd made no link after the restart");
+    std::string info_out;
+    for (int i = 0; i < 100 && info_out.empty(); ++i) {
+        auto info = run_command(host_tool({"info", "--json", "--port", link}), dir->path(), 10000);
+        if (info.status == 0) info_out = info.out;
+        else std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    }
+    CHECK_FALSE(info_out.empty());
+    const auto j = nlohmann::json::parse(info_out);
+    CHECK(j["config"]["take.max_seconds"] == "20");
+    CHECK(j["config"]["camera.fps"] == "60");
+    CHECK(j["config"]["log.level"] == "debug");
+    CHECK(config({"get"}).out.find("in force until") == std::string::npos);
+    STRCMP_CONTAINS("debug", slurp(*dir / "daemon2.err").c_str());  // log.level = debug from the start
+}

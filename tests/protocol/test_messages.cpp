@@ -166,10 +166,22 @@ TEST(Messages, TruncatedOrPaddedPayloadsAreRefused) {
                 CHECK_EQUAL(1, m.version);
                 continue;
             }
+            if (name == "config_set_reply_v2" && n + 1 == d.payload.size()) {  // and a version-1 reply
+                proto::ConfigSetReply m;
+                CHECK(proto::decode(cut, m));
+                CHECK_EQUAL(1, m.version);
+                continue;
+            }
             if (reencode(d.type, cut)) FAIL(("vector " + name + " accepted when cut to " + std::to_string(n)).c_str());
         }
         auto padded = d.payload;
         padded.push_back(0);
+        if (name == "config_set_reply") {  // version 1 plus a byte is version 2 (applies: now)
+            proto::ConfigSetReply m;
+            CHECK(proto::decode(padded, m));
+            CHECK_EQUAL(2, m.version);
+            padded.push_back(0);
+        }
         if (reencode(d.type, padded)) FAIL(("vector " + name + " accepted with a byte too many").c_str());
     }
 }
@@ -210,6 +222,21 @@ TEST(Messages, LiveComesInBothLayouts) {
     CHECK_FALSE(proto::decode(bad, v2));
     bad = d2.payload;
     bad[kLiveV1Bytes] = 0x80;
+    CHECK_FALSE(proto::decode(bad, v2));
+}
+
+TEST(Messages, ConfigSetReplySaysWhenTheChangeApplies) {
+    const auto vectors = msg_vectors();
+    proto::ConfigSetReply v1, v2;
+    CHECK(proto::decode(unframe(from_hex(vectors.at("config_set_reply").fields.at(2))).payload, v1));
+    const auto d2 = unframe(from_hex(vectors.at("config_set_reply_v2").fields.at(2)));
+    CHECK(proto::decode(d2.payload, v2));
+    CHECK_EQUAL(1, v1.version);
+    CHECK_EQUAL(2, v2.version);
+    CHECK(v2.key == "fps" && v2.value == "60");
+    CHECK(v2.applies == proto::ConfigApplies::kRestart);
+    auto bad = d2.payload;
+    bad.back() = 3;  // no such moment
     CHECK_FALSE(proto::decode(bad, v2));
 }
 

@@ -18,7 +18,8 @@
 namespace easecam::protocol {
 
 // The newest protocol version this code speaks, and the oldest it still speaks. Version 2 adds
-// the marker's state and reliability to LIVE; everything else is as in version 1.
+// the marker's state and reliability to LIVE and when a change applies to CONFIG_SET_REPLY;
+// everything else is as in version 1.
 inline constexpr uint16_t kProtocolVersion = 2;
 inline constexpr uint16_t kOldestProtocolVersion = 1;
 inline constexpr std::size_t kSparkPoints = 24;     // speed sparkline points per take summary
@@ -229,9 +230,19 @@ struct ConfigSet {
     std::string_view key;
     std::string_view value;
 };
+// When a configuration change takes effect (CONFIG_SET_REPLY, version 2 on).
+enum class ConfigApplies : uint8_t {
+    kNow = 0,       // at once
+    kNextTake = 1,  // from the next take on
+    kRestart = 2,   // saved; when the device program next starts
+};
+const char* config_applies_name(ConfigApplies a);
+
 struct ConfigSetReply {
+    uint16_t version = kProtocolVersion;  // layout: 1 (key, value) or 2 (+ applies); as for Live
     std::string_view key;
     std::string_view value;  // as the device stored it
+    ConfigApplies applies = ConfigApplies::kNow;  // version 2 on
 };
 
 struct Record {
