@@ -4,7 +4,7 @@
 #include <cstdarg>
 #include <cstdio>
 
-#include "easecam/common/protocol/crc32.h"
+#include "easecam/common/crc32.h"
 
 namespace easecam::firmware {
 
@@ -32,6 +32,7 @@ void LinkServer::on_bytes(std::span<const uint8_t> bytes, uint64_t now_ms) {
 void LinkServer::on_link_reset() {
     rx_.reset();
     hello_done_ = false;
+    version_ = proto::kOldestProtocolVersion;
     reply_len_ = 0;
     last_request_id_ = 0;
     lease_until_ms_ = 0;
@@ -40,8 +41,8 @@ void LinkServer::on_link_reset() {
 void LinkServer::on_frame(const proto::Frame& f, uint64_t now_ms) {
     if (f.type & proto::kReplyBit) return;  // replies and notifications never come to the device
     const uint8_t type_byte = f.type;
-    uint32_t crc = proto::crc32({&type_byte, 1});
-    crc = proto::crc32(f.payload, crc);
+    uint32_t crc = easecam::crc32({&type_byte, 1});
+    crc = easecam::crc32(f.payload, crc);
     const bool is_hello = f.type == proto::type_code(MsgType::kHello);
     if (!is_hello && f.request_id != 0 && f.request_id == last_request_id_ && crc == last_request_crc_ &&
         reply_len_ > 0) {
@@ -106,9 +107,11 @@ MsgType LinkServer::bad_request(MsgType request, proto::WireWriter& w) {
 MsgType LinkServer::on_hello(std::span<const uint8_t> p, proto::WireWriter& w) {
     proto::Hello m;
     if (!proto::decode(p, m)) return bad_request(MsgType::kHello, w);
-    if (m.version_min > proto::kProtocolVersion || m.version_max < proto::kProtocolVersion) {
-        error_.set("device speaks protocol %u, host %u..%u", unsigned(proto::kProtocolVersion),
-                   unsigned(m.version_min), unsigned(m.version_max));
+    // The highest version both speak (a version-1 host gets version-1 LIVE frames).
+    const uint16_t common = std::min(m.version_max, proto::kProtocolVersion);
+    if (common < m.version_min || common < proto::kOldestProtocolVersion) {
+        error_.set("device speaks protocol %u..%u, host %u..%u", unsigned(proto::kOldestProtocolVersion),
+                   unsigned(proto::kProtocolVersion), unsigned(m.version_min), unsigned(m.version_max));
         return fail(ErrorCode::kVersion, w);
     }
     if (m.max_body < 64) {
@@ -116,9 +119,10 @@ MsgType LinkServer::on_hello(std::span<const uint8_t> p, proto::WireWriter& w) {
         return fail(ErrorCode::kBadValue, w);
     }
     hello_done_ = true;
+    version_ = common;
     reply_limit_ = std::min<std::size_t>(proto::kMaxPayloadBytes,
                                          std::size_t(m.max_body) - proto::kHeaderBytes - proto::kCrcBytes);
-    proto::encode(w, proto::HelloReply{proto::kProtocolVersion, static_cast<uint16_t>(proto::kMaxBodyBytes),
+    proto::encode(w, proto::HelloReply{common, static_cast<uint16_t>(proto::kMaxBodyBytes),
                                        identity_.firmware_version, identity_.serial, identity_.model});
     return MsgType::kHelloReply;
 }
@@ -257,7 +261,8 @@ MsgType LinkServer::on_config_get(std::span<const uint8_t> p, proto::WireWriter&
 MsgType LinkServer::on_config_set(std::span<const uint8_t> p, proto::WireWriter& w) {
     proto::ConfigSet req;
     if (!proto::decode(p, req)) return bad_request(MsgType::kConfigSet, w);
-    const ErrorCode code = control_.config_set(req.key, req.value, error_);
+    proto::ConfigApplies applies = proto::ConfigApplies::kNow;
+    const ErrorCode code = control_.config_set(req.key, req.value, applies, error_);
     if (code != ErrorCode::kOk) return fail(code, w);
     std::string_view stored = req.value;
     for (uint16_t i = 0; i < control_.config_count(); ++i) {
@@ -267,7 +272,7 @@ MsgType LinkServer::on_config_set(std::span<const uint8_t> p, proto::WireWriter&
             break;
         }
     }
-    proto::encode(w, proto::ConfigSetReply{req.key, stored});
+    proto::encode(w, proto::ConfigSetReply{version_, req.key, stored, applies});
     return MsgType::kConfigSetReply;
 }
 
@@ -294,6 +299,7 @@ MsgType LinkServer::on_subscribe(std::span<const uint8_t> p, proto::WireWriter& 
 
 void LinkServer::send_live(const LiveSample& sample, proto::DeviceState state, uint64_t now_ms) {
     proto::Live m;
+    m.version = version_;
     m.seq = live_seq_++;
     m.state = state;
     m.take_id = sample.take_id;
@@ -301,6 +307,8 @@ void LinkServer::send_live(const LiveSample& sample, proto::DeviceState state, u
     m.speed_q8 = sample.speed_q8;
     m.marker_x_q8 = sample.marker_x_q8;
     m.marker_y_q8 = sample.marker_y_q8;
+    m.flags = sample.marker_placed ? proto::kLiveMarkerPlaced : 0;
+    m.reliable_permille = static_cast<uint16_t>(std::clamp<int32_t>(sample.reliable_permille, 0, 1000));
     const std::size_t n = proto::encode_message(m, live_request_id_, live_wire_);
     if (n > 0) sink_.write({live_wire_.data(), n});
     last_live_ms_ = now_ms;

@@ -61,9 +61,10 @@ public:
     // Entry `index` < config_count(); its views stay valid until the next call on this object.
     virtual protocol::ConfigEntry config_entry(uint16_t index) const = 0;
     // Sets one key (checked: unknown key -> kNotFound, bad value -> kBadValue with the range in
-    // `why`). The stored value is then read back through config_entry().
+    // `why`, not now -> kBusy, not over the link -> kInvalidState). On success `applies` says
+    // when it takes effect, and the stored value is read back through config_entry().
     virtual protocol::ErrorCode config_set(std::string_view key, std::string_view value,
-                                           ErrorText& why) = 0;
+                                           protocol::ConfigApplies& applies, ErrorText& why) = 0;
     // Starts or stops a take (the host's second way to press the button). On success
     // `take_id` is the take started or stopped.
     virtual protocol::ErrorCode record(protocol::RecordAction action, uint32_t& take_id,
@@ -121,6 +122,8 @@ struct LiveSample {
     int32_t speed_q8 = protocol::kUndefinedSpeed;
     int32_t marker_x_q8 = 0;
     int32_t marker_y_q8 = 0;
+    bool marker_placed = false;     // false while the engine still searches for the hand
+    int32_t reliable_permille = 0;  // share of reliable vectors in the speed window, 0..1000
 };
 
 class LinkServer {
@@ -139,6 +142,7 @@ public:
     bool subscribed(uint64_t now_ms) const { return lease_until_ms_ > now_ms; }
     uint32_t requests_answered() const { return answered_; }
     uint32_t repeats_answered() const { return repeats_; }
+    uint16_t protocol_version() const { return version_; }  // agreed in the last HELLO
 
 private:
     void on_frame(const protocol::Frame& frame, uint64_t now_ms);
@@ -168,6 +172,7 @@ private:
     protocol::FrameReceiver rx_;
 
     bool hello_done_ = false;
+    uint16_t version_ = protocol::kOldestProtocolVersion;  // agreed in HELLO
     std::size_t reply_limit_ = protocol::kMaxPayloadBytes;  // payload bytes the host accepts
     std::array<uint8_t, protocol::kMaxPayloadBytes> payload_{};
     std::array<uint8_t, protocol::kMaxWireBytes> reply_wire_{};  // last reply = repeat cache
