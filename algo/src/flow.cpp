@@ -71,6 +71,15 @@ inline int32_t sample_q7(ImageView<const int16_t> img, int32_t xq, int32_t yq) {
     const int ix = xq >> kQ8, iy = yq >> kQ8;
     const int16_t* wx = kCubic.w[xq & 0xff];
     const int16_t* wy = kCubic.w[yq & 0xff];
+    if (ix >= 1 && iy >= 1 && ix + 2 < img.width && iy + 2 < img.height) {  // inside: no clamping
+        const int16_t* r = img.row(iy - 1) + (ix - 1);
+        int32_t acc = 0;
+        for (int j = 0; j < 4; ++j, r += img.stride) {
+            const int32_t h = r[0] * wx[0] + r[1] * wx[1] + r[2] * wx[2] + r[3] * wx[3];
+            acc += ((h + 512) >> 10) * wy[j];
+        }
+        return (acc + 512) >> 10;
+    }
     int xs[4];
     for (int i = 0; i < 4; ++i) xs[i] = clampi(ix - 1 + i, 0, img.width - 1);
     int32_t acc = 0;
@@ -155,20 +164,23 @@ Solution solve_pixel(const int64_t* raw, int n, int xc, int yc, const FlowConfig
         for (int l = 0; l < k; ++l) see(sff[j][l]);
     }
     const int shift = bit_length(mx) > 28 ? bit_length(mx) - 28 : 0;
-    const i128 sxx = raw[kXX] >> shift, sxy = raw[kXY] >> shift, syy = raw[kYY] >> shift;
-    const i128 sxt = raw[kXT] >> shift, syt = raw[kYT] >> shift, stt = raw[kTT] >> shift;
-    i128 q[2][3], rm[3][3], bw[3];
+    // Every sum is now below 2^28 in magnitude; the elimination below runs in 64-bit integers,
+    // with two renormalising shifts (s1 on adj(R), s2 on det(R) and Q adj(R)) that keep each
+    // product below 2^62 and drop only bits beyond the 30th significant one.
+    const int64_t sxx = raw[kXX] >> shift, sxy = raw[kXY] >> shift, syy = raw[kYY] >> shift;
+    const int64_t sxt = raw[kXT] >> shift, syt = raw[kYT] >> shift, stt = raw[kTT] >> shift;
+    int64_t q[2][3], rm[3][3], bw[3];
     for (int j = 0; j < k; ++j) {
         q[0][j] = -(sg[0][j] >> shift);
         q[1][j] = -(sg[1][j] >> shift);
         bw[j] = sft[j] >> shift;
         for (int l = 0; l < k; ++l) rm[j][l] = sff[j][l] >> shift;
     }
-    const i128 noise = (static_cast<i128>(cfg.constraint_noise_q7) * cfg.constraint_noise_q7 * n) >> shift;
+    const int64_t noise = (static_cast<int64_t>(cfg.constraint_noise_q7) * cfg.constraint_noise_q7 * n) >> shift;
 
-    // adj(R) and det(R).
-    i128 adj[3][3] = {};
-    i128 det_r = 1;
+    // adj(R) and det(R), both scaled by 2^-s1 (their ratio is what matters).
+    int64_t adj[3][3] = {};
+    int64_t det_r = 1;
     if (k == 1) {
         adj[0][0] = 1;
         det_r = rm[0][0];
@@ -179,35 +191,52 @@ Solution solve_pixel(const int64_t* raw, int n, int xc, int yc, const FlowConfig
         adj[1][1] = rm[0][0] * rm[2][2] - rm[0][2] * rm[2][0];
         adj[1][2] = rm[0][2] * rm[1][0] - rm[0][0] * rm[1][2];
         adj[2][2] = rm[0][0] * rm[1][1] - rm[0][1] * rm[1][0];
-        adj[1][0] = adj[0][1];
-        adj[2][0] = adj[0][2];
-        adj[2][1] = adj[1][2];
+        uint64_t big_adj = 0;
+        for (int j = 0; j < 3; ++j)
+            for (int l = j; l < 3; ++l)
+                if (abs_u64(adj[j][l]) > big_adj) big_adj = abs_u64(adj[j][l]);
+        const int s1 = bit_length(big_adj) > 30 ? bit_length(big_adj) - 30 : 0;
+        for (int j = 0; j < 3; ++j)
+            for (int l = j; l < 3; ++l) adj[l][j] = adj[j][l] = adj[j][l] >> s1;
         det_r = rm[0][0] * adj[0][0] + rm[0][1] * adj[1][0] + rm[0][2] * adj[2][0];
     }
     if (det_r <= 0) return bad;
-    // M~ = P det(R) - Q adj(R) Q^T,  r~ = b_uv det(R) - Q adj(R) b_w  (both = det(R) x the true).
-    i128 qa[2][3] = {};
-    for (int i = 0; i < 2; ++i)
-        for (int l = 0; l < k; ++l)
-            for (int j = 0; j < k; ++j) qa[i][l] += q[i][j] * adj[j][l];
-    i128 m11 = sxx * det_r, m12 = sxy * det_r, m22 = syy * det_r;
-    i128 r1 = -sxt * det_r, r2 = -syt * det_r;
+    // M~ = P det(R) - Q adj(R) Q^T,  r~ = b_uv det(R) - Q adj(R) b_w  (both = det(R) x the true),
+    // with det(R) and Q adj(R) scaled by 2^-s2 to 30 bits.
+    int64_t qa[2][3] = {};
+    int64_t tb[3] = {};  // adj(R) b_w, for the residual
+    for (int l = 0; l < k; ++l)
+        for (int j = 0; j < k; ++j) {
+            qa[0][l] += q[0][j] * adj[j][l];
+            qa[1][l] += q[1][j] * adj[j][l];
+            tb[l] += bw[j] * adj[j][l];
+        }
+    uint64_t big_d = abs_u64(det_r);
+    for (int l = 0; l < k; ++l)
+        for (int64_t x : {qa[0][l], qa[1][l]})
+            if (abs_u64(x) > big_d) big_d = abs_u64(x);
+    const int s2 = bit_length(big_d) > 30 ? bit_length(big_d) - 30 : 0;
+    det_r >>= s2;
+    if (det_r <= 0) return bad;
+    int64_t m11 = sxx * det_r, m12 = sxy * det_r, m22 = syy * det_r;
+    int64_t r1 = -sxt * det_r, r2 = -syt * det_r;
     for (int l = 0; l < k; ++l) {
-        m11 -= qa[0][l] * q[0][l];
-        m12 -= qa[0][l] * q[1][l];
-        m22 -= qa[1][l] * q[1][l];
-        r1 -= qa[0][l] * bw[l];
-        r2 -= qa[1][l] * bw[l];
+        const int64_t a0 = qa[0][l] >> s2, a1 = qa[1][l] >> s2;
+        m11 -= a0 * q[0][l];
+        m12 -= a0 * q[1][l];
+        m22 -= a1 * q[1][l];
+        r1 -= a0 * bw[l];
+        r2 -= a1 * bw[l];
     }
     // Scale M~ and r~ down to 30 bits for the 2x2 solve (the common factor cancels), so that
     // the solve and the eigenvalue run in 64-bit arithmetic.
-    u128 big = abs_u128(m11);
-    for (i128 v : {m12, m22, r1, r2})
-        if (abs_u128(v) > big) big = abs_u128(v);
-    const int t = bit_length_u128(big) > 30 ? bit_length_u128(big) - 30 : 0; (void)0;
-    const int64_t n11 = static_cast<int64_t>(m11 >> t), n12 = static_cast<int64_t>(m12 >> t);
-    const int64_t n22 = static_cast<int64_t>(m22 >> t);
-    const int64_t q1 = static_cast<int64_t>(r1 >> t), q2 = static_cast<int64_t>(r2 >> t);
+    uint64_t big = abs_u64(m11);
+    for (int64_t x : {m12, m22, r1, r2})
+        if (abs_u64(x) > big) big = abs_u64(x);
+    const int t = bit_length(big) > 30 ? bit_length(big) - 30 : 0;
+    const int64_t n11 = m11 >> t, n12 = m12 >> t;
+    const int64_t n22 = m22 >> t;
+    const int64_t q1 = r1 >> t, q2 = r2 >> t;
     const int64_t det2 = n11 * n22 - n12 * n12;
     if (det2 <= 0 || n11 <= 0) return bad;
     // x = adj(n) q / det2 in Q8; det2 >> 8 keeps the product inside 64 bits.
@@ -224,11 +253,6 @@ Solution solve_pixel(const int64_t* raw, int n, int xc, int yc, const FlowConfig
     // hold here (occlusion, a motion boundary): the coarser estimate was already closer.
     if (du > max_step_q8 || du < -max_step_q8 || dv > max_step_q8 || dv < -max_step_q8) return bad;
 
-    // Reliability. With M = n 2^t / det(R) and r = q 2^t / det(R):
-    //   E   = tt - b_w^T adj(R) b_w / det(R) - r^T x        (residual at the minimum)
-    //   var = (E + n noise^2) / (n lmin(M))                 (worst-direction variance, px^2)
-    // Multiplying through by det(R) keeps every term a 128-bit product; one 64-bit division
-    // at the end, after shifting numerator and denominator alike.
     const int64_t half_tr = (n11 + n22) / 2;
     const int64_t half_diff = (n11 - n22) / 2;
     const uint64_t disc = static_cast<uint64_t>(half_diff * half_diff + n12 * n12);
@@ -237,13 +261,13 @@ Solution solve_pixel(const int64_t* raw, int n, int xc, int yc, const FlowConfig
     if (lmax_n <= 0) return bad;
     const int64_t lmin_n = det2 / lmax_n;
     if (lmin_n <= 0) return bad;
-    i128 wnum = 0;
-    for (int j = 0; j < k; ++j)
-        for (int l = 0; l < k; ++l) wnum += bw[j] * adj[j][l] * bw[l];
+    i128 wnum = 0;  // b_w^T adj(R) b_w, scaled like det(R)
+    for (int l = 0; l < k; ++l) wnum += static_cast<i128>(tb[l]) * bw[l];
+    wnum >>= s2;
     const int64_t qx = q1 * du + q2 * dv;  // r^T x, in units of n, Q8
-    i128 e_det = stt * det_r - wnum - ((static_cast<i128>(qx) << t) >> kQ8);
+    i128 e_det = static_cast<i128>(stt) * det_r - wnum - ((static_cast<i128>(qx) << t) >> kQ8);
     if (e_det < 0) e_det = 0;
-    const i128 var_num = e_det + noise * det_r;
+    const i128 var_num = e_det + static_cast<i128>(noise) * det_r;
     const i128 var_den = (static_cast<i128>(lmin_n) * n) << t;
     const int sw = bit_length_u128(abs_u128(var_num) > abs_u128(var_den) ? abs_u128(var_num) : abs_u128(var_den));
     const int drop = sw > 46 ? sw - 46 : 0;  // leave room for the Q16 scale in 64 bits
@@ -646,7 +670,7 @@ void estimate_flow(const PyramidRing& ring, const FlowConfig& config, int levels
             // Each pixel keeps the most reliable.
             save_box(as_const(u), c.a, work.prev_u.data());
             save_box(as_const(v), c.a, work.prev_v.data());
-            auto two_starts = [&] {
+            auto three_starts = [&] {
                 for (int y = c.a.y0; y < c.a.y1; ++y)
                     for (int x = c.a.x0; x < c.a.x1; ++x) u.at(x, y) = v.at(x, y) = 0;
                 iterate();
@@ -660,16 +684,20 @@ void estimate_flow(const PyramidRing& ring, const FlowConfig& config, int levels
                 save_box(as_const(u), c.a, work.alt_u.data());
                 save_box(as_const(v), c.a, work.alt_v.data());
                 save_box(as_const(unc), c.a, work.alt_unc.data());
-                block_search_start(ring, l, c.a, u, v);
+                load_box(work.search_u.data(), c.a, u);
+                load_box(work.search_v.data(), c.a, v);
                 iterate();
                 keep_more_reliable(c.a, work.alt_u.data(), work.alt_v.data(), work.alt_unc.data(), u, v, unc);
             };
-            two_starts();
+            block_search_start(ring, l, c.a, u, v);
+            save_box(as_const(u), c.a, work.search_u.data());
+            save_box(as_const(v), c.a, work.search_v.data());
+            three_starts();
             if (two_models) {
                 save_box(as_const(u), c.a, work.model_u.data());
                 save_box(as_const(v), c.a, work.model_v.data());
                 c.cfg = &uniform_config;
-                two_starts();
+                three_starts();
             }
         } else if (l == coarsest - 1 && two_models) {
             // The planes above hold the uniform model's field, model_u/v the affine one's; both

@@ -66,6 +66,7 @@ struct FlowWorkspace {
     std::array<int32_t, level_capacity_pixels(1)> alt_u, alt_v, alt_unc;
     std::array<int32_t, level_capacity_pixels(1)> prev_u, prev_v;
     std::array<int32_t, level_capacity_pixels(1)> model_u, model_v;
+    std::array<int32_t, level_capacity_pixels(1)> search_u, search_v;
     static constexpr int kTerms = 21;       // detail::kTermCount: products and moments
     std::array<std::array<int64_t, kMaxWidth>, kTerms> column_sums;
 };
