@@ -144,7 +144,7 @@ Status Daemon::init() {
     // LED first, so that every error after this can be shown.
     switch (config_.led.backend) {
         case LedBackend::kGpio: {
-            hal::GpioSys* gpio = hal::system_gpio();
+            hal::GpioSys* gpio = run_.gpio ? run_.gpio : hal::system_gpio();
             if (!gpio) {
                 EC_WARN("led: built without libgpiod; no status LED");
                 break;
@@ -161,7 +161,7 @@ Status Daemon::init() {
 
     switch (config_.button.backend) {
         case ButtonBackend::kGpio: {
-            hal::GpioSys* gpio = hal::system_gpio();
+            hal::GpioSys* gpio = run_.gpio ? run_.gpio : hal::system_gpio();
             if (!gpio) return make_error("button.backend = gpio, but easecamd was built without libgpiod");
             auto b = hal::GpioButton::open(config_.button.line, *gpio);
             if (!b) return b.error();
@@ -547,6 +547,15 @@ void Daemon::read_button(int64_t now_ns) {
     }
 }
 
+// Without waiting: the button's edges, if its descriptor has any, acted on at once.
+void Daemon::serve_button_now() {
+    if (!button_ || script_ || button_->wait_fd() < 0) return;  // a script is read in step()
+    pollfd p{button_->wait_fd(), POLLIN, 0};
+    if (::poll(&p, 1, 0) != 1 || !(p.revents & POLLIN)) return;
+    read_button(clock_->now_ns());
+    advance_to(clock_->now_ns());
+}
+
 void Daemon::step(int64_t t_ns) {
     if (script_) read_button(t_ns);
     hal::ButtonEdge e;
@@ -584,6 +593,10 @@ void Daemon::pump_camera(int64_t now_ns) {
                 if (d.run_.probe) d.run_.probe->after_frame(before, d.machine_.state(), d.take_frames_);
             }
         } probe_after{*this, before};
+        // The button before every frame, not once per turn: a frame can take longer than a
+        // click (emulation, a loaded board), and a stop must not wait for a turn of frames
+        // that queued up meanwhile (they are not recorded).
+        serve_button_now();
         hal::CameraFrame frame;
         auto r = camera_->next_frame(frame);
         if (!r) {
@@ -711,7 +724,10 @@ int Daemon::run() {
             deliver_analysis();
         }
         if (fired(i_link)) serve_link(fds[i_link].revents);
-        if (fired(i_button)) read_button(clock_->now_ns());
+        if (fired(i_button)) {  // acted on before the frames that queued up meanwhile
+            read_button(clock_->now_ns());
+            advance_to(clock_->now_ns());
+        }
         if (camera_now || fired(i_camera)) pump_camera(clock_->now_ns());
         advance_to(clock_->now_ns());
         if (watchdog_due_ns_ != hal::kNever && wall_.now_ns() >= watchdog_due_ns_) {
