@@ -112,10 +112,12 @@ int find_gestures_with(const SpeedSeries& s, int32_t offset_q8, int32_t spread_q
         // interval's motion over the frames around it with weights 28, 100, 100, 28 (/256, the
         // filter taps in flow.cpp), so the frame before a move starts (after it ends) shows an
         // echo: at most 28/128 of the V of the frame where the hand leaves (reaches) rest when the
-        // move starts at speed, 28/184 for a start with constant acceleration. Such a frame
-        // belongs to the rest, not the move.
+        // move starts at speed. Such a frame belongs to the rest, not the move.
         auto echo = [&](int rest, int moving) {
-            return offset_free(s, rest, offset_q8) * 4 <= offset_free(s, moving, offset_q8);
+            // Only next to a frame clearly in motion (above the core threshold): in the slow
+            // start of a gentle ease, a frame a quarter of the next is the move, not an echo.
+            const int32_t vm = offset_free(s, moving, offset_q8);
+            return vm > 2 * lo && offset_free(s, rest, offset_q8) * 4 <= vm;
         };
         while (a > 0 && offset_free(s, a, offset_q8) > lo && !echo(a - 1, a)) --a;
         while (b < n - 1 && offset_free(s, b, offset_q8) > lo && !echo(b + 1, b)) ++b;
