@@ -6,6 +6,8 @@
 #include <cerrno>
 #include <cstring>
 
+#include "easecam/common/io_fault.h"
+
 namespace easecam {
 
 void UniqueFd::reset(int fd) {
@@ -18,6 +20,8 @@ Error errno_error(std::string_view what, const std::string& path) {
 }
 
 Status write_all(int fd, std::string_view bytes, const std::string& path_for_errors) {
+    if (!io_fault::proceed(io_fault::Op::kWrite, path_for_errors.c_str()))
+        return errno_error("cannot write", path_for_errors);
     std::size_t done = 0;
     while (done < bytes.size()) {
         const ssize_t n = ::write(fd, bytes.data() + done, bytes.size() - done);
@@ -33,19 +37,37 @@ Status write_all(int fd, std::string_view bytes, const std::string& path_for_err
 Status fsync_dir(const std::string& dir) {
     UniqueFd fd(::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC));
     if (!fd) return errno_error("cannot open directory", dir);
-    if (::fsync(fd.get()) != 0) return errno_error("cannot sync directory", dir);
+    if (!io_fault::proceed(io_fault::Op::kSyncDir, dir.c_str()) || ::fsync(fd.get()) != 0)
+        return errno_error("cannot sync directory", dir);
+    return {};
+}
+
+int create_file(const std::string& path, int flags) {
+    if (!io_fault::proceed(io_fault::Op::kCreate, path.c_str())) return -1;
+    return ::open(path.c_str(), O_WRONLY | O_CREAT | O_CLOEXEC | flags, 0644);
+}
+
+Status sync_file(int fd, const std::string& path) {
+    if (!io_fault::proceed(io_fault::Op::kSync, path.c_str()) || ::fsync(fd) != 0)
+        return errno_error("cannot sync", path);
+    return {};
+}
+
+Status rename_file(const std::string& from, const std::string& to) {
+    if (!io_fault::proceed(io_fault::Op::kRename, to.c_str()) || ::rename(from.c_str(), to.c_str()) != 0)
+        return errno_error("cannot rename into", to);
     return {};
 }
 
 Status write_file_atomic(const std::string& path, std::string_view bytes) {
     const std::string tmp = path + ".tmp";
     {
-        UniqueFd fd(::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644));
+        UniqueFd fd(create_file(tmp, O_TRUNC));
         if (!fd) return errno_error("cannot create", tmp);
         if (Status s = write_all(fd.get(), bytes, tmp); !s) return s;
-        if (::fsync(fd.get()) != 0) return errno_error("cannot sync", tmp);
+        if (Status s = sync_file(fd.get(), tmp); !s) return s;
     }
-    if (::rename(tmp.c_str(), path.c_str()) != 0) return errno_error("cannot rename into", path);
+    if (Status s = rename_file(tmp, path); !s) return s;
     const std::size_t slash = path.find_last_of('/');
     return fsync_dir(slash == std::string::npos ? "." : (slash == 0 ? "/" : path.substr(0, slash)));
 }

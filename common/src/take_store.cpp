@@ -1,6 +1,7 @@
 #include "easecam/common/take_store.h"
 
 #include "easecam/algo/fixed_point.h"
+#include "easecam/common/io_fault.h"
 
 #include <fcntl.h>
 #include <sys/file.h>
@@ -45,12 +46,14 @@ std::string join(const std::string& dir, std::string_view name) {
 }
 
 Status make_dir(const std::string& path) {
-    if (::mkdir(path.c_str(), 0755) != 0 && errno != EEXIST)
+    const bool made = io_fault::proceed(io_fault::Op::kMkdir, path.c_str()) && ::mkdir(path.c_str(), 0755) == 0;
+    if (!made && errno != EEXIST)
         return errno_error("cannot create directory", path);
     return {};
 }
 
 Status remove_tree(const std::string& path) {
+    if (!io_fault::proceed(io_fault::Op::kRemove, path.c_str())) return errno_error("cannot remove", path);
     std::error_code ec;
     fs::remove_all(path, ec);
     if (ec) return make_error("cannot remove '" + path + "': " + ec.message());
@@ -147,6 +150,13 @@ std::vector<std::string_view> split_words(std::string_view line) {
     return words;
 }
 
+// next-id holds "N\n". (Its newline once made every read fail, so that ids were recomputed from
+// the takes present and the id of a removed newest take came back: hardening, issue 7.)
+bool parse_next_id(std::string_view text, uint64_t& out) {
+    const auto words = split_words(text.substr(0, text.find('\n')));
+    return words.size() == 1 && parse_u64(words[0], out);
+}
+
 std::optional<TakeId> parse_partial_name(std::string_view name) {
     if (name.size() <= kPartialSuffix.size() ||
         name.substr(name.size() - kPartialSuffix.size()) != kPartialSuffix)
@@ -154,11 +164,15 @@ std::optional<TakeId> parse_partial_name(std::string_view name) {
     return parse_take_dir_name(name.substr(0, name.size() - kPartialSuffix.size()));
 }
 
-Status sync_file(const std::string& path) {
+Status sync_path(const std::string& path) {
     UniqueFd fd(::open(path.c_str(), O_RDONLY | O_CLOEXEC));
     if (!fd) return errno_error("cannot open", path);
-    if (::fsync(fd.get()) != 0) return errno_error("cannot sync", path);
-    return {};
+    return sync_file(fd.get(), path);
+}
+
+// unlink() through the seam; what repair deletes may already be gone.
+void remove_file(const std::string& path) {
+    if (io_fault::proceed(io_fault::Op::kRemove, path.c_str())) ::unlink(path.c_str());
 }
 
 // Reads the MANIFEST of a take folder.
@@ -198,8 +212,6 @@ struct JsonFields {
         return {};
     }
 };
-
-int32_t to_fixed(double v, double scale) { return static_cast<int32_t>(std::llround(v * scale)); }
 
 }  // namespace
 
@@ -300,6 +312,40 @@ json make_analysis_document(json analysis, const TakeMeta& meta) {
 
 std::string dump_document(const json& document) { return document.dump() + "\n"; }
 
+namespace {
+
+// A value of analysis.json that is not what the firmware writes (the file may come from anywhere).
+struct BadValue {
+    std::string message;
+};
+
+// A q8 or q30 fraction written as a JSON number: it must fit the integer it came from.
+int32_t fixed_from(const json& v, double scale, const char* what) {
+    if (!v.is_number()) throw BadValue{std::string(what) + " is not a number"};
+    const double x = v.get<double>() * scale;
+    if (!std::isfinite(x) || x < INT32_MIN || x > INT32_MAX) throw BadValue{std::string(what) + " is out of range"};
+    return static_cast<int32_t>(std::llround(x));
+}
+
+// A frame index: an integer in 0..frames-1.
+int32_t frame_from(const json& v, int32_t frames, const char* what) {
+    const bool in_range = v.is_number_unsigned()  ? v.get<uint64_t>() < static_cast<uint64_t>(frames)
+                          : v.is_number_integer() ? v.get<int64_t>() >= 0 && v.get<int64_t>() < frames
+                                                  : false;
+    if (!in_range) throw BadValue{std::string(what) + " is not a frame of the take"};
+    return static_cast<int32_t>(v.get<int64_t>());
+}
+
+// Frames ts..te of a segment, ts < te, both frames of the take.
+algo::Segment segment_from(const json& v, int32_t frames, const char* what) {
+    if (!v.is_object()) throw BadValue{std::string(what) + " is not {ts, te}"};
+    const algo::Segment seg{frame_from(v.at("ts"), frames, what), frame_from(v.at("te"), frames, what)};
+    if (seg.te <= seg.ts) throw BadValue{std::string(what) + " ends before it starts"};
+    return seg;
+}
+
+}  // namespace
+
 Status analysis_from_json(const json& j, algo::TakeAnalysis& out) {
     const std::string where = "analysis";
     try {
@@ -320,35 +366,33 @@ Status analysis_from_json(const json& j, algo::TakeAnalysis& out) {
             const auto i = static_cast<std::size_t>(t);
             const json& v = speed[i];
             out.speed_valid[i] = v.is_null() ? 0 : 1;
-            out.speed_q8[i] = v.is_null() ? 0 : to_fixed(v.get<double>(), algo::kOneQ8);
+            out.speed_q8[i] = v.is_null() ? 0 : fixed_from(v, algo::kOneQ8, "a speed");
             const json& m = marker[i];
             if (!m.is_array() || m.size() != 2) return make_error("analysis: a marker is not [x, y]");
-            out.marker[i] = {to_fixed(m[0].get<double>(), algo::kOneQ8),
-                             to_fixed(m[1].get<double>(), algo::kOneQ8)};
+            out.marker[i] = {fixed_from(m[0], algo::kOneQ8, "a marker"), fixed_from(m[1], algo::kOneQ8, "a marker")};
         }
-        out.offset_q8 = to_fixed(j.at("offset").get<double>(), algo::kOneQ8);
+        out.offset_q8 = fixed_from(j.at("offset"), algo::kOneQ8, "offset");
         if (Status s = f.boolean("offset_auto", out.offset_automatic); !s) return s;
         const json& seg = j.at("segment");
         out.segment_found = !seg.is_null();
-        out.segment = out.segment_found
-                          ? algo::Segment{seg.at("ts").get<int32_t>(), seg.at("te").get<int32_t>()}
-                          : algo::Segment{};
+        out.segment = out.segment_found ? segment_from(seg, frames, "segment") : algo::Segment{};
         const json& timing = j.at("timing");
         if (!timing.is_array() || timing.size() > static_cast<std::size_t>(algo::kMaxTakeFrames))
             return make_error("analysis: timing is not an array of at most kMaxTakeFrames values");
         out.timing_count = static_cast<int32_t>(timing.size());
         for (std::size_t i = 0; i < timing.size(); ++i)
-            out.timing_q30[i] = to_fixed(timing[i].get<double>(), algo::kOneQ30);
+            out.timing_q30[i] = fixed_from(timing[i], algo::kOneQ30, "a timing value");
         const json& gestures = j.at("gestures");
         if (!gestures.is_array() || gestures.size() > static_cast<std::size_t>(algo::kMaxGestures))
             return make_error("analysis: gestures is not an array of at most kMaxGestures segments");
         out.gesture_count = static_cast<int32_t>(gestures.size());
-        for (std::size_t g = 0; g < gestures.size(); ++g)
-            out.gestures[g] = {gestures[g].at("ts").get<int32_t>(), gestures[g].at("te").get<int32_t>()};
+        for (std::size_t g = 0; g < gestures.size(); ++g) out.gestures[g] = segment_from(gestures[g], frames, "a gesture");
         if (Status s = f.boolean("marker_auto", out.marker_automatic); !s) return s;
         if (Status s = f.integer("marker_frame", out.marker_frame); !s) return s;
     } catch (const json::exception& e) {
         return make_error(std::string("analysis: ") + e.what());
+    } catch (const BadValue& e) {
+        return make_error("analysis: " + e.message);
     }
     return {};
 }
@@ -431,7 +475,7 @@ Expected<ManifestEntry> checksum_file(const std::string& path, std::string_view 
     if (!fd) return errno_error("cannot open", path);
     ManifestEntry e;
     e.name = std::string(name);
-    std::vector<char> buf(1 << 18);
+    std::vector<char> buf(1 << 16);  // heap, but small enough for the allocator's caches
     uint32_t crc = 0;
     for (;;) {
         const ssize_t n = ::read(fd.get(), buf.data(), buf.size());
@@ -568,7 +612,7 @@ Expected<TakeStore> TakeStore::open(const std::string& root, const StoreOptions&
         if (Status s = store.repair(); !s) return s.error();
     } else {
         uint64_t next = 0;
-        if (auto t = read_file(join(root, kNextIdFile)); t && parse_u64(split_words(*t).empty() ? "" : split_words(*t)[0], next))
+        if (auto t = read_file(join(root, kNextIdFile)); t && parse_next_id(*t, next))
             store.next_id_ = static_cast<TakeId>(std::max<uint64_t>(next, 1));
     }
     return store;
@@ -607,7 +651,7 @@ Status TakeStore::repair() {
         for (const std::string& f : dir_names(dir)) {
             const std::string path = join(dir, f);
             if (f.size() > 4 && f.substr(f.size() - 4) == ".tmp") {
-                ::unlink(path.c_str());
+                remove_file(path);
                 changed = true;
                 continue;
             }
@@ -617,11 +661,10 @@ Status TakeStore::repair() {
             const ManifestEntry* want = manifest ? manifest->find(base) : nullptr;
             auto got = checksum_file(path, base);
             if (want && got && got->size == want->size && got->crc32 == want->crc32) {
-                if (::rename(path.c_str(), join(dir, base).c_str()) != 0)
-                    return errno_error("cannot rename", path);
+                if (Status s = rename_file(path, join(dir, base)); !s) return s;
                 recovery_log_.push_back(n + ": finished an interrupted update of " + base);
             } else {
-                ::unlink(path.c_str());
+                remove_file(path);
                 recovery_log_.push_back(n + ": undid an interrupted update of " + base);
             }
             changed = true;
@@ -638,8 +681,7 @@ Status TakeStore::repair() {
     const std::string next_path = join(root_, kNextIdFile);
     uint64_t recorded = 0;
     if (auto t = read_file(next_path)) {
-        const auto w = split_words(*t);
-        if (w.empty() || !parse_u64(w[0], recorded)) {
+        if (!parse_next_id(*t, recorded)) {
             recorded = 0;
             recovery_log_.push_back("next-id was unreadable; recomputed from the takes present");
         }
@@ -734,7 +776,8 @@ Expected<TakeWriter> TakeStore::begin(TakeId id, uint64_t reserve_bytes) {
     w.final_dir_ = join(w.takes_dir_, take_dir_name(id));
     w.reserve_bytes_ = reserve_bytes;
     if (path_exists(w.tmp_dir_)) return make_error(w.tmp_dir_ + " is being written already");
-    if (::mkdir(w.tmp_dir_.c_str(), 0755) != 0) return errno_error("cannot create directory", w.tmp_dir_);
+    if (!io_fault::proceed(io_fault::Op::kMkdir, w.tmp_dir_.c_str()) || ::mkdir(w.tmp_dir_.c_str(), 0755) != 0)
+        return errno_error("cannot create directory", w.tmp_dir_);
     return w;
 }
 
@@ -747,13 +790,13 @@ Status TakeStore::replace_files(TakeId id, const std::vector<std::pair<std::stri
         if (!valid_file_name(name) || name == kManifestFile)
             return make_error("cannot store a file named '" + name + "' in a take");
         const std::string path = join(dir, name) + std::string(kNewSuffix);
-        UniqueFd fd(::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644));
+        UniqueFd fd(create_file(path, O_TRUNC));
         if (!fd) return errno_error("cannot create", path);
         if (Status s = write_all(fd.get(), bytes, path); !s) return s;
-        if (::fsync(fd.get()) != 0) return errno_error("cannot sync", path);
+        if (Status s = sync_file(fd.get(), path); !s) return s;
         ManifestEntry e{name, bytes.size(), crc32_of(bytes)};
         auto it = std::find_if(manifest->files.begin(), manifest->files.end(),
-                               [&](const ManifestEntry& m) { return m.name == name; });
+                               [&e](const ManifestEntry& m) { return m.name == e.name; });
         if (it != manifest->files.end()) *it = e;
         else manifest->files.push_back(e);
     }
@@ -762,8 +805,7 @@ Status TakeStore::replace_files(TakeId id, const std::vector<std::pair<std::stri
     if (Status s = write_file_atomic(join(dir, kManifestFile), format_manifest(*manifest)); !s) return s;
     for (const auto& f : files) {
         const std::string path = join(dir, f.first);
-        if (::rename((path + std::string(kNewSuffix)).c_str(), path.c_str()) != 0)
-            return errno_error("cannot rename into", path);
+        if (Status s = rename_file(path + std::string(kNewSuffix), path); !s) return s;
     }
     return fsync_dir(dir);
 }
@@ -782,7 +824,9 @@ Status TakeStore::remove(TakeId id) {
     const std::string trash = join(join(root_, kTrashDir), take_dir_name(id));
     if (path_exists(trash))
         if (Status s = remove_tree(trash); !s) return s;
-    if (::rename(take_path(id).c_str(), trash.c_str()) != 0) return errno_error("cannot remove", take_path(id));
+    if (!io_fault::proceed(io_fault::Op::kRename, trash.c_str()) ||
+        ::rename(take_path(id).c_str(), trash.c_str()) != 0)
+        return errno_error("cannot remove", take_path(id));
     if (Status s = fsync_dir(join(root_, kTakesDir)); !s) return s;
     return remove_tree(trash);
 }
@@ -867,7 +911,7 @@ Status TakeWriter::write_file(std::string_view name, std::string_view bytes) {
         return make_error("cannot store a file named '" + std::string(name) + "' in a take");
     if (Status s = charge(bytes.size()); !s) return s;
     const std::string path = join(tmp_dir_, name);
-    UniqueFd fd(::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644));
+    UniqueFd fd(create_file(path, O_TRUNC));
     if (!fd) return errno_error("cannot create", path);
     return write_all(fd.get(), bytes, path);
 }
@@ -878,7 +922,7 @@ Status TakeWriter::append_file(std::string_view name, std::string_view bytes) {
         return make_error("cannot store a file named '" + std::string(name) + "' in a take");
     if (Status s = charge(bytes.size()); !s) return s;
     const std::string path = join(tmp_dir_, name);
-    UniqueFd fd(::open(path.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644));
+    UniqueFd fd(create_file(path, O_APPEND));
     if (!fd) return errno_error("cannot open", path);
     return write_all(fd.get(), bytes, path);
 }
@@ -895,21 +939,22 @@ Expected<TakeId> TakeWriter::commit() {
         const std::string path = join(tmp_dir_, name);
         auto e = checksum_file(path, name);
         if (!e) return e.error();
-        if (Status s = sync_file(path); !s) return s.error();
+        if (Status s = sync_path(path); !s) return s.error();
         manifest.files.push_back(std::move(e.value()));
     }
     if (!manifest.find(kAnalysisFile))
         return make_error(take_dir_name(id_) + ": cannot commit a take without analysis.json");
     {
         const std::string path = join(tmp_dir_, kManifestFile);
-        UniqueFd fd(::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644));
+        UniqueFd fd(create_file(path, O_TRUNC));
         if (!fd) return errno_error("cannot create", path);
         if (Status s = write_all(fd.get(), format_manifest(manifest), path); !s) return s.error();
-        if (::fsync(fd.get()) != 0) return errno_error("cannot sync", path);
+        if (Status s = sync_file(fd.get(), path); !s) return s.error();
     }
     if (Status s = fsync_dir(tmp_dir_); !s) return s.error();
     // The commit point: one rename moves the complete folder into takes/.
-    if (::rename(tmp_dir_.c_str(), final_dir_.c_str()) != 0)
+    if (!io_fault::proceed(io_fault::Op::kRename, final_dir_.c_str()) ||
+        ::rename(tmp_dir_.c_str(), final_dir_.c_str()) != 0)
         return errno_error("cannot commit take into", final_dir_);
     done_ = true;
     if (Status s = fsync_dir(takes_dir_); !s) return s.error();

@@ -7,6 +7,8 @@
 #include <string_view>
 #include <sys/stat.h>
 
+#include "easecam/common/io_fault.h"
+
 namespace easecam::media {
 
 namespace {
@@ -241,7 +243,7 @@ Expected<Y4mWriter> Y4mWriter::create(const std::string& path, const Y4mInfo& in
     if (info.chroma == Chroma::kMono) w.info_.chroma_tag = "mono";
     else if (info.chroma == Chroma::k420) w.info_.chroma_tag = "420jpeg";
     else return make_error("Y4M write '" + path + "': only mono and 420 output are supported");
-    w.file_.reset(std::fopen(path.c_str(), "wb"));
+    if (io_fault::proceed(io_fault::Op::kCreate, path.c_str())) w.file_.reset(std::fopen(path.c_str(), "wb"));
     if (!w.file_) return io_error("cannot create", path);
     if (std::fprintf(w.file_.get(), "YUV4MPEG2 W%d H%d F%d:%d Ip A1:1 C%s\n", info.width,
                      info.height, info.fps_num, info.fps_den, w.info_.chroma_tag.c_str()) < 0)
@@ -254,7 +256,7 @@ Status Y4mWriter::write_frame(std::span<const uint8_t> luma) {
     if (luma.size() != info_.luma_bytes())
         return make_error("Y4M write '" + path_ + "': frame has the wrong size");
     std::FILE* f = file_.get();
-    if (std::fputs("FRAME\n", f) < 0 || std::fwrite(luma.data(), 1, luma.size(), f) != luma.size() ||
+    if (!io_fault::proceed(io_fault::Op::kWrite, path_.c_str()) || std::fputs("FRAME\n", f) < 0 || std::fwrite(luma.data(), 1, luma.size(), f) != luma.size() ||
         (!chroma_.empty() && std::fwrite(chroma_.data(), 1, chroma_.size(), f) != chroma_.size()))
         return io_error("cannot write", path_);
     return {};
@@ -263,8 +265,10 @@ Status Y4mWriter::write_frame(std::span<const uint8_t> luma) {
 Status Y4mWriter::close(bool sync) {
     if (!file_) return {};
     std::FILE* f = file_.get();
-    if (std::fflush(f) != 0) return io_error("cannot write", path_);
-    if (sync && fsync(fileno(f)) != 0) return io_error("cannot sync", path_);
+    if (!io_fault::proceed(io_fault::Op::kWrite, path_.c_str()) || std::fflush(f) != 0)
+        return io_error("cannot write", path_);
+    if (sync && (!io_fault::proceed(io_fault::Op::kSync, path_.c_str()) || fsync(fileno(f)) != 0))
+        return io_error("cannot sync", path_);
     if (std::fclose(file_.release()) != 0) return io_error("cannot close", path_);
     return {};
 }
@@ -283,7 +287,9 @@ Expected<Y4mFileSource> Y4mFileSource::open(const std::string& path) {
     auto count = src.reader_.count_frames();
     if (!count) return count.error();
     src.count_ = count.value();
-    src.luma_.resize(src.reader_.info().luma_bytes());
+    // Only a file that holds a whole frame gets a frame buffer: a 24-byte header claiming
+    // 16384x16384 must not cost 256 MB (a fuzz finding).
+    if (src.count_ > 0) src.luma_.resize(src.reader_.info().luma_bytes());
     return src;
 }
 

@@ -161,7 +161,10 @@ Status Daemon::init() {
         else EC_INFO("link: %s", link_->describe().c_str());
     }
 
-    switch (config_.camera.backend) {
+    if (run_.camera_factory) {
+        camera_ = run_.camera_factory(*clock_);
+        camera_is_recording_ = true;
+    } else switch (config_.camera.backend) {
         case CameraBackend::kV4l2:
             camera_ = std::make_unique<hal::V4l2Camera>(
                 hal::V4l2Options{config_.camera.device, config_.camera.pixel_format, config_.camera.buffers});
@@ -178,6 +181,7 @@ Status Daemon::init() {
             o.stalls = config_.camera.stall;
             auto rc = std::make_unique<hal::RecordedCamera>(o, *clock_);
             recorded_ = rc.get();
+            camera_is_recording_ = true;
             camera_ = std::move(rc);
             break;
         }
@@ -542,10 +546,24 @@ void Daemon::pump_camera(int64_t now_ns) {
         if (r.value() == hal::FrameResult::kEnded) {
             camera_->stop();
             camera_running_ = false;
-            const bool lost = recorded_ == nullptr;
+            const bool lost = !camera_is_recording_;
             camera_finished_ = !lost;
             EC_INFO("camera: %s", camera_->end_reason().c_str());
             machine_.on_camera_ended(lost, camera_->end_reason(), clock_->now_ns());
+            deliver_analysis();
+            return;
+        }
+        if (frame.luma.width != format_.width || frame.luma.height != format_.height) {
+            // Not the stream the camera granted (a driver reset or a format change under us):
+            // the take ends with the frames it has, and the camera is opened again.
+            const std::string why = camera_->describe() + ": a " + std::to_string(frame.luma.width) + "x" +
+                                    std::to_string(frame.luma.height) + " frame arrived in a " +
+                                    std::to_string(format_.width) + "x" + std::to_string(format_.height) + " stream";
+            camera_->release(frame);
+            camera_->stop();
+            camera_running_ = false;
+            EC_ERROR("camera: %s", why.c_str());
+            machine_.on_camera_ended(true, why, clock_->now_ns());
             deliver_analysis();
             return;
         }

@@ -8,6 +8,7 @@
 #include <array>
 #include <condition_variable>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <mutex>
 #include <optional>
@@ -47,6 +48,10 @@ struct RunOptions {
     bool stay = false;  // ... unless told to stay and serve the link
     std::string version = "0";
     FrameProbe* probe = nullptr;
+    // Tests: builds the camera in place of camera.backend (fault injection: drops, stalls, wrong
+    // frames, a device that vanishes). As for a recording, the end of its stream ends the
+    // simulation; a failing next_frame() is the device lost. It gets the daemon's clock.
+    std::function<std::unique_ptr<hal::Camera>(const hal::Clock&)> camera_factory;
 };
 
 class Daemon final : private TakeEffects, public DeviceControl {
@@ -105,6 +110,7 @@ private:
 
     std::unique_ptr<hal::Camera> camera_;
     hal::RecordedCamera* recorded_ = nullptr;
+    bool camera_is_recording_ = false;  // its end is the end of the recording, not a lost device
     hal::StreamFormat format_;
     bool camera_running_ = false;
     bool camera_finished_ = false;  // a recording played to its end

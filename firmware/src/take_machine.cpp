@@ -115,6 +115,11 @@ void TakeMachine::stop(StopReason reason, int64_t now_ns) {
     enter(State::kAnalysing, stop_reason_name(reason), now_ns);
 }
 
+void TakeMachine::recovered(int64_t now_ns) {
+    if (error_ == ErrorKind::kCamera) camera_ok_ = true;
+    enter(State::kIdle, "recovered", now_ns);  // the LED goes off on leaving the error
+}
+
 void TakeMachine::on_button(const hal::ButtonEdge& edge) {
     const int64_t t = edge.timestamp_ns;
     if (edge.pressed) {
@@ -142,7 +147,7 @@ void TakeMachine::on_button(const hal::ButtonEdge& edge) {
     if (state_ == State::kIdle) {
         begin(t, "button");
     } else if (state_ == State::kError) {
-        if (Status s = effects_.recover(error_); s) enter(State::kIdle, "recovered", t);
+        if (Status s = effects_.recover(error_); s) recovered(t);
         else EC_WARN("still in error: %s", s.error().message.c_str());
     }
 }
@@ -189,7 +194,7 @@ Status TakeMachine::request_start(int64_t now_ns) {
     if (state_ == State::kAnalysing) return make_error("busy analysing the last take");
     if (state_ == State::kError) {
         if (Status s = effects_.recover(error_); !s) return make_error("in error: " + s.error().message);
-        enter(State::kIdle, "recovered", now_ns);
+        recovered(now_ns);
     }
     if (!camera_ok_) return make_error("the camera is not available");
     begin(now_ns, "host");
@@ -216,9 +221,7 @@ void TakeMachine::tick(int64_t now_ns) {
     }
     if (state_ == State::kError && now_ns >= retry_at_) {
         if (Status s = effects_.recover(error_); s) {
-            if (error_ == ErrorKind::kCamera) camera_ok_ = true;
-            effects_.show(LedPattern::kOff, now_ns);
-            enter(State::kIdle, "recovered", now_ns);
+            recovered(now_ns);
         } else {
             retry_at_ = now_ns + config_.retry_ns;
             if (s.error().message != error_message_) {

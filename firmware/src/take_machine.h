@@ -89,6 +89,8 @@ private:
     void enter(State s, const std::string& detail, int64_t now_ns);
     void begin(int64_t now_ns, const char* how);
     void stop(StopReason reason, int64_t now_ns);
+    // recover() cleared the error: back to idle, the camera usable again if it was the cause.
+    void recovered(int64_t now_ns);
 
     MachineConfig config_;
     TakeEffects& effects_;

@@ -171,8 +171,12 @@ Expected<FrameResult> RecordedCamera::next_frame(CameraFrame& out) {
     out.sequence = static_cast<uint32_t>(next_index_);
     out.buffer = slot;
     ++next_index_;
-    if (options_.realtime && next_index_ < frame_count_)
-        if (Status s = arm_timer(next_due_ns()); !s) return s.error();
+    if (options_.realtime) {
+        // After the last frame the timer fires at once, so that the consumer asks again and
+        // learns that the recording is over (it may not ask by itself: found by the fault tests).
+        const int64_t next = next_due_ns();
+        if (Status s = arm_timer(next == kNever ? clock_.now_ns() : next); !s) return s.error();
+    }
     return FrameResult::kFrame;
 }
 

@@ -215,6 +215,21 @@ TEST(TakeMachine, CameraLostMidTakeKeepsTheTakeThenErrorsUntilBack) {
     CHECK_TRUE(m.camera_available());
 }
 
+// A press in the camera error recovers at once when the camera is back, and the camera then
+// counts as available: the next press records (hardening, issue 7: it used to stay "not available").
+TEST(TakeMachine, PressInCameraErrorRecoversTheCamera) {
+    TakeMachine m(cfg, fx);
+    m.start(now);
+    m.on_camera_ended(true, "/dev/video0 vanished", now);
+    CHECK(m.state() == State::kError);
+    fx.camera_back = true;
+    press(m);
+    CHECK(m.state() == State::kIdle);
+    CHECK_TRUE(m.camera_available());
+    press(m);
+    CHECK(m.state() == State::kRecording);
+}
+
 TEST(TakeMachine, EndOfARecordingIsNoError) {
     TakeMachine m(cfg, fx);
     m.start(now);

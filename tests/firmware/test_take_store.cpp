@@ -174,6 +174,25 @@ TEST(TakeStore, IdsAreNeverReused) {
     CHECK_EQUAL(3u, ids->size());
 }
 
+// Across restarts too: the newest take removed, its id is not handed out by the next opening
+// (next-id was unreadable because of its newline, and ids came from the takes present).
+TEST(TakeStore, IdsAreNeverReusedAcrossReopening) {
+    {
+        TakeStore store = open_store(root());
+        CHECK_EQUAL(1u, write_take(store, 6));
+        CHECK_EQUAL(2u, write_take(store, 6));
+        CHECK(store.remove(2).ok());
+    }
+    {
+        TakeStore store = open_store(root());
+        CHECK_TRUE(store.recovery_log().empty());  // nothing to repair: next-id reads fine
+        CHECK_EQUAL(3u, store.next_id());
+        CHECK_EQUAL(3u, write_take(store, 6));
+    }
+    auto ro = TakeStore::open(root(), {.read_only = true});
+    CHECK_EQUAL(4u, ro->next_id());
+}
+
 TEST(TakeStore, CorruptFramesAreFoundOnFullRead) {
     TakeStore store = open_store(root());
     const TakeId id = write_take(store, 8);

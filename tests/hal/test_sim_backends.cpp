@@ -191,6 +191,33 @@ TEST(RecordedCamera, RealTimeModeIsPacedByItsTimer) {
     CHECK(cam.next_frame(fr).value() == FrameResult::kEnded);
 }
 
+// A consumer that only asks when the timer fires still learns that the recording is over: the
+// timer fires once more after the last frame (the daemon hung otherwise; hardening, issue 7).
+TEST(RecordedCamera, RealTimeEndIsSignalledByTheTimer) {
+    MonotonicClock clock;
+    RecordedCameraOptions o;
+    o.path = write_y4m(*dir / "c.y4m", 3, 100);
+    o.realtime = true;
+    RecordedCamera cam(o, clock);
+    CHECK(cam.open({}).ok());
+    CHECK(cam.start().ok());
+    CameraFrame fr;
+    int frames = 0;
+    for (int turns = 0; turns < 20; ++turns) {
+        pollfd p{cam.wait_fd(), POLLIN, 0};
+        CHECK_EQUAL_TEXT(1, ::poll(&p, 1, 1000), "the timer did not fire");
+        auto r = cam.next_frame(fr);
+        CHECK(r.ok());
+        if (r.value() == FrameResult::kEnded) break;
+        if (r.value() == FrameResult::kFrame) {
+            ++frames;
+            cam.release(fr);
+        }
+    }
+    CHECK_EQUAL(3, frames);
+    STRCMP_EQUAL("end of recording", cam.end_reason().c_str());
+}
+
 TEST(RecordedCamera, InjectionListsParse) {
     auto d = parse_drop_list("5,1,9");
     CHECK(d.ok());

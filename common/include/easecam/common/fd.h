@@ -36,6 +36,12 @@ private:
 // "<what> '<path>': <strerror(errno)>", the one shape of an I/O error message.
 Error errno_error(std::string_view what, const std::string& path);
 
+// The durable-write steps, each through the io_fault seam (easecam/common/io_fault.h).
+// create_file: open(path, O_WRONLY | O_CREAT | O_CLOEXEC | flags, 0644); -1 with errno on failure.
+int create_file(const std::string& path, int flags);
+Status sync_file(int fd, const std::string& path);                // fsync
+Status rename_file(const std::string& from, const std::string& to);  // rename; errors name `to`
+
 // Writes all of `bytes` (retrying short writes and EINTR).
 Status write_all(int fd, std::string_view bytes, const std::string& path_for_errors);
 
