@@ -1,12 +1,13 @@
 #!/usr/bin/env bash
 # Installs every Debian package easecam needs to build, test and run.
-# Usage: scripts/install-deps.sh [--with-interop] [--with-opencv] [--with-cross]
+# Usage: scripts/install-deps.sh [--with-interop] [--with-opencv] [--with-cross] [--with-fuzz]
 #   default:        compiler, CMake, CppUTest, Eigen, CLI11, nlohmann-json, fmt, tinygltf, cairo,
 #                   aarch64 g++, zlib, inih, and the firmware's hardware libraries (libgpiod,
 #                   libcamera, libsystemd)
 #   --with-opencv:  Debian's OpenCV (the benchmark's and evaluation's peer)
 #   --with-interop: readers that check exported files (Blender + numpy for its glTF importer,
 #                   assimp, Node + the npm gltf-validator under ~/.cache/easecam/npm)
+#   --with-fuzz:    clang and libFuzzer with its sanitizer runtimes (scripts/fuzz.sh)
 #   --all:          everything above
 # Safe to run again: packages already present are skipped, so a second run costs a second.
 set -euo pipefail
@@ -18,14 +19,16 @@ base=(build-essential cmake ninja-build pkg-config git
       zlib1g-dev libinih-dev libgpiod-dev libcamera-dev libsystemd-dev)
 opencv=(libopencv-dev)
 interop=(blender python3-numpy assimp-utils nodejs npm)
+fuzz=(clang libclang-rt-14-dev)  # libclang-rt holds libFuzzer (-fsanitize=fuzzer)
 
 want=("${base[@]}")
 for arg in "$@"; do
   case "$arg" in
     --with-opencv) want+=("${opencv[@]}") ;;
     --with-interop) want+=("${interop[@]}") ;;
-    --all) want+=("${opencv[@]}" "${interop[@]}") ;;
-    -h|--help) sed -n '2,10p' "$0"; exit 0 ;;
+    --with-fuzz) want+=("${fuzz[@]}") ;;
+    --all) want+=("${opencv[@]}" "${interop[@]}" "${fuzz[@]}") ;;
+    -h|--help) sed -n '2,11p' "$0"; exit 0 ;;
     *) echo "install-deps: unknown option '$arg' (see --help)" >&2; exit 2 ;;
   esac
 done

@@ -98,3 +98,14 @@ if(TARGET easecam)
   target_compile_definitions(sim_tests PRIVATE EASECAMD="$<TARGET_FILE:easecamd>" EASECAM="$<TARGET_FILE:easecam>")
   add_dependencies(sim_tests easecamd easecam)
 endif()
+# --- hardening (issue 7): fuzz regressions, faults, soak ---
+# The fuzz targets of tests/fuzz/ replayed over their seed corpora and every past finding
+# (tests/fuzz/regressions/<target>/), here with GCC and, in the asan preset, its sanitizers.
+find_package(ZLIB REQUIRED)
+file(GLOB EASECAM_FUZZ_TARGET_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/fuzz_*.cpp)
+easecam_add_test(fuzz_regression_tests
+  SOURCES fuzz/test_fuzz_regressions.cpp ${EASECAM_FUZZ_TARGET_SOURCES}
+  LIBS easecam_host easecam_firmware easecam_hal easecam_common easecam_test_support ZLIB::ZLIB
+  LABELS fuzz)
+target_compile_definitions(fuzz_regression_tests PRIVATE EASECAM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
