@@ -109,3 +109,29 @@ easecam_add_test(fuzz_regression_tests
   LABELS fuzz)
 target_compile_definitions(fuzz_regression_tests PRIVATE EASECAM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
+# Fault tests (label faults): power cuts, full and failing storage, camera and button trouble, bad
+# configuration. Slow: the default test preset leaves them out; `ctest --preset faults` runs them.
+add_library(easecam_fault_support STATIC faults/fault_support.cpp)
+target_link_libraries(easecam_fault_support PUBLIC easecam_firmware easecam_test_support)
+target_include_directories(easecam_fault_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+easecam_target_warnings(easecam_fault_support)
+easecam_add_test(power_cut_tests
+  SOURCES faults/test_power_cuts.cpp
+  LIBS easecam_fault_support
+  LABELS faults)
+easecam_add_test(fault_tests
+  SOURCES faults/test_storage_faults.cpp faults/test_camera_faults.cpp faults/test_button_faults.cpp
+          faults/test_config_faults.cpp
+  LIBS easecam_fault_support
+  LABELS faults)
+target_compile_definitions(power_cut_tests PRIVATE EASECAMD="$<TARGET_FILE:easecamd>")
+target_compile_definitions(fault_tests PRIVATE EASECAMD="$<TARGET_FILE:easecamd>")
+add_dependencies(power_cut_tests easecamd)
+add_dependencies(fault_tests easecamd)
+
+# Soak (label soak): >= 1000 takes in one accelerated run, with pulls and deletes; memory,
+# descriptors and time per take must stay flat. `ctest --preset soak`.
+easecam_add_test(soak_tests
+  SOURCES soak/test_soak.cpp
+  LIBS easecam_fault_support
+  LABELS soak)

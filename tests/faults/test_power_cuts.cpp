@@ -1,0 +1,341 @@
+// Power cuts: easecamd dies (SIGKILL) at every durable-write step of a session that records,
+// analyses, stores and updates takes, and at random moments of the real binary's life (starting,
+// recording, analysing, storing, serving the link). After every cut the device's next start
+// must find each take complete and verified, or absent; nothing stored earlier harmed; no take
+// id handed out twice; and the device must start cleanly and record again.
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <time.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cstdlib>
+#include <filesystem>
+#include <map>
+#include <memory>
+#include <random>
+#include <set>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "faults/fault_support.h"
+#include "support/scratch_dir.h"
+#include "support/subprocess.h"
+
+#include <CppUTest/TestHarness.h>
+
+using namespace easecam;
+using namespace easecam::faults;
+namespace fs = std::filesystem;
+
+namespace {
+
+// One durable-write step of the reference session.
+struct Step {
+    io_fault::Op op;
+    std::string path;
+    uint64_t next_id = 0;  // for a rename into next-id: the value written (ids below it are spent)
+};
+
+// A session: take, take, long press (rejects the second), take.
+constexpr const char* kSessionScript =
+    "f0 press\nf1 release\nf20 press\nf21 release\n"
+    "f24 press\nf25 release\nf44 press\nf45 release\n"
+    "f50 press\nf98 release\n"
+    "f100 press\nf101 release\nf120 press\nf121 release\n";
+constexpr const char* kRestartScript = "f0 press\nf1 release\nf20 press\nf21 release\n";
+
+int env_int(const char* name, int fallback) {
+    const char* v = std::getenv(name);
+    return v && *v ? std::atoi(v) : fallback;
+}
+
+std::string phase_of(const Step& s, const std::string& root) {
+    const std::string& p = s.path;
+    if (s.op == io_fault::Op::kMkdir && !contains(p, ".partial")) return "starting up";
+    if (s.op == io_fault::Op::kSyncDir && p == root) return "starting a take";  // next-id's rename made durable
+    if (contains(p, "/next-id") || (s.op == io_fault::Op::kMkdir && ends_with(p, ".partial"))) return "starting a take";
+    if (contains(p, ".partial/frames.y4m") && s.op == io_fault::Op::kWrite) return "recording";
+    if (contains(p, ".partial/frames.y4m")) return "analysing";  // the flush and fsync before the analysis
+    if (contains(p, ".partial") || (s.op == io_fault::Op::kRename && contains(p, "/takes/take-")) ||
+        (s.op == io_fault::Op::kSyncDir && (ends_with(p, "/takes") || ends_with(p, "/tmp"))))
+        return "storing";
+    if (contains(p, "/takes/take-")) return "updating (reject)";
+    return "other";
+}
+
+std::vector<std::pair<std::string, std::string>> without_volatile(std::vector<std::pair<std::string, std::string>> files) {
+    // analysis.json carries the wall-clock time of the take and how long things took: compare
+    // the analysis itself (speed, timing, ...) and the metadata that must not change.
+    for (auto& [name, bytes] : files) {
+        if (name != "analysis.json") continue;
+        auto doc = nlohmann::json::parse(bytes);
+        doc["take"].erase("time");
+        doc["take"].erase("durations");
+        doc["take"].erase("rejected");  // checked on its own
+        bytes = doc.dump();
+    }
+    files.erase(std::remove_if(files.begin(), files.end(), [](const auto& f) { return f.first == "MANIFEST"; }),
+                files.end());
+    return files;
+}
+
+}  // namespace
+
+TEST_GROUP(PowerCuts) {
+    std::unique_ptr<test::ScratchDir> dir;
+    void setup() override { dir = std::make_unique<test::ScratchDir>("easecam-powercut"); }
+    void teardown() override { dir.reset(); }
+};
+
+TEST(PowerCuts, KilledAtEveryDurableWriteStep) {
+    const std::string y4m = *dir / "g.y4m";
+    CHECK_EQUAL(128, write_gestures(y4m, 64, 48, 4));
+    test::spit(*dir / "session.btn", kSessionScript);
+    test::spit(*dir / "restart.btn", kRestartScript);
+    const std::string baseline = *dir / "baseline";
+    const std::string root = *dir / "store";
+
+    // The store as the device left it yesterday: two takes.
+    auto before = run_daemon(sim_config(y4m, *dir / "restart.btn", baseline));
+    CHECK_EQUAL_TEXT(0, before.exit_code, before.log.c_str());
+    auto base = check_store(baseline);
+    CHECK_TRUE_TEXT(base.ok() && base.ids.size() == 1, base.problems.c_str());
+    {
+        auto again = run_daemon(sim_config(y4m, *dir / "restart.btn", baseline));
+        CHECK_EQUAL(0, again.exit_code);
+    }
+    const std::vector<store::TakeId> earlier_ids{1, 2};
+    std::map<store::TakeId, std::vector<std::pair<std::string, std::string>>> earlier;
+    for (store::TakeId id : earlier_ids) earlier[id] = take_files(baseline + "/takes/" + store::take_dir_name(id));
+    const auto reset_store = [&] {
+        fs::remove_all(root);
+        fs::copy(baseline, root, fs::copy_options::recursive);
+    };
+
+    // The reference session, every durable-write step traced.
+    reset_store();
+    std::vector<Step> steps;
+    DaemonRun reference;
+    {
+        ScopedInjector trace([&](io_fault::Op op, const char* path) {
+            Step s{op, path, 0};
+            if (op == io_fault::Op::kRename && ends_with(path, "/next-id"))
+                s.next_id = std::stoull(test::slurp(std::string(path) + ".tmp"));
+            steps.push_back(std::move(s));
+            return 0;
+        });
+        reference = run_daemon(sim_config(y4m, *dir / "session.btn", root));
+    }
+    CHECK_EQUAL_TEXT(0, reference.exit_code, reference.log.c_str());
+    auto ref = check_store(root);
+    CHECK_TRUE_TEXT(ref.ok(), ref.problems.c_str());
+    CHECK_TRUE(ref.ids == (std::vector<store::TakeId>{1, 2, 3, 4, 5}));
+    std::map<store::TakeId, std::vector<std::pair<std::string, std::string>>> made;
+    for (store::TakeId id : {3u, 4u, 5u})
+        made[id] = without_volatile(take_files(root + "/takes/" + store::take_dir_name(id)));
+    // Where each take became a take (its folder renamed into takes/), and where take 4's
+    // rejection became true (its MANIFEST replaced).
+    std::map<store::TakeId, std::size_t> committed_at;
+    std::size_t rejected_at = steps.size();
+    for (std::size_t i = 0; i < steps.size(); ++i) {
+        const Step& s = steps[i];
+        for (store::TakeId id : {3u, 4u, 5u}) {
+            const std::string take = "/takes/" + store::take_dir_name(id);
+            if (s.op == io_fault::Op::kRename && ends_with(s.path, take)) committed_at[id] = i;
+            if (s.op == io_fault::Op::kRename && ends_with(s.path, take + "/MANIFEST") && id == 4) rejected_at = i;
+        }
+    }
+    CHECK_EQUAL(3u, committed_at.size());
+    CHECK(rejected_at < steps.size());
+
+    // Kill at every step (or every n-th when the session is long and EASECAM_POWERCUT_STRIDE says so).
+    const std::size_t stride = static_cast<std::size_t>(std::max(1, env_int("EASECAM_POWERCUT_STRIDE", 1)));
+    std::map<std::string, int> cuts_by_phase;
+    int cuts = 0, restarts_ok = 0, takes_checked = 0;
+    std::string failures;
+    for (std::size_t k = 0; k < steps.size(); k += stride) {
+        reset_store();
+        const pid_t child = fork();
+        if (child == 0) {
+            std::size_t n = 0;
+            ScopedInjector cut([&](io_fault::Op, const char*) {
+                if (n++ == k) raise(SIGKILL);  // the power goes before this step happens
+                return 0;
+            });
+            const DaemonRun r = run_daemon(sim_config(y4m, *dir / "session.btn", root));
+            _exit(r.exit_code == 0 ? 0 : 3);
+        }
+        int status = 0;
+        waitpid(child, &status, 0);
+        const std::string where = "cut before step " + std::to_string(k) + " (" + io_fault::op_name(steps[k].op) +
+                                  " " + steps[k].path.substr(root.size()) + "): ";
+        if (!WIFSIGNALED(status) || WTERMSIG(status) != SIGKILL) {
+            failures += where + "the session did not die there (it is not deterministic)\n";
+            continue;
+        }
+        ++cuts;
+        ++cuts_by_phase[phase_of(steps[k], root)];
+
+        // The next start: repair, then every take verifies.
+        const StoreCheck after = check_store(root);
+        if (!after.ok()) failures += where + after.problems;
+        const std::set<store::TakeId> present(after.ids.begin(), after.ids.end());
+        for (store::TakeId id : earlier_ids) {
+            if (!present.count(id) || take_files(root + "/takes/" + store::take_dir_name(id)) != earlier[id])
+                failures += where + "take " + std::to_string(id) + ", stored earlier, was harmed\n";
+        }
+        for (store::TakeId id : {3u, 4u, 5u}) {
+            const bool should = committed_at[id] < k;
+            if (present.count(id) != static_cast<std::size_t>(should)) {
+                failures += where + "take " + std::to_string(id) + (should ? " is lost" : " appeared before its commit") + "\n";
+                continue;
+            }
+            if (!should) continue;
+            ++takes_checked;
+            const std::string take_dir = root + "/takes/" + store::take_dir_name(id);
+            auto files = take_files(take_dir);
+            auto doc = nlohmann::json::parse(std::find_if(files.begin(), files.end(), [](auto& f) {
+                                                 return f.first == "analysis.json";
+                                             })->second);
+            const bool rejected = doc["take"]["rejected"].get<bool>();
+            if (id == 4 && rejected != (rejected_at < k))
+                failures += where + "take 4's rejected flag is " + (rejected ? "true" : "false") + "\n";
+            if (without_volatile(files) != made[id])
+                failures += where + "take " + std::to_string(id) + " differs from the uninterrupted session's\n";
+        }
+        // Ids spent before the cut are never handed out again.
+        uint64_t spent_below = 3;
+        for (std::size_t i = 0; i < k; ++i) spent_below = std::max(spent_below, steps[i].next_id);
+        const store::TakeId highest = after.ids.empty() ? 0 : after.ids.back();
+
+        // The device starts cleanly and records a take, with a fresh id.
+        const pid_t again = fork();
+        if (again == 0) {
+            const DaemonRun r = run_daemon(sim_config(y4m, *dir / "restart.btn", root));
+            _exit(r.exit_code == 0 ? 0 : 3);
+        }
+        waitpid(again, &status, 0);
+        const StoreCheck restarted = check_store(root);
+        const store::TakeId fresh = restarted.ids.empty() ? 0 : restarted.ids.back();
+        if (!WIFEXITED(status) || WEXITSTATUS(status) != 0 || !restarted.ok() ||
+            restarted.ids.size() != after.ids.size() + 1 || fresh < spent_below || fresh <= highest)
+            failures += where + "the restart did not record a new take with a fresh id (got " + std::to_string(fresh) +
+                        ", ids below " + std::to_string(spent_below) + " were spent)\n" + restarted.problems;
+        else
+            ++restarts_ok;
+    }
+    CHECK_TRUE_TEXT(failures.empty(), failures.c_str());
+    CHECK(cuts >= 100);
+    std::string phases;
+    for (const auto& [phase, n] : cuts_by_phase) phases += (phases.empty() ? "" : ", ") + phase + " " + std::to_string(n);
+    UT_PRINT(("power cuts at every durable-write step: " + std::to_string(steps.size()) + " steps, " +
+              std::to_string(cuts) + " cuts (" + phases + "); after each: store repaired and verified, the 2 takes "
+              "stored earlier byte-identical, " + std::to_string(takes_checked) + " committed takes identical to "
+              "the uninterrupted session's, no id reused, " + std::to_string(restarts_ok) +
+              " clean restarts that recorded a new take; nothing lost")
+                 .c_str());
+}
+
+// The real easecamd binary killed at random moments of its life: starting, recording,
+// analysing, storing, and serving its link afterwards (--stay; a host writes to the link). The
+// store is checked after every kill; the next round is the device starting again on it.
+TEST(PowerCuts, RandomKillsOfTheRealDaemon) {
+    const std::string y4m = *dir / "g.y4m";
+    CHECK_EQUAL(128, write_gestures(y4m, 64, 48, 4));
+    test::spit(*dir / "session.btn", kSessionScript);
+    const std::string link = *dir / "link";
+    const auto argv = [&](const std::string& store_dir, bool stay) {
+        std::vector<std::string> a{EASECAMD, "--sim", "--frames", y4m, "--button", *dir / "session.btn",
+                                   "--store", store_dir, "--link", link, "--set", "store.min_free_mb=0",
+                                   "--set", "take.min_frames=8", "--log-level", "info"};
+        if (stay) a.emplace_back("--stay");
+        return a;
+    };
+    // An undisturbed run, to spread the kills over all of it (and 30 % more of serving).
+    timespec t0{}, t1{};
+    clock_gettime(CLOCK_MONOTONIC, &t0);
+    auto full = test::run_process(argv(*dir / "warmup", false));
+    clock_gettime(CLOCK_MONOTONIC, &t1);
+    CHECK_EQUAL_TEXT(0, full.exit_code, full.err.c_str());
+    const long run_us = (t1.tv_sec - t0.tv_sec) * 1000000L + (t1.tv_nsec - t0.tv_nsec) / 1000;
+
+    const int rounds = env_int("EASECAM_POWERCUT_ROUNDS", 200);
+    std::mt19937 rng(7);
+    std::map<std::string, int> by_phase;
+    std::string failures;
+    int store_no = 0, takes_verified = 0;
+    std::string store_dir;
+    std::vector<store::TakeId> known;  // takes in the store after the last round
+    for (int round = 0; round < rounds; ++round) {
+        if (round % 25 == 0) {  // a fresh store now and then keeps each check small
+            store_dir = *dir / ("store-" + std::to_string(store_no++));
+            known.clear();
+        }
+        const std::string log = *dir / "round.log";
+        fs::remove(log);
+        const pid_t pid = test::spawn_process(argv(store_dir, true), log);
+        const long at_us = static_cast<long>(rng() % static_cast<unsigned>(run_us * 13 / 10 + 1));
+        long slept = 0;
+        // While it serves, a host writes to the link (bytes the device must read and survive).
+        while (slept < at_us) {
+            const long step = std::min(at_us - slept, 20000L);
+            usleep(static_cast<useconds_t>(step));
+            slept += step;
+            if (slept > run_us) {
+                const int fd = ::open(link.c_str(), O_WRONLY | O_NONBLOCK | O_NOCTTY | O_CLOEXEC);
+                if (fd >= 0) {
+                    const char junk[] = "\x7e\x00garbage\xff\x7e";
+                    (void)!::write(fd, junk, sizeof junk);
+                    ::close(fd);
+                }
+            }
+        }
+        // Where it was: what the device last said, and what the store held at that moment.
+        std::string phase = "starting";
+        kill(pid, SIGKILL);
+        int status = 0;
+        waitpid(pid, &status, 0);
+        const std::string said = test::slurp(log);
+        const std::size_t st = said.rfind("state: ");
+        if (st != std::string::npos) {
+            const std::string state = said.substr(st + 7, said.find(' ', st + 7) - st - 7);
+            phase = state == "idle" && contains(said, "camera: end of recording") ? "serving" : state;
+        }
+        std::error_code ec;
+        for (fs::directory_iterator it(store_dir + "/tmp", ec), end; !ec && it != end; it.increment(ec))
+            if (fs::exists(it->path() / "analysis.json", ec)) phase = "storing";
+        if (!WIFSIGNALED(status)) phase = "exited";
+        ++by_phase[phase];
+
+        const StoreCheck after = check_store(store_dir);
+        const std::string where = "round " + std::to_string(round) + " (" + phase + "): ";
+        if (!after.ok()) failures += where + after.problems;
+        for (store::TakeId id : known) {
+            // An earlier take is still there; its MANIFEST changes only when the long press marks
+            // it rejected (checked as a whole by check_store).
+            if (!std::binary_search(after.ids.begin(), after.ids.end(), id))
+                failures += where + "take " + std::to_string(id) + ", stored earlier, was lost\n";
+        }
+        known = after.ids;
+        takes_verified += static_cast<int>(after.ids.size());
+        if (!failures.empty()) break;
+    }
+    // And afterwards the device starts cleanly on the last store and records its session.
+    const std::size_t before = check_store(store_dir).ids.size();
+    auto last = test::run_process(argv(store_dir, false));
+    CHECK_EQUAL_TEXT(0, last.exit_code, last.err.c_str());
+    const StoreCheck end = check_store(store_dir);
+    CHECK_TRUE_TEXT(end.ok() && end.ids.size() == before + 3, (end.problems + last.err).c_str());
+    CHECK_TRUE_TEXT(failures.empty(), failures.c_str());
+    std::string phases;
+    for (const auto& [phase, n] : by_phase) phases += (phases.empty() ? "" : ", ") + phase + " " + std::to_string(n);
+    UT_PRINT(("SIGKILL of the real easecamd at random moments: " + std::to_string(rounds) + " rounds (" + phases +
+              "), run " + std::to_string(run_us / 1000) + " ms; after each the store repaired and every take verified (" +
+              std::to_string(takes_verified) + " take checks), no earlier take lost, and the device started cleanly "
+              "after the last; nothing lost")
+                 .c_str());
+}
