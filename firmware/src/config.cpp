@@ -57,10 +57,51 @@ Status boolean(std::string_view v, bool& out) {
     return {};
 }
 
-Status text(std::string_view v, std::string& out) {
-    if (v.empty()) return make_error("must not be empty");
+// Well-formed UTF-8 without control characters (tab allowed). Every value goes into each
+// take's analysis.json, and a JSON writer cannot write other bytes: easecamd died on its first
+// take with such a path (a fuzz finding).
+bool printable_utf8(std::string_view s) {
+    std::size_t i = 0;
+    while (i < s.size()) {
+        const auto c = static_cast<unsigned char>(s[i]);
+        if (c < 0x80) {
+            if ((c < 0x20 && c != '\t') || c == 0x7f) return false;
+            ++i;
+            continue;
+        }
+        std::size_t extra = 0;
+        uint32_t cp = 0, least = 0;
+        if (c >= 0xc2 && c <= 0xdf) {
+            extra = 1, cp = c & 0x1fu, least = 0x80;
+        } else if (c >= 0xe0 && c <= 0xef) {
+            extra = 2, cp = c & 0x0fu, least = 0x800;
+        } else if (c >= 0xf0 && c <= 0xf4) {
+            extra = 3, cp = c & 0x07u, least = 0x10000;
+        } else {
+            return false;
+        }
+        if (s.size() - i <= extra) return false;
+        for (std::size_t k = 1; k <= extra; ++k) {
+            const auto d = static_cast<unsigned char>(s[i + k]);
+            if ((d & 0xc0) != 0x80) return false;
+            cp = (cp << 6) | (d & 0x3fu);
+        }
+        // No overlong forms, no surrogates, nothing past U+10FFFF.
+        if (cp < least || cp > 0x10ffff || (cp >= 0xd800 && cp <= 0xdfff)) return false;
+        i += extra + 1;
+    }
+    return true;
+}
+
+Status any_text(std::string_view v, std::string& out) {
+    if (!printable_utf8(v)) return make_error("must be UTF-8 text without control characters");
     out = std::string(v);
     return {};
+}
+
+Status text(std::string_view v, std::string& out) {
+    if (v.empty()) return make_error("must not be empty");
+    return any_text(v, out);
 }
 
 template <class E, std::size_t N>
@@ -134,7 +175,7 @@ const Entry kEntries[] = {
      [](const Config& c) { return name_of(kCameraBackends, c.camera.backend); }},
     {"camera.device", [](Config& c, std::string_view v) { return text(v, c.camera.device); },
      [](const Config& c) { return c.camera.device; }},
-    {"camera.id", [](Config& c, std::string_view v) { return c.camera.id = std::string(v), Status{}; },
+    {"camera.id", [](Config& c, std::string_view v) { return any_text(v, c.camera.id); },
      [](const Config& c) { return c.camera.id; }},
     {"camera.pixel_format",
      [](Config& c, std::string_view v) -> Status {

@@ -16,12 +16,12 @@ using namespace easecam;
 
 namespace {
 
-// Values each key must refuse. A key that takes any text has "" (empty) as its bad value;
-// camera.id is the one key that takes anything, empty meaning "the first camera".
+// Values each key must refuse. A key that takes text refuses "" (empty; camera.id excepted,
+// meaning "the first camera"), bytes that are not UTF-8, and control characters.
 const std::map<std::string, std::vector<std::string>> kBadValues = {
     {"camera.backend", {"usb", "V4L2", ""}},
-    {"camera.device", {""}},
-    {"camera.id", {}},
+    {"camera.device", {"", "/dev/vid\xe9o0", "a\x01b"}},
+    {"camera.id", {"\xff"}},
     {"camera.pixel_format", {"RGB3", "grey", ""}},
     {"camera.size", {"160", "161x120", "160x121", "0x0", "-160x120", "160x120x3", "99999x99999", "8192x8192", "axb", ""}},
     {"camera.fps", {"0", "fast", "30/0", "241", "1/2", "-30", "30/", "2147483648", ""}},
@@ -53,7 +53,7 @@ const std::map<std::string, std::vector<std::string>> kBadValues = {
     {"led.chip", {""}},
     {"led.line", {"-1", "1024"}},
     {"led.active_low", {"2"}},
-    {"store.path", {""}},
+    {"store.path", {"", "/var/lib/\xff"}},
     {"store.budget_mb", {"-1", "1073741825", "x", "1.5"}},
     {"store.min_free_mb", {"-1", "x"}},
     {"link.backend", {"usb", ""}},

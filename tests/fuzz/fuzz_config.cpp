@@ -14,6 +14,7 @@ int config_file(const uint8_t* data, std::size_t size) {
     if (!config) return 0;
     // What was accepted prints back as key = value lines that parse to the same configuration.
     const nlohmann::json values = firmware::config_to_json(config.value());
+    (void)values.dump();  // as easecamd writes it into every take's analysis.json
     std::string text;
     std::string section;
     for (const auto& [key, value] : values.items()) {

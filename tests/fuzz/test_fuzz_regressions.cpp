@@ -11,6 +11,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "config.h"
 #include "easecam/common/take_store.h"
 #include "easecam/common/y4m.h"
 #include "fuzz/fuzz_targets.h"
@@ -119,4 +120,16 @@ TEST(FuzzRegressions, AnalysisValuesOutOfRangeAreBadInput) {
     CHECK_TRUE(easecam::store::analysis_from_json(doc, *analysis).ok());
     CHECK_TRUE(analysis->segment_found);
     CHECK(has(analysis_error("segment-ts-1e300.json"), "analysis: "));
+}
+
+// config_file: a value that is not UTF-8 (here camera.id) was accepted, and easecamd then threw
+// from the JSON writer and died on its first take, or at --check-config. Now it is refused.
+TEST(FuzzRegressions, NonUtf8ConfigValueIsRefused) {
+    const std::string text = easecam::test::slurp((kRoot / "regressions/config_file/non-utf8-camera-id.conf").string());
+    auto c = easecam::firmware::parse_config(text, "x.conf");
+    CHECK_FALSE(c.ok());
+    STRCMP_CONTAINS("x.conf:3: camera.id must be UTF-8 text without control characters", c.error().message.c_str());
+    auto ok = easecam::firmware::parse_config("[store]\npath = /var/lib/easecam/prises-de-vue-\xc3\xa9t\xc3\xa9\n", "y.conf");
+    CHECK_TRUE(ok.ok());  // UTF-8 is fine
+    CHECK_EQUAL(std::string("/var/lib/easecam/prises-de-vue-\xc3\xa9t\xc3\xa9"), ok->store.path);
 }
