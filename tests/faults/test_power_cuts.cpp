@@ -339,3 +339,82 @@ TEST(PowerCuts, RandomKillsOfTheRealDaemon) {
               "after the last; nothing lost")
                  .c_str());
 }
+
+// SIGKILL keeps what the kernel already has; a real power cut also loses what was not yet on
+// the disk. So the order of the session's durable-write steps is checked too: every file is
+// fsynced after its last write and before the rename that commits it, a take's folder is
+// fsynced after its files were created and before it is renamed into takes/, and every rename
+// is followed by an fsync of its folder before anything else is committed.
+TEST(PowerCuts, EveryCommitIsPrecededByTheFsyncsItNeeds) {
+    const std::string y4m = *dir / "g.y4m";
+    CHECK_EQUAL(128, write_gestures(y4m, 64, 48, 4));
+    test::spit(*dir / "session.btn", kSessionScript);
+    const std::string root = *dir / "store";
+    std::vector<Step> steps;
+    {
+        ScopedInjector trace([&](io_fault::Op op, const char* path) {
+            steps.push_back({op, path, 0});
+            return 0;
+        });
+        const DaemonRun r = run_daemon(sim_config(y4m, *dir / "session.btn", root));
+        CHECK_EQUAL_TEXT(0, r.exit_code, r.log.c_str());
+    }
+    using Op = io_fault::Op;
+    const auto parent = [](const std::string& p) { return p.substr(0, p.find_last_of('/')); };
+    std::map<std::string, std::size_t> last_write, last_sync, last_create_in, last_dir_sync;
+    std::string failures;
+    int renames = 0, files_checked = 0;
+    for (std::size_t i = 0; i < steps.size(); ++i) {
+        const Step& s = steps[i];
+        switch (s.op) {
+            case Op::kCreate: last_create_in[parent(s.path)] = i; [[fallthrough]];
+            case Op::kWrite: last_write[s.path] = i; break;
+            case Op::kSync: last_sync[s.path] = i; break;
+            case Op::kSyncDir: last_dir_sync[s.path] = i; break;
+            case Op::kMkdir: last_create_in[parent(s.path)] = i; break;
+            case Op::kRename: {
+                ++renames;
+                // What is being committed: a folder (a take) or one file (next-id, MANIFEST, NAME.new).
+                const bool take = ends_with(parent(s.path), "/takes") && !contains(s.path, "/MANIFEST");
+                std::vector<std::string> sources;
+                std::string from_dir;
+                if (take) {
+                    from_dir = root + "/tmp/" + s.path.substr(s.path.find_last_of('/') + 1) + ".partial";
+                    for (const auto& [path, at] : last_write)
+                        if (path.rfind(from_dir + "/", 0) == 0) sources.push_back(path);
+                } else {
+                    from_dir = parent(s.path);
+                    for (const std::string& src : {s.path + ".tmp", s.path + ".new"})
+                        if (last_write.count(src)) sources.push_back(src);
+                }
+                for (const std::string& src : sources) {
+                    ++files_checked;
+                    if (!last_sync.count(src) || last_sync[src] < last_write[src])
+                        failures += "rename to " + s.path + ": " + src + " not fsynced after its last write\n";
+                }
+                // A folder renamed into place carries its entries: they must be on the disk first.
+                // (A file renamed over another needs only its data; the folder fsync below
+                // makes the new name durable.)
+                if (take && last_create_in.count(from_dir) &&
+                    (!last_dir_sync.count(from_dir) || last_dir_sync[from_dir] < last_create_in[from_dir]))
+                    failures += "rename to " + s.path + ": " + from_dir + " not fsynced after files were created in it\n";
+                // The rename itself is durable once its folder is fsynced, before anything else is committed.
+                bool synced = false;
+                for (std::size_t j = i + 1; j < steps.size() && !synced; ++j) {
+                    if (steps[j].op == Op::kSyncDir && steps[j].path == parent(s.path)) synced = true;
+                    else if (steps[j].op == Op::kRename) break;
+                }
+                if (!synced) failures += "rename to " + s.path + ": its folder is not fsynced before the next commit\n";
+                break;
+            }
+            case Op::kRemove: break;
+        }
+    }
+    CHECK_TRUE_TEXT(failures.empty(), failures.c_str());
+    CHECK(renames >= 10);
+    UT_PRINT(("durability order: " + std::to_string(steps.size()) + " steps, " + std::to_string(renames) +
+              " commits (renames), " + std::to_string(files_checked) +
+              " files each fsynced after its last write and before its commit, each take folder fsynced "
+              "before its rename, each rename's folder fsynced after it")
+                 .c_str());
+}
