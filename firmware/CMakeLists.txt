@@ -6,11 +6,14 @@ find_package(nlohmann_json REQUIRED)
 find_package(Threads REQUIRED)
 pkg_check_modules(INIH REQUIRED IMPORTED_TARGET inih)
 
+# The serial protocol's device side (issue 4): firmware/link_server.cmake, easecam_link_server.
+include(${CMAKE_CURRENT_SOURCE_DIR}/link_server.cmake)
+
 file(GLOB EASECAM_FIRMWARE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 list(REMOVE_ITEM EASECAM_FIRMWARE_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/src/main.cpp)
 add_library(easecam_firmware STATIC ${EASECAM_FIRMWARE_SOURCES})
 target_include_directories(easecam_firmware PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_link_libraries(easecam_firmware PUBLIC easecam_hal easecam_common easecam_algo nlohmann_json::nlohmann_json
+target_link_libraries(easecam_firmware PUBLIC easecam_hal easecam_common easecam_algo easecam_link_server nlohmann_json::nlohmann_json
                       Threads::Threads PRIVATE PkgConfig::INIH)
 easecam_target_warnings(easecam_firmware)
 

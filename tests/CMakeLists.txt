@@ -4,16 +4,39 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(CPPUTEST REQUIRED IMPORTED_TARGET cpputest)
 find_package(Eigen3 REQUIRED NO_MODULE)
 
+# EASECAM_TEST_LAUNCHER: the prefix a test puts before a built program it runs through a shell
+# (std::system, popen): empty natively, "qemu-aarch64 -L / " in the aarch64 cross-build, where
+# the kernel cannot exec an aarch64 binary by itself (no binfmt_misc in CI).
+# EASECAM_TEST_TIME_SCALE: what a test that races a deadline or a kill against real work
+# multiplies its wall-clock windows by: 1 natively, 10 under qemu-user (measured ~9x slower).
+set(EASECAM_TEST_LAUNCHER "")
+set(EASECAM_TEST_TIME_SCALE 1)
+if(CMAKE_CROSSCOMPILING AND CMAKE_CROSSCOMPILING_EMULATOR)
+  list(JOIN CMAKE_CROSSCOMPILING_EMULATOR " " EASECAM_TEST_LAUNCHER)
+  string(APPEND EASECAM_TEST_LAUNCHER " ")
+  set(EASECAM_TEST_TIME_SCALE 10)
+endif()
+
 # easecam_add_test(NAME SOURCES... LIBS... [LABELS...] [DATA_DIR])
 #   One CppUTest executable registered as one ctest test named NAME.
 function(easecam_add_test name)
   cmake_parse_arguments(T "" "" "SOURCES;LIBS;LABELS" ${ARGN})
+  # A build without some part (e.g. the aarch64 preset builds no host tool) leaves out the
+  # tests that need it, and says so.
+  foreach(lib IN LISTS T_LIBS)
+    if(lib MATCHES "^easecam_" AND NOT TARGET ${lib})
+      message(STATUS "easecam: test ${name} not built: ${lib} is not part of this build")
+      return()
+    endif()
+  endforeach()
   add_executable(${name} ${T_SOURCES} ${CMAKE_CURRENT_SOURCE_DIR}/support/test_main.cpp)
   target_link_libraries(${name} PRIVATE ${T_LIBS} PkgConfig::CPPUTEST)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_definitions(${name} PRIVATE
     EASECAM_SHARED_DATA="${CMAKE_SOURCE_DIR}/../shared/data"
-    EASECAM_BUILD_DIR="${CMAKE_BINARY_DIR}")
+    EASECAM_BUILD_DIR="${CMAKE_BINARY_DIR}"
+    EASECAM_TEST_LAUNCHER="${EASECAM_TEST_LAUNCHER}"
+    EASECAM_TEST_TIME_SCALE=${EASECAM_TEST_TIME_SCALE})
   easecam_target_warnings(${name})
   add_test(NAME ${name} COMMAND ${name} -c)
   if(T_LABELS)
@@ -29,8 +52,19 @@ target_link_libraries(easecam_test_support PUBLIC easecam_algo easecam_common)
 easecam_target_warnings(easecam_test_support)
 
 easecam_add_test(algo_unit_tests
-  SOURCES unit/test_fixed_point.cpp unit/test_config.cpp
-  LIBS easecam_algo easecam_test_support
+  SOURCES unit/test_fixed_point.cpp unit/test_config.cpp algo/test_solver_reference.cpp algo/test_timing.cpp
+  LIBS easecam_algo easecam_test_support Eigen3::Eigen
+  LABELS unit algo)
+
+easecam_add_test(algo_accuracy_tests
+  SOURCES algo/test_speed_accuracy.cpp
+  LIBS easecam_algo easecam_common easecam_test_support
+  LABELS accuracy algo)
+
+# Counts every malloc/operator new from engine set-up to teardown (algo/test_no_heap.cpp).
+easecam_add_test(algo_heap_tests
+  SOURCES algo/test_no_heap.cpp
+  LIBS easecam_algo easecam_common easecam_test_support
   LABELS unit algo)
 
 # easecam_synth: renders a synthetic gesture to Y4M + truth JSON (tests/tools/).
@@ -49,6 +83,63 @@ easecam_add_test(support_unit_tests
 target_compile_definitions(support_unit_tests PRIVATE EASECAM_SYNTH_TOOL="$<TARGET_FILE:easecam_synth>")
 add_dependencies(support_unit_tests easecam_synth)
 
+# --- firmware helper: take store, hal backends, easecamd (issue 3) ---
+easecam_add_test(store_tests
+  SOURCES firmware/test_take_store.cpp
+  LIBS easecam_common easecam_test_support
+  LABELS unit)
+easecam_add_test(hal_tests
+  SOURCES hal/test_v4l2.cpp hal/test_gpio.cpp hal/test_sim_backends.cpp hal/test_libcamera.cpp
+  LIBS easecam_hal easecam_common easecam_test_support
+  LABELS unit)
+easecam_add_test(firmware_tests
+  SOURCES firmware/test_config.cpp firmware/test_take_machine.cpp firmware/test_frame_path.cpp
+  LIBS easecam_firmware easecam_test_support
+  LABELS unit)
+target_compile_definitions(firmware_tests PRIVATE EASECAM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+
+# Protocol (issue 4): the shared codec against tests/protocol/vectors.txt.
+add_library(easecam_protocol_samples STATIC protocol/samples.cpp)
+target_include_directories(easecam_protocol_samples PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(easecam_protocol_samples PUBLIC easecam_common)
+target_compile_definitions(easecam_protocol_samples PRIVATE EASECAM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+easecam_target_warnings(easecam_protocol_samples)
+add_executable(easecam_protocol_vectors protocol/print_vectors.cpp)
+target_link_libraries(easecam_protocol_vectors PRIVATE easecam_protocol_samples)
+easecam_target_warnings(easecam_protocol_vectors)
+easecam_add_test(protocol_unit_tests
+  SOURCES protocol/test_codec.cpp protocol/test_messages.cpp
+  LIBS easecam_protocol_samples easecam_common
+  LABELS unit protocol)
+target_compile_definitions(protocol_unit_tests PRIVATE EASECAM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+include(${CMAKE_SOURCE_DIR}/firmware/link_server.cmake)
+easecam_add_test(protocol_device_tests
+  SOURCES protocol/test_link_server.cpp protocol/fake_device.cpp
+  LIBS easecam_link_server easecam_protocol_samples easecam_common
+  LABELS unit protocol)
+easecam_add_test(protocol_host_tests
+  SOURCES protocol/test_host_link.cpp protocol/fake_device.cpp protocol/memory_link.cpp protocol/byte_faults.cpp
+          protocol/take_fixture.cpp
+  LIBS easecam_host easecam_link_server easecam_protocol_samples easecam_test_support easecam_common
+  LABELS unit protocol)
+add_executable(easecam_fault_relay protocol/fault_relay.cpp protocol/byte_faults.cpp)
+target_include_directories(easecam_fault_relay PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(easecam_fault_relay PRIVATE easecam_hal easecam_common CLI11::CLI11)
+easecam_target_warnings(easecam_fault_relay)
+# The real easecamd and easecam over pseudo-terminals, directly and through the fault relay.
+if(TARGET easecam)  # not in the aarch64 build (no host tool)
+easecam_add_test(protocol_sim_tests
+  SOURCES protocol/test_link_sim.cpp protocol/process.cpp
+  LIBS easecam_test_support easecam_common nlohmann_json::nlohmann_json
+  LABELS sim protocol)
+target_compile_definitions(protocol_sim_tests PRIVATE
+  EASECAM_HOST_TOOL="$<TARGET_FILE:easecam>" EASECAM_DAEMON="$<TARGET_FILE:easecamd>"
+  EASECAM_RELAY_TOOL="$<TARGET_FILE:easecam_fault_relay>" EASECAM_SYNTH_TOOL="$<TARGET_FILE:easecam_synth>")
+add_dependencies(protocol_sim_tests easecam easecamd easecam_fault_relay easecam_synth)
+endif()
+
+# The host tool's tests; the aarch64 cross-build (preset aarch64) builds no host tool.
+if(TARGET easecam_host)
 easecam_add_test(host_curve_tests
   SOURCES host/test_curve.cpp
   LIBS easecam_host
@@ -76,20 +167,7 @@ easecam_add_test(export_reader_tests
   LIBS easecam_host
   LABELS interop host)
 target_compile_definitions(export_reader_tests PRIVATE EASECAM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-# --- firmware helper: take store, hal backends, easecamd (issue 3) ---
-easecam_add_test(store_tests
-  SOURCES firmware/test_take_store.cpp
-  LIBS easecam_common easecam_test_support
-  LABELS unit)
-easecam_add_test(hal_tests
-  SOURCES hal/test_v4l2.cpp hal/test_gpio.cpp hal/test_sim_backends.cpp hal/test_libcamera.cpp
-  LIBS easecam_hal easecam_common easecam_test_support
-  LABELS unit)
-easecam_add_test(firmware_tests
-  SOURCES firmware/test_config.cpp firmware/test_take_machine.cpp firmware/test_frame_path.cpp
-  LIBS easecam_firmware easecam_test_support
-  LABELS unit)
-target_compile_definitions(firmware_tests PRIVATE EASECAM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+endif()  # TARGET easecam_host
 if(TARGET easecam)
   easecam_add_test(sim_tests
     SOURCES sim/test_sim_e2e.cpp
@@ -101,6 +179,7 @@ endif()
 # --- hardening (issue 7): fuzz regressions, faults, soak ---
 # The fuzz targets of tests/fuzz/ replayed over their seed corpora and every past finding
 # (tests/fuzz/regressions/<target>/), here with GCC and, in the asan preset, its sanitizers.
+if(TARGET easecam_host)  # the aarch64 cross-build has no host tool
 find_package(ZLIB REQUIRED)
 file(GLOB EASECAM_FUZZ_TARGET_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/fuzz_*.cpp)
 easecam_add_test(fuzz_regression_tests
@@ -108,9 +187,12 @@ easecam_add_test(fuzz_regression_tests
   LIBS easecam_host easecam_firmware easecam_hal easecam_common easecam_test_support ZLIB::ZLIB
   LABELS fuzz)
 target_compile_definitions(fuzz_regression_tests PRIVATE EASECAM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endif()
 
 # Fault tests (label faults): power cuts, full and failing storage, camera and button trouble, bad
 # configuration. Slow: the default test preset leaves them out; `ctest --preset faults` runs them.
+# Native only: under qemu-user they would take an hour.
+if(TARGET easecamd AND NOT CMAKE_CROSSCOMPILING)
 add_library(easecam_fault_support STATIC faults/fault_support.cpp)
 target_link_libraries(easecam_fault_support PUBLIC easecam_firmware easecam_test_support)
 target_include_directories(easecam_fault_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
@@ -135,3 +217,16 @@ easecam_add_test(soak_tests
   SOURCES soak/test_soak.cpp
   LIBS easecam_fault_support
   LABELS soak)
+endif()
+
+# The kernel-in-the-loop tier (tests/kernel/run-kil.sh): Debian's stock kernel under
+# qemu-system-x86_64 runs the gadget script, easecamd (vivid camera, CP2112 button) and easecam.
+# Label kernel, kept out of the default test preset: `ctest --preset kernel`.
+if(TARGET easecamd AND TARGET easecam AND NOT CMAKE_CROSSCOMPILING AND NOT EASECAM_SANITIZE)
+  add_test(NAME kernel_in_the_loop
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/kernel/run-kil.sh --build ${CMAKE_BINARY_DIR})
+  set_tests_properties(kernel_in_the_loop PROPERTIES LABELS kernel TIMEOUT 900 RUN_SERIAL TRUE)
+endif()
+
+# --- bench helper: easecam_bench and the evaluation (issues 2, 8) ---
+include(${CMAKE_CURRENT_SOURCE_DIR}/eval/eval.cmake)

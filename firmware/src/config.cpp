@@ -290,9 +290,17 @@ const Entry kEntries[] = {
      }},
     {"analysis.illumination",
      [](Config& c, std::string_view v) -> Status {
+         // algo's models (easecam extract --illumination); a boolean as in older files
          constexpr std::pair<const char*, algo::Illumination> kModels[] = {
-             {"none", algo::Illumination::kNone}, {"uniform", algo::Illumination::kUniform},
-             {"affine", algo::Illumination::kAffine}};
+             {"affine", algo::Illumination::kAffine}, {"uniform", algo::Illumination::kUniform},
+             {"none", algo::Illumination::kNone}};
+         if (v != "affine" && v != "uniform" && v != "none") {
+             bool on = true;
+             if (boolean(v, on)) {
+                 c.analysis.engine.flow.illumination = on ? algo::Illumination::kAffine : algo::Illumination::kNone;
+                 return {};
+             }
+         }
          return one_of(v, kModels, c.analysis.engine.flow.illumination);
      },
      [](const Config& c) {
