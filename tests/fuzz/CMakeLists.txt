@@ -7,7 +7,8 @@ add_library(easecam_fuzz_targets STATIC ${EASECAM_FUZZ_TARGET_SOURCES})
 target_link_libraries(easecam_fuzz_targets PUBLIC easecam_host easecam_firmware easecam_hal easecam_common ZLIB::ZLIB)
 easecam_target_warnings(easecam_fuzz_targets)
 
-set(EASECAM_FUZZ_TARGETS y4m_reader take_analysis take_manifest config_file button_script host_take)
+set(EASECAM_FUZZ_TARGETS y4m_reader take_analysis take_manifest config_file button_script host_take
+                         link_frames device_requests host_responses)
 foreach(t ${EASECAM_FUZZ_TARGETS})
   add_executable(fuzz_${t} libfuzzer_main.cpp)
   target_compile_definitions(fuzz_${t} PRIVATE EASECAM_FUZZ_ENTRY=${t})

@@ -26,6 +26,11 @@ int host_take(const uint8_t* data, std::size_t size);
 int config_file(const uint8_t* data, std::size_t size);
 // The simulation's button script (placed on a timeline and played out) and FIFO commands.
 int button_script(const uint8_t* data, std::size_t size);
+// The serial protocol (fuzz_protocol.cpp): the frame receiver fed any byte stream, easecamd's
+// link handler fed requests, and the host's client and `pull` fed any answers.
+int link_frames(const uint8_t* data, std::size_t size);
+int device_requests(const uint8_t* data, std::size_t size);
+int host_responses(const uint8_t* data, std::size_t size);
 
 struct Target {
     std::string_view name;  // the folder under tests/fuzz/corpus/ and tests/fuzz/regressions/
@@ -34,6 +39,7 @@ struct Target {
 inline constexpr Target kTargets[] = {
     {"y4m_reader", y4m_reader},       {"take_analysis", take_analysis}, {"take_manifest", take_manifest},
     {"config_file", config_file},     {"button_script", button_script}, {"host_take", host_take},
+    {"link_frames", link_frames},     {"device_requests", device_requests}, {"host_responses", host_responses},
 };
 
 }  // namespace easecam::fuzz
