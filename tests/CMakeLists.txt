@@ -211,11 +211,11 @@ target_compile_definitions(fault_tests PRIVATE EASECAMD="$<TARGET_FILE:easecamd>
 add_dependencies(power_cut_tests easecamd)
 add_dependencies(fault_tests easecamd)
 
-# Soak (label soak): >= 1000 takes in one accelerated run, with pulls and deletes; memory,
-# descriptors and time per take must stay flat. `ctest --preset soak`.
+# Soak (label soak): >= 1000 takes in one accelerated run, with pulls and deletes over the
+# protocol; memory, descriptors and CPU time per take must stay flat. `ctest --preset soak`.
 easecam_add_test(soak_tests
-  SOURCES soak/test_soak.cpp
-  LIBS easecam_fault_support
+  SOURCES soak/test_soak.cpp protocol/memory_link.cpp protocol/byte_faults.cpp
+  LIBS easecam_fault_support easecam_host easecam_link_server
   LABELS soak)
 endif()
 
