@@ -210,6 +210,11 @@ target_compile_definitions(power_cut_tests PRIVATE EASECAMD="$<TARGET_FILE:easec
 target_compile_definitions(fault_tests PRIVATE EASECAMD="$<TARGET_FILE:easecamd>")
 add_dependencies(power_cut_tests easecamd)
 add_dependencies(fault_tests easecamd)
+# Link trouble against the in-process daemon while it records (needs the host tool's client).
+easecam_add_test(link_fault_tests
+  SOURCES faults/test_link_faults.cpp
+  LIBS easecam_fault_support easecam_host
+  LABELS faults)
 
 # Soak (label soak): >= 1000 takes in one accelerated run, with pulls and deletes over the
 # protocol; memory, descriptors and CPU time per take must stay flat. `ctest --preset soak`.

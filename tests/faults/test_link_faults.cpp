@@ -1,0 +1,373 @@
+// Link trouble against the real daemon while it records (issue 7): easecamd (in-process, on a
+// thread, the fast simulation paced to about 30 frames a second, a scripted button recording
+// three takes) serves its
+// pseudo-terminal link while a host floods it with garbage, sends oversized, unknown, reply-typed
+// and out-of-order frames, disconnects in the middle of a pull, and talks to it from two
+// programs at once. The device must answer errors, keep recording, and lose nothing: its takes
+// equal, byte for byte, those of the same session run without a link.
+// Not repeated here (tests/protocol covers them): codec damage per byte, bad payloads against the
+// sample device, repeats, a cut line through the fault relay with the real programs.
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <map>
+#include <memory>
+#include <random>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "easecam/common/protocol/crc32.h"
+#include "easecam/common/protocol/frame.h"
+#include "easecam/common/protocol/messages.h"
+#include "faults/fault_support.h"
+#include "link_client.h"
+#include "serial_port.h"
+#include "support/scratch_dir.h"
+#include "take_library.h"
+
+#include <CppUTest/TestHarness.h>
+#include <CppUTest/MemoryLeakWarningPlugin.h>
+
+using namespace easecam;
+using namespace easecam::faults;
+namespace proto = easecam::protocol;
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+// Three takes in 1024 frames (34 s paced, unless the host is done sooner): f4-f60, f80-f150,
+// f170-f240, then idle.
+constexpr const char* kThreeTakes =
+    "f4 press\nf5 release\nf60 press\nf61 release\n"
+    "f80 press\nf81 release\nf150 press\nf151 release\n"
+    "f170 press\nf171 release\nf240 press\nf241 release\n";
+
+host::ClientOptions client_options() {
+    host::ClientOptions o;
+    o.timeout_ms = 300;
+    o.slow_timeout_ms = 2000;
+    o.retries = 8;
+    return o;
+}
+
+std::unique_ptr<host::ByteLink> open_link(const std::string& path) {
+    auto l = host::open_serial(path);
+    CHECK_TRUE_TEXT(l.ok(), l.ok() ? "" : l.error().message.c_str());
+    return std::move(l.value());
+}
+
+std::vector<uint8_t> frame(uint8_t type, uint16_t id, std::span<const uint8_t> payload) {
+    std::vector<uint8_t> wire(proto::kMaxWireBytes);
+    wire.resize(proto::encode_frame(type, id, payload, wire));
+    return wire;
+}
+
+template <class M>
+std::vector<uint8_t> request(const M& m, uint16_t id) {
+    std::array<uint8_t, proto::kMaxPayloadBytes> p;
+    proto::WireWriter w(p);
+    proto::encode(w, m);
+    return frame(proto::type_code(proto::MessageType<M>::value), id, w.written());
+}
+
+// Reads frames until `want` replies came or `timeout_ms` passed; LIVE notifications are skipped.
+struct Reply {
+    uint8_t type;
+    uint16_t id;
+    std::vector<uint8_t> payload;
+};
+std::vector<Reply> read_replies(host::ByteLink& link, std::size_t want, int timeout_ms) {
+    std::vector<Reply> got;
+    proto::FrameReceiver rx;
+    std::array<uint8_t, 4096> buf;
+    const auto end = Clock::now() + std::chrono::milliseconds(timeout_ms);
+    while (got.size() < want && Clock::now() < end) {
+        auto n = link.read(buf, 50);
+        if (!n) break;
+        rx.feed(
+            std::span<const uint8_t>(buf.data(), *n),
+            [&](const proto::Frame& f) {
+                if (f.type != proto::type_code(proto::MsgType::kLive))
+                    got.push_back({f.type, f.request_id, {f.payload.begin(), f.payload.end()}});
+            },
+            [](proto::FrameError) {});
+    }
+    return got;
+}
+
+proto::ErrorCode error_of(const Reply& r) {
+    proto::ErrorReply e;
+    return proto::decode(r.payload, e) ? e.code : proto::ErrorCode::kOk;
+}
+
+// A link that is cut (as a cable pulled) after a set number of bytes were read from it.
+class CutAfter final : public host::ByteLink {
+public:
+    CutAfter(host::ByteLink& inner, uint64_t bytes) : inner_(inner), left_(bytes) {}
+    Expected<std::size_t> read(std::span<uint8_t> buf, int timeout_ms) override {
+        if (left_ == 0) return make_error("lost the link on " + inner_.name() + ": cut by the test");
+        auto n = inner_.read(buf.first(std::min<uint64_t>(buf.size(), left_)), timeout_ms);
+        if (n) left_ -= *n;
+        return n;
+    }
+    Status write(std::span<const uint8_t> b) override {
+        if (left_ == 0) return make_error("cut by the test");
+        return inner_.write(b);
+    }
+    void discard_input() override { inner_.discard_input(); }
+    const std::string& name() const override { return inner_.name(); }
+    const char* backend() const override { return inner_.backend(); }
+
+private:
+    host::ByteLink& inner_;
+    uint64_t left_;
+};
+
+// Paces the fast simulation to about the camera's rate, so that the host has time to act while
+// a take records. (camera.realtime would pace it too, but then the button's edges come by the
+// wall clock and a loaded machine moves them against the frames: not the same takes twice.)
+// Once the host is done, `hurry` lets the rest of the session run at full speed.
+class Pacer final : public firmware::FrameProbe {
+public:
+    std::atomic<bool> hurry{false};
+    void before_frame() override {}
+    void after_frame(firmware::State, firmware::State, int32_t) override {
+        if (!hurry) std::this_thread::sleep_for(std::chrono::milliseconds(30));
+    }
+};
+
+bool wait_until(const std::function<bool()>& done, int timeout_ms) {
+    const auto end = Clock::now() + std::chrono::milliseconds(timeout_ms);
+    while (Clock::now() < end) {
+        if (done()) return true;
+        std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+    return false;
+}
+
+// CppUTest's leak detector is not thread-safe, and four threads allocate here: it is off in this
+// program (its own executable), from before the first test to the end.
+const bool kLeakDetectorOff = (MemoryLeakWarningPlugin::turnOffNewDeleteOverloads(), true);
+
+}  // namespace
+
+// The daemon's thread and what it uses live here, so that a failed check (which leaves the test
+// body at once) still ends the session and joins the thread before they go away.
+TEST_GROUP(LinkFaults) {
+    std::unique_ptr<test::ScratchDir> dir;
+    Pacer pacer;
+    firmware::Config cfg;
+    firmware::RunOptions options;
+    DaemonRun run;
+    std::atomic<bool> daemon_done{false};
+    std::thread daemon;
+    void setup() override { dir = std::make_unique<test::ScratchDir>("easecam-linkfaults"); }
+    void start_daemon() {
+        options.sim = true;
+        options.probe = &pacer;
+        daemon = std::thread([this] {
+            run = run_daemon(cfg, options);
+            daemon_done = true;
+        });
+    }
+    void end_daemon() {
+        pacer.hurry = true;
+        if (daemon.joinable()) daemon.join();
+    }
+    void teardown() override {
+        end_daemon();
+        dir.reset();
+    }
+};
+
+TEST(LinkFaults, GarbageOversizeDisorderCutsAndTwoHostsWhileRecording) {
+    const std::string y4m = *dir / "g.y4m";
+    CHECK_EQUAL(1024, write_gestures(y4m, 32, 24, 32));
+    test::spit(*dir / "takes.btn", kThreeTakes);
+
+    // The same session without a link, as fast as it goes: what must be stored.
+    const std::string ref_store = *dir / "reference";
+    const DaemonRun ref = run_daemon(sim_config(y4m, *dir / "takes.btn", ref_store));
+    CHECK_EQUAL_TEXT(0, ref.exit_code, ref.log.c_str());
+    const StoreCheck expected = check_store(ref_store);
+    CHECK_EQUAL(3u, expected.ids.size());
+
+    const std::string store_dir = *dir / "store", pty = *dir / "easecam.pty";
+    cfg = sim_config(y4m, *dir / "takes.btn", store_dir, {{"link.backend", "pty"}, {"link.symlink", pty}});
+    start_daemon();
+    CHECK_TRUE_TEXT(wait_until([&] { return ::access(pty.c_str(), F_OK) == 0; }, 5000), "easecamd made no link");
+
+    std::string report;
+    auto link = open_link(pty);
+    host::Client client(*link, client_options());
+    CHECK(client.hello().ok());
+    CHECK_TRUE_TEXT(wait_until([&] { auto i = client.info(); return i && i->state == proto::DeviceState::kRecording; }, 3000),
+                    "the first take did not start");
+    const uint32_t bad_before = client.info()->link_frames_bad;
+
+    // 1. A flood of garbage: 256 KB of random bytes, zeros included (each one a frame boundary).
+    std::mt19937 rng(7);
+    std::vector<uint8_t> garbage(4096);
+    for (int chunk = 0; chunk < 64; ++chunk) {
+        for (auto& b : garbage) b = static_cast<uint8_t>(rng() % 8 == 0 ? 0 : rng());
+        CHECK(link->write(garbage).ok());
+    }
+    // 2. Oversized frames: 10 KB without a delimiter, three times; and a well-formed body of
+    //    5000 bytes (right CRC, COBS-encoded), over the 4096-byte limit.
+    std::vector<uint8_t> long_run(10000, 0x5a);
+    for (int i = 0; i < 3; ++i) {
+        long_run.back() = 0;
+        CHECK(link->write(long_run).ok());
+        long_run.back() = 0x5a;
+    }
+    std::vector<uint8_t> body(5000, 0x11);
+    body[0] = proto::type_code(proto::MsgType::kGetInfo);
+    const uint32_t crc = proto::crc32(std::span<const uint8_t>(body.data(), body.size() - 4));
+    std::memcpy(body.data() + body.size() - 4, &crc, 4);
+    std::vector<uint8_t> big(proto::cobs_max_encoded(body.size()) + 2, 0);
+    const std::size_t enc = proto::cobs_encode(body, std::span(big).subspan(1));
+    big.resize(enc + 2);
+    big.back() = 0;
+    CHECK(link->write(big).ok());
+    auto after_flood = client.info();
+    CHECK_TRUE_TEXT(after_flood.ok(), after_flood.ok() ? "" : after_flood.error().message.c_str());
+    CHECK(after_flood->state == proto::DeviceState::kRecording);  // it kept recording
+    const uint32_t bad_frames = after_flood->link_frames_bad - bad_before;
+    CHECK(bad_frames >= 4);
+    report += "garbage 256 KB + 4 oversized frames: " + std::to_string(bad_frames) +
+              " damaged frames counted, none answered, INFO answered, still recording; ";
+
+    // 3. Out of order and unexpected: requests with falling ids sent at once, a reply type, an
+    //    unknown type, a take that does not exist, RECORD start while recording, one id twice.
+    link->discard_input();
+    std::vector<uint8_t> burst;
+    const auto add = [&](const std::vector<uint8_t>& f) { burst.insert(burst.end(), f.begin(), f.end()); };
+    add(request(proto::GetInfo{}, 950));
+    add(request(proto::ListTakes{}, 948));
+    add(request(proto::GetTake{999999}, 949));
+    add(frame(proto::type_code(proto::MsgType::kTakeList), 946, {}));  // a reply, from the host: ignored
+    add(frame(0x42, 945, {}));                                           // no such type
+    add(request(proto::Record{proto::RecordAction::kStart}, 944));
+    add(request(proto::GetInfo{}, 943));
+    add(request(proto::GetInfo{}, 943));  // the same request again: answered again, the same
+    CHECK(link->write(burst).ok());
+    const auto replies = read_replies(*link, 8, 1500);
+    std::map<uint16_t, std::vector<Reply>> by_id;
+    for (const Reply& r : replies) by_id[r.id].push_back(r);
+    const uint8_t kErr = proto::type_code(proto::MsgType::kError);
+    CHECK_EQUAL(7u, replies.size());
+    CHECK_EQUAL(proto::type_code(proto::MsgType::kInfo), by_id[950].at(0).type);
+    CHECK_EQUAL(proto::type_code(proto::MsgType::kTakeList), by_id[948].at(0).type);
+    CHECK_EQUAL(kErr, by_id[949].at(0).type);
+    CHECK(error_of(by_id[949].at(0)) == proto::ErrorCode::kNotFound);
+    CHECK_EQUAL(0u, by_id[946].size());  // never answered: no reply loops between two devices
+    CHECK_EQUAL(kErr, by_id[945].at(0).type);
+    CHECK(error_of(by_id[945].at(0)) == proto::ErrorCode::kUnknownType);
+    CHECK_EQUAL(kErr, by_id[944].at(0).type);
+    CHECK(error_of(by_id[944].at(0)) == proto::ErrorCode::kInvalidState);
+    CHECK_EQUAL(2u, by_id[943].size());
+    CHECK(by_id[943][0].payload.size() == by_id[943][1].payload.size());
+    report += "8 frames out of order (falling ids, a reply type, an unknown type, a missing take, RECORD "
+              "while recording, a repeat): 7 answers by id (4 errors, the repeat answered twice alike), the reply "
+              "type ignored; ";
+
+    // 4. A host that disconnects mid-pull: the line is cut after 3 KB of the first take's
+    //    frames, the port closed; a new connection pulls it whole, byte for byte.
+    CHECK_TRUE_TEXT(wait_until([&] { auto i = client.info(); return i && i->take_count >= 1; }, 6000),
+                    "the first take was not stored");
+    const std::string library = *dir / "library";
+    {
+        auto lib = host::TakeLibrary::open(library);
+        CHECK(lib.ok());
+        auto cut_port = open_link(pty);
+        CutAfter cut(*cut_port, 3000);
+        host::Client c(cut, client_options());
+        host::PullOptions o;
+        o.frames = true;
+        o.include_rejected = true;
+        auto r = lib->pull(c, o);
+        CHECK_FALSE(r.ok());
+        report += "pull cut after 3 KB: \"" + r.error().message + "\"; ";
+    }  // the port is closed here, mid-transfer
+    auto info_after_cut = client.info();
+    CHECK(info_after_cut.ok());
+    {
+        auto lib = host::TakeLibrary::open(library);
+        CHECK(lib.ok());
+        host::Client c(*link, client_options());
+        host::PullOptions o;
+        o.frames = true;
+        o.include_rejected = true;
+        o.ids = {1};
+        auto r = lib->pull(c, o);
+        CHECK_TRUE_TEXT(r.ok(), r.ok() ? "" : r.error().message.c_str());
+        CHECK_EQUAL(1u, r->pulled.size());
+    }
+    for (const char* f : {"MANIFEST", "analysis.json", "frames.y4m"})
+        CHECK_TRUE_TEXT(test::slurp(store_dir + "/takes/take-000001/" + f) == test::slurp(library + "/takes/take-000001/" + f), f);
+    report += "the next pull resumed and is byte-identical; ";
+
+    // 5. Two host programs at once on the same port: each reads take 1's analysis.json whole,
+    //    20 times. The bytes are shared between the readers as the kernel hands them out, so
+    //    requests fail or are retried; every answer that arrives must be right.
+    const std::string analysis = test::slurp(store_dir + "/takes/take-000001/analysis.json");
+    std::atomic<int> right{0}, wrong{0}, failed{0};
+    const auto host_program = [&](uint16_t first_id) {  // no CHECK in a thread: CppUTest's are not thread-safe
+        auto port = host::open_serial(pty);
+        if (!port) {
+            failed += 20;
+            return;
+        }
+        host::ClientOptions o = client_options();
+        o.first_request_id = first_id;
+        o.retries = 3;
+        o.slow_timeout_ms = 300;
+        host::Client c(**port, o);
+        for (int i = 0; i < 20; ++i) {
+            std::string got;
+            bool ok = true;
+            while (ok && got.size() < analysis.size()) {
+                auto chunk = c.read_file(1, "analysis.json", got.size(), 1024);
+                if (!chunk || chunk->data.empty()) ok = false;
+                else got.append(chunk->data.begin(), chunk->data.end());
+            }
+            if (!ok) ++failed;
+            else if (got == analysis) ++right;
+            else ++wrong;
+        }
+    };
+    std::thread a(host_program, 10000), b(host_program, 30000);
+    a.join();
+    b.join();
+    CHECK_EQUAL(0, wrong.load());
+    CHECK(right.load() > 0);
+    report += "two hosts at once, 40 whole-file reads: " + std::to_string(right.load()) + " right, " +
+              std::to_string(failed.load()) + " failed clearly, 0 wrong; ";
+    link->discard_input();
+    CHECK_FALSE_TEXT(daemon_done.load(), "the session ended before the test did: make it longer");
+    auto last = client.info();
+    CHECK_TRUE_TEXT(last.ok(), last.ok() ? "" : last.error().message.c_str());
+
+    // The session ends by itself; what it stored is what the session without a link stored.
+    pacer.hurry = true;
+    CHECK_TRUE_TEXT(wait_until([&] { return daemon_done.load(); }, 20000), "easecamd did not finish the session");
+    end_daemon();
+    CHECK_EQUAL_TEXT(0, run.exit_code, run.log.c_str());
+    const StoreCheck got = check_store(store_dir);
+    CHECK_TRUE_TEXT(got.ok(), got.problems.c_str());
+    CHECK_EQUAL(expected.ids.size(), got.ids.size());
+    for (store::TakeId id : expected.ids) {
+        const std::string name = "/takes/" + store::take_dir_name(id) + "/frames.y4m";
+        const std::string want = test::slurp(ref_store + name), have = test::slurp(store_dir + name);
+        CHECK_TRUE_TEXT(want == have, (name + ": " + std::to_string(have.size()) + " bytes, the session without a link " +
+                                       std::to_string(want.size()) + "\n" + run.log).c_str());
+    }
+    UT_PRINT(("link trouble while recording: " + report + "afterwards: " + std::to_string(got.ids.size()) +
+              " takes stored, each verified and its frames identical to the session without a link; nothing lost")
+                 .c_str());
+}
