@@ -188,6 +188,12 @@ easecam_add_test(fuzz_regression_tests
   LABELS fuzz)
 target_compile_definitions(fuzz_regression_tests PRIVATE EASECAM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endif()
+# The link's security points (issue 7) against easecamd's real link handler: fast, in the default suite.
+easecam_add_test(security_tests
+  SOURCES security/test_link_security.cpp fuzz/fuzz_device.cpp fuzz/fuzz_support.cpp protocol/fake_device.cpp
+          protocol/memory_link.cpp protocol/byte_faults.cpp
+  LIBS easecam_firmware easecam_host easecam_link_server easecam_protocol_samples easecam_common easecam_test_support
+  LABELS unit security)
 
 # Fault tests (label faults): power cuts, full and failing storage, camera and button trouble, bad
 # configuration. Slow: the default test preset leaves them out; `ctest --preset faults` runs them.

@@ -90,6 +90,11 @@ LocalCheck TakeLibrary::check(const TakeDetails& remote, bool want_frames) const
 
 Status TakeLibrary::fetch_file(Client& client, const TakeDetails& remote, const RemoteFile& file,
                                PullProgress& progress, const PullOptions& options, uint64_t& fetched) {
+    // The name comes from the device: it becomes a path only if it is a take file's name (no
+    // '/', no '..'), as the store allows (found by the link security tests).
+    if (!store::valid_file_name(file.name) || file.name == store::kManifestFile)
+        return make_error(take_name(remote.row.id()) + ": the device lists a file named '" + file.name +
+                          "', which is not a take file's name; nothing pulled");
     const std::string dir = partial_dir(remote.row.id());
     std::error_code ec;
     fs::create_directories(dir, ec);

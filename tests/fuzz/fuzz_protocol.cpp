@@ -29,6 +29,7 @@
 #include "easecam/common/protocol/frame.h"
 #include "easecam/common/protocol/messages.h"
 #include "easecam/common/take_store.h"
+#include "fuzz_device.h"
 #include "fuzz_support.h"
 #include "fuzz_targets.h"
 #include "link_client.h"
@@ -104,104 +105,6 @@ bool reply_decodes(uint8_t type, std::span<const uint8_t> p) {
 }
 
 // ---- the device -----------------------------------------------------------------------------
-
-// A take store with two small takes (one with frames), made again whenever a DELETE_TAKE
-// removed one, so that every input meets the same device.
-class FuzzDevice final : public firmware::DeviceControl, public hal::Link {
-public:
-    std::vector<uint8_t> sent;
-    firmware::DeviceStatus status_now;
-    bool refuse_record = false;
-
-    store::TakeStore& fresh_store() {
-        if (store_ && store_->list() && store_->list()->size() == 2) return *store_;
-        store_.reset();
-        const std::string root = scratch_dir() + "/device-store";
-        std::error_code ec;
-        fs::remove_all(root, ec);
-        auto s = store::TakeStore::open(root, {.min_free_bytes = 0});
-        if (!s) __builtin_trap();
-        store_ = std::make_unique<store::TakeStore>(std::move(s.value()));
-        add_take(true);
-        add_take(false);
-        return *store_;
-    }
-
-    // DeviceControl
-    const firmware::DeviceStatus& status() const override { return status_now; }
-    const firmware::Config& config() const override { return config_; }
-    store::TakeStore* store() override { return store_.get(); }
-    Status request_start() override { return record(firmware::State::kRecording); }
-    Status request_stop() override { return record(firmware::State::kIdle); }
-    int64_t now_ns() const override { return now_ns_ += 1000000; }
-
-    // hal::Link: the device's output, all of it accepted
-    std::string describe() const override { return "fuzz"; }
-    int fd() const override { return -1; }
-    Expected<std::size_t> read(std::span<uint8_t>) override { return std::size_t{0}; }
-    Expected<std::size_t> write(std::span<const uint8_t> bytes) override {
-        sent.insert(sent.end(), bytes.begin(), bytes.end());
-        return bytes.size();
-    }
-
-private:
-    Status record(firmware::State to) {
-        if (refuse_record) return make_error("refused (fuzz)");
-        status_now.state = to;
-        return {};
-    }
-    void add_take(bool frames) {
-        auto w = store_->begin_take(1 << 20);
-        if (!w) __builtin_trap();
-        constexpr int kW = 16, kH = 12, kFrames = 12;
-        media::Y4mInfo info;
-        info.width = kW;
-        info.height = kH;
-        info.fps_num = 30;
-        info.fps_den = 1;
-        info.chroma = media::Chroma::kMono;
-        if (frames) {
-            std::array<uint8_t, kW * kH> luma{};
-            if (!w->start_frames(info)) __builtin_trap();
-            for (int f = 0; f < kFrames; ++f) {
-                for (std::size_t i = 0; i < luma.size(); ++i) luma[i] = static_cast<uint8_t>(i * 7 + f);
-                if (!w->write_frame(luma)) __builtin_trap();
-            }
-            if (!w->finish_frames()) __builtin_trap();
-        }
-        auto a = std::make_unique<algo::TakeAnalysis>();
-        a->frames = kFrames;
-        for (int t = 2; t < kFrames - 2; ++t) {
-            a->speed_q8[std::size_t(t)] = 100 + 40 * t;
-            a->speed_valid[std::size_t(t)] = 1;
-            a->marker[std::size_t(t)] = {8 * algo::kOneQ8, 6 * algo::kOneQ8};
-        }
-        a->segment_found = true;
-        a->segment = {2, 9};
-        a->timing_count = 7;
-        for (int i = 0; i < 7; ++i) a->timing_q30[std::size_t(i)] = algo::kOneQ30 / 7;
-        algo::EngineConfig engine;
-        engine.width = kW;
-        engine.height = kH;
-        store::TakeMeta meta;
-        meta.id = w->id();
-        meta.time_utc = "2026-01-01T10:00:00.000Z";
-        meta.width = kW;
-        meta.height = kH;
-        meta.fps_num = 30;
-        meta.fps_den = 1;
-        meta.frames = kFrames;
-        meta.stop_reason = "button";
-        meta.camera = "fuzz";
-        meta.firmware = "fuzz";
-        auto doc = store::make_analysis_document(analysis_to_json(*a, engine, {30.0, kW, kH}), meta);
-        if (!w->write_file(store::kAnalysisFile, store::dump_document(doc)) || !w->commit()) __builtin_trap();
-    }
-
-    firmware::Config config_;
-    std::unique_ptr<store::TakeStore> store_;
-    mutable int64_t now_ns_ = 1000000000;
-};
 
 // The host's view of everything the device sent: frames only, each a reply that decodes.
 void check_device_output(const std::vector<uint8_t>& sent) {
@@ -340,7 +243,7 @@ int link_frames(const uint8_t* data, std::size_t size) {
 int device_requests(const uint8_t* data, std::size_t size) {
     static const bool quiet = (log::set_level(log::Level::kError), true);
     (void)quiet;
-    static FuzzDevice device;
+    static FakeDevice device;
     device.fresh_store();
     device.sent.clear();
     Pieces in(data, size);
