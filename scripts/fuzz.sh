@@ -26,7 +26,7 @@ done
 if [ "$build" -eq 1 ]; then
   scripts/install-deps.sh --with-fuzz
   cmake --preset fuzz >/dev/null
-  cmake --build --preset fuzz -j"$(nproc)"
+  cmake --build --preset fuzz -j"$(nproc)" --target easecam_fuzz
 fi
 bin=build-fuzz/tests/fuzz
 [ ${#targets[@]} -gt 0 ] || mapfile -t targets < build-fuzz/fuzz-targets.txt

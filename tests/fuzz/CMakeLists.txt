@@ -16,6 +16,9 @@ foreach(t ${EASECAM_FUZZ_TARGETS})
   target_link_options(fuzz_${t} PRIVATE -fsanitize=fuzzer)
   easecam_target_warnings(fuzz_${t})
 endforeach()
+# `easecam_fuzz`: the targets alone (scripts/fuzz.sh builds only these, not the programs).
+list(TRANSFORM EASECAM_FUZZ_TARGETS PREPEND fuzz_ OUTPUT_VARIABLE _fuzz_executables)
+add_custom_target(easecam_fuzz DEPENDS ${_fuzz_executables})
 # scripts/fuzz.sh reads the list from here.
 string(REPLACE ";" "\n" _targets "${EASECAM_FUZZ_TARGETS}")
 file(WRITE ${CMAKE_BINARY_DIR}/fuzz-targets.txt "${_targets}\n")
