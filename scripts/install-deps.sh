@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Installs every Debian package easecam needs to build, test and run.
 # Usage: scripts/install-deps.sh [--with-interop] [--with-opencv] [--with-eval] [--with-cross]
-#        [--with-board] [--with-kernel]
+#        [--with-board] [--with-kernel] [--with-fuzz]
 #   default:        compiler, CMake, CppUTest, Eigen, CLI11, nlohmann-json, fmt, tinygltf, cairo,
 #                   aarch64 g++, zlib, libserialport (host tool), and the firmware's hardware
 #                   libraries (libinih, libgpiod, libcamera, libsystemd)
@@ -13,6 +13,7 @@
 #                   (scripts/install-cross-deps.sh)
 #   --with-board:   the board files' checks (systemd-analyze, udevadm, shellcheck, dpkg-shlibdeps)
 #   --with-kernel:  the kernel-in-the-loop tier (qemu-system-x86, busybox-static, kmod, cpio)
+#   --with-fuzz:    clang and libFuzzer with its sanitizer runtimes (scripts/fuzz.sh)
 #   --all:          everything above but --with-cross and --with-kernel
 # Safe to run again: packages already present are skipped, so a second run costs a second.
 set -euo pipefail
@@ -27,6 +28,7 @@ eval_tools=(ffmpeg)
 interop=(blender python3-numpy assimp-utils nodejs npm)
 board=(systemd udev shellcheck dpkg-dev)
 kernel=(qemu-system-x86 busybox-static kmod cpio xz-utils file)
+fuzz=(clang libclang-rt-14-dev)  # libclang-rt holds libFuzzer (-fsanitize=fuzzer)
 
 want=("${base[@]}")
 with_cross=""
@@ -35,11 +37,12 @@ for arg in "$@"; do
     --with-opencv) want+=("${opencv[@]}") ;;
     --with-interop) want+=("${interop[@]}") ;;
     --with-eval) want+=("${eval_tools[@]}") ;;
-    --all) want+=("${opencv[@]}" "${interop[@]}" "${eval_tools[@]}" "${board[@]}") ;;
+    --all) want+=("${opencv[@]}" "${interop[@]}" "${eval_tools[@]}" "${board[@]}" "${fuzz[@]}") ;;
     --with-cross) with_cross=1 ;;
     --with-board) want+=("${board[@]}") ;;
     --with-kernel) want+=("${kernel[@]}") ;;
-    -h|--help) sed -n '2,17p' "$0"; exit 0 ;;
+    --with-fuzz) want+=("${fuzz[@]}") ;;
+    -h|--help) sed -n '2,18p' "$0"; exit 0 ;;
     *) echo "install-deps: unknown option '$arg' (see --help)" >&2; exit 2 ;;
   esac
 done

@@ -177,6 +177,59 @@ if(TARGET easecam)
   target_compile_definitions(sim_tests PRIVATE EASECAMD="$<TARGET_FILE:easecamd>" EASECAM="$<TARGET_FILE:easecam>")
   add_dependencies(sim_tests easecamd easecam)
 endif()
+# --- hardening (issue 7): fuzz regressions, faults, soak ---
+# The fuzz targets of tests/fuzz/ replayed over their seed corpora and every past finding
+# (tests/fuzz/regressions/<target>/), here with GCC and, in the asan preset, its sanitizers.
+if(TARGET easecam_host)  # the aarch64 cross-build has no host tool
+find_package(ZLIB REQUIRED)
+file(GLOB EASECAM_FUZZ_TARGET_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/fuzz_*.cpp)
+easecam_add_test(fuzz_regression_tests
+  SOURCES fuzz/test_fuzz_regressions.cpp ${EASECAM_FUZZ_TARGET_SOURCES}
+  LIBS easecam_host easecam_firmware easecam_hal easecam_common easecam_test_support ZLIB::ZLIB
+  LABELS fuzz)
+target_compile_definitions(fuzz_regression_tests PRIVATE EASECAM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endif()
+# The link's security points (issue 7) against easecamd's real link handler: fast, in the default suite.
+easecam_add_test(security_tests
+  SOURCES security/test_link_security.cpp fuzz/fuzz_device.cpp fuzz/fuzz_support.cpp protocol/fake_device.cpp
+          protocol/memory_link.cpp protocol/byte_faults.cpp
+  LIBS easecam_firmware easecam_host easecam_link_server easecam_protocol_samples easecam_common easecam_test_support
+  LABELS unit security)
+
+# Fault tests (label faults): power cuts, full and failing storage, camera and button trouble, bad
+# configuration. Slow: the default test preset leaves them out; `ctest --preset faults` runs them.
+# Native only: under qemu-user they would take an hour.
+if(TARGET easecamd AND NOT CMAKE_CROSSCOMPILING)
+add_library(easecam_fault_support STATIC faults/fault_support.cpp)
+target_link_libraries(easecam_fault_support PUBLIC easecam_firmware easecam_test_support)
+target_include_directories(easecam_fault_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+easecam_target_warnings(easecam_fault_support)
+easecam_add_test(power_cut_tests
+  SOURCES faults/test_power_cuts.cpp
+  LIBS easecam_fault_support
+  LABELS faults)
+easecam_add_test(fault_tests
+  SOURCES faults/test_storage_faults.cpp faults/test_camera_faults.cpp faults/test_button_faults.cpp
+          faults/test_config_faults.cpp
+  LIBS easecam_fault_support
+  LABELS faults)
+target_compile_definitions(power_cut_tests PRIVATE EASECAMD="$<TARGET_FILE:easecamd>")
+target_compile_definitions(fault_tests PRIVATE EASECAMD="$<TARGET_FILE:easecamd>")
+add_dependencies(power_cut_tests easecamd)
+add_dependencies(fault_tests easecamd)
+# Link trouble against the in-process daemon while it records (needs the host tool's client).
+easecam_add_test(link_fault_tests
+  SOURCES faults/test_link_faults.cpp
+  LIBS easecam_fault_support easecam_host
+  LABELS faults)
+
+# Soak (label soak): >= 1000 takes in one accelerated run, with pulls and deletes over the
+# protocol; memory, descriptors and CPU time per take must stay flat. `ctest --preset soak`.
+easecam_add_test(soak_tests
+  SOURCES soak/test_soak.cpp protocol/memory_link.cpp protocol/byte_faults.cpp
+  LIBS easecam_fault_support easecam_host easecam_link_server
+  LABELS soak)
+endif()
 
 # The kernel-in-the-loop tier (tests/kernel/run-kil.sh): Debian's stock kernel under
 # qemu-system-x86_64 runs the gadget script, easecamd (vivid camera, CP2112 button) and easecam.

@@ -1,5 +1,6 @@
 #include "protocol/take_fixture.h"
 
+#include <algorithm>
 #include <memory>
 #include <string>
 #include <vector>
@@ -46,12 +47,15 @@ store::TakeId make_fixture_take(store::TakeStore& st, const FixtureTake& spec) {
         a->marker[i] = {(20 + t / 2) * algo::kOneQ8, 24 * algo::kOneQ8};
     }
     a->offset_q8 = 80;
+    // The segment must be frames of the take (the reader checks): 10..30, cut to a short take.
+    const int ts = std::min(10, spec.frames / 4);
+    const int te = std::min(30, spec.frames - 1);
     a->segment_found = true;
-    a->segment = {10, 30};
-    a->timing_count = 20;
-    for (int i = 0; i < 20; ++i) a->timing_q30[std::size_t(i)] = algo::kOneQ30 / 20;
+    a->segment = {ts, te};
+    a->timing_count = te - ts;
+    for (int i = 0; i < a->timing_count; ++i) a->timing_q30[std::size_t(i)] = algo::kOneQ30 / a->timing_count;
     a->gesture_count = 1;
-    a->gestures[0] = {10, 30};
+    a->gestures[0] = {ts, te};
     a->marker_frame = 2;
     algo::EngineConfig engine;
     engine.width = spec.width;
