@@ -12,3 +12,10 @@ scripts/install-deps.sh
 cmake --preset "$preset" >/dev/null
 cmake --build --preset "$preset" -j"$(nproc)"
 ctest --preset "$preset" -j"$(nproc)" "$@"
+# ctest shows pass/fail only; list the tests that passed by skipping part of their work (they
+# print "SKIPPED: why", e.g. without ../shared/data or an optional package).
+case "$preset" in default) dir=build ;; *) dir="build-$preset" ;; esac
+if grep -q 'SKIPPED:' "$dir/Testing/Temporary/LastTest.log" 2>/dev/null; then
+  echo "== skipped in this run =="
+  grep -o 'SKIPPED:.*' "$dir/Testing/Temporary/LastTest.log" | sort | uniq -c
+fi

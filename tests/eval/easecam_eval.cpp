@@ -537,9 +537,16 @@ int run(const Options& opt) {
            "Farneback (OpenCV defaults), one thread each, fed through the same pipeline (speed_runs.h). \"–\": not "
            "applicable or not measured.\n\n";
     const std::string notes_path = std::string(EASECAM_SOURCE_DIR) + "/tests/eval/evaluation-notes.md";
-    if (fs::exists(notes_path)) doc << read_file_text(notes_path) << "\n";
+    if (fs::exists(notes_path)) {
+        // The notes describe the full run; say so when this one left parts out.
+        if (!rep.skipped.empty())
+            doc << "**This run skipped parts (see \"Skipped in this run\"); the hand-written notes below describe "
+                   "the full run and may not match the tables here.**\n\n";
+        doc << read_file_text(notes_path) << "\n";
+    }
     doc << "## Where easecam loses\n\n";
-    if (rep.losses.empty()) doc << "Nowhere in this run: every comparison above favours easecam.\n\n";
+    if (!with_peers) doc << "Not measured in this run: no peer ran (see \"Skipped in this run\").\n\n";
+    else if (rep.losses.empty()) doc << "Nowhere in this run: every comparison above favours easecam.\n\n";
     else {
         doc << "Every comparison in this run where a peer beat easecam (generated, so none is left out):\n\n";
         for (const std::string& l : rep.losses) doc << "- " << l << "\n";
