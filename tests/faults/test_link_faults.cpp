@@ -20,7 +20,7 @@
 #include <thread>
 #include <vector>
 
-#include "easecam/common/protocol/crc32.h"
+#include "easecam/common/crc32.h"
 #include "easecam/common/protocol/frame.h"
 #include "easecam/common/protocol/messages.h"
 #include "faults/fault_support.h"
@@ -227,7 +227,7 @@ TEST(LinkFaults, GarbageOversizeDisorderCutsAndTwoHostsWhileRecording) {
     }
     std::vector<uint8_t> body(5000, 0x11);
     body[0] = proto::type_code(proto::MsgType::kGetInfo);
-    const uint32_t crc = proto::crc32(std::span<const uint8_t>(body.data(), body.size() - 4));
+    const uint32_t crc = easecam::crc32(std::span<const uint8_t>(body.data(), body.size() - 4));
     std::memcpy(body.data() + body.size() - 4, &crc, 4);
     std::vector<uint8_t> big(proto::cobs_max_encoded(body.size()) + 2, 0);
     const std::size_t enc = proto::cobs_encode(body, std::span(big).subspan(1));

@@ -26,6 +26,23 @@ store::TakeStore& FakeDevice::fresh_store() {
     return *store_;
 }
 
+firmware::ConfigSetResult FakeDevice::set_config(std::string_view key, std::string_view value) {
+    using Outcome = firmware::ConfigSetResult::Outcome;
+    const firmware::ConfigChange change = firmware::ConfigStack::fixed(config_).change(key, value);
+    firmware::ConfigSetResult r;
+    r.message = change.message;
+    switch (change.refusal) {
+        case firmware::ConfigRefusal::kNone:
+            r.outcome = Outcome::kIoError;
+            r.message = "this device saves no change";
+            break;
+        case firmware::ConfigRefusal::kUnknownKey: r.outcome = Outcome::kUnknownKey; break;
+        case firmware::ConfigRefusal::kBadValue: r.outcome = Outcome::kBadValue; break;
+        case firmware::ConfigRefusal::kNotOverLink: r.outcome = Outcome::kNotOverLink; break;
+    }
+    return r;
+}
+
 Status FakeDevice::record(firmware::State to) {
     if (refuse_record) return make_error("refused (fuzz)");
     status_now.state = to;

@@ -8,6 +8,7 @@
 #include <memory>
 #include <span>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "config.h"
@@ -29,6 +30,10 @@ public:
 
     const firmware::DeviceStatus& status() const override { return status_now; }
     const firmware::Config& config() const override { return config_; }
+    const firmware::Config& saved_config() const override { return config_; }
+    // Judged by the daemon's own function (ConfigStack::change, the file's rules); a change
+    // that passes is refused as unsaveable, so the link never changes this device.
+    firmware::ConfigSetResult set_config(std::string_view key, std::string_view value) override;
     store::TakeStore* store() override { return store_.get(); }
     Status request_start() override { return record(firmware::State::kRecording); }
     Status request_stop() override { return record(firmware::State::kIdle); }

@@ -271,7 +271,16 @@ int device_requests(const uint8_t* data, std::size_t size) {
             case 7:
                 if (kind & 8) handler->on_status(device.status_now);
                 else if (kind & 16) handler->on_take_stored(2);
-                else handler->on_live_speed(id % 100, static_cast<int32_t>(id) * 3);
+                else {
+                    algo::FrameOutput out;
+                    out.has_speed = true;
+                    out.frame = id % 100;
+                    out.speed_q8 = static_cast<int32_t>(id) * 3;
+                    out.marker_placed = (kind & 32) != 0;
+                    out.marker = {static_cast<int32_t>(id) << 4, static_cast<int32_t>(id) << 3};
+                    out.reliable_permille = id % 1001;
+                    handler->on_live_frame(out);
+                }
                 break;
             default: {
                 if (bytes.empty()) break;

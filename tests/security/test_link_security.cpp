@@ -161,14 +161,19 @@ TEST(LinkSecurity, ConfigSetIsJudgedLikeTheFile) {
         firmware::Config copy = d.fake().config();
         const Status by_file = firmware::apply_setting(copy, key, value);
         const Answer a = d.ask(proto::ConfigSet{key, value});
-        CHECK_EQUAL(proto::type_code(proto::MsgType::kError), a.type);  // never applied over the link
+        CHECK_EQUAL(proto::type_code(proto::MsgType::kError), a.type);  // this device saves nothing
         if (by_file) {
-            CHECK_TRUE_TEXT(a.error() == proto::ErrorCode::kInvalidState, key);
+            // Passed the file's rules: refused only as a key the link may not set, or as unsaveable.
+            CHECK_TRUE_TEXT(a.error() == proto::ErrorCode::kInvalidState || a.error() == proto::ErrorCode::kIoError, key);
         } else {
             ++refused;
-            CHECK_TRUE_TEXT(a.error() == proto::ErrorCode::kBadValue, key);
-            // The same reason (cut to the error text's 200 bytes).
-            CHECK_TRUE_TEXT(by_file.error().message.rfind(a.message(), 0) == 0, (a.message() + " vs " + by_file.error().message).c_str());
+            CHECK_TRUE_TEXT(a.error() == proto::ErrorCode::kBadValue || a.error() == proto::ErrorCode::kNotFound ||
+                                a.error() == proto::ErrorCode::kInvalidState,
+                            key);
+            // A bad value gets the same reason (cut to the error text's 200 bytes).
+            if (a.error() == proto::ErrorCode::kBadValue)
+                CHECK_TRUE_TEXT(by_file.error().message.rfind(a.message(), 0) == 0,
+                                (a.message() + " vs " + by_file.error().message).c_str());
         }
         ++same;
     }

@@ -98,7 +98,8 @@ public:
     uint32_t active_take() const override { return 0; }
     uint16_t config_count() const override { return 0; }
     protocol::ConfigEntry config_entry(uint16_t) const override { return {}; }
-    protocol::ErrorCode config_set(std::string_view, std::string_view, firmware::ErrorText& why) override {
+    protocol::ErrorCode config_set(std::string_view, std::string_view, protocol::ConfigApplies&,
+                                   firmware::ErrorText& why) override {
         why.set("not in the soak");
         return protocol::ErrorCode::kInvalidState;
     }
