@@ -137,6 +137,9 @@ target_compile_definitions(protocol_sim_tests PRIVATE
   EASECAM_HOST_TOOL="$<TARGET_FILE:easecam>" EASECAM_DAEMON="$<TARGET_FILE:easecamd>"
   EASECAM_RELAY_TOOL="$<TARGET_FILE:easecam_fault_relay>" EASECAM_SYNTH_TOOL="$<TARGET_FILE:easecam_synth>")
 add_dependencies(protocol_sim_tests easecam easecamd easecam_fault_relay easecam_synth)
+if(EASECAM_SANITIZE)
+  target_compile_definitions(protocol_sim_tests PRIVATE EASECAM_SANITIZED=1)
+endif()
 endif()
 
 # The host tool's tests; the aarch64 cross-build (preset aarch64) builds no host tool.

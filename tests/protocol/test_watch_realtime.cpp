@@ -52,6 +52,12 @@ TEST(WatchRealtime, UpdatesComeAtTheFrameRateAndMatchTheStoredTake) {
         UT_PRINT("SKIPPED: real-time pacing is not meaningful under an emulator");
         TEST_EXIT;
     }
+#ifdef EASECAM_SANITIZED
+    // The sanitizers slow easecamd's per-frame analysis several times: it cannot keep 30
+    // frames/s, which is what this test measures. The native run covers it.
+    UT_PRINT("SKIPPED: real-time pacing is not meaningful under the sanitizers");
+    TEST_EXIT;
+#endif
     ScratchDir dir("easecam-watch");
     // 75 still frames, a 45-frame move of 60 px to the right, 45 still: 5.5 s at 30 frames/s.
     const std::string frames = dir / "gesture.y4m";
