@@ -62,6 +62,7 @@ const std::map<std::string, std::vector<std::string>> kBadValues = {
     {"link.symlink", {""}},
     {"log.level", {"verbose", ""}},
     {"service.watchdog_ms", {"-1", "600001", "x"}},
+    {"service.settings_file", {"", "/var/lib/\xff", "a\x01b"}},
 };
 
 bool has(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
