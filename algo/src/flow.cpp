@@ -579,7 +579,8 @@ void keep_more_reliable(const Box& a, const int32_t* cu, const int32_t* cv, cons
 // of absolute differences after removing the blocks' mean difference, so that a brightness
 // change does not pull the match). Gradient steps at the coarsest level reach about a pixel;
 // the search reaches R, within half a pixel, whatever the texture.
-void block_search_start(const PyramidRing& ring, int level, const Box& a, ImageView<int32_t> u, ImageView<int32_t> v) {
+// Writes the box packed row by row (as save_box does) into out_u, out_v.
+void block_search_start(const PyramidRing& ring, int level, const Box& a, int32_t* out_u, int32_t* out_v) {
     constexpr int kR = 2, kB = 2;
     const ImageView<const int16_t> prev = ring.at(-1).level(level), next = ring.at(1).level(level);
     const int w = prev.width, h = prev.height;
@@ -610,8 +611,8 @@ void block_search_start(const PyramidRing& ring, int level, const Box& a, ImageV
                         bv = dv;
                     }
                 }
-            u.at(x, y) = bu * kOneQ8;
-            v.at(x, y) = bv * kOneQ8;
+            *out_u++ = bu * kOneQ8;
+            *out_v++ = bv * kOneQ8;
         }
 }
 
@@ -663,6 +664,15 @@ void estimate_flow(const PyramidRing& ring, const FlowConfig& config, int levels
                     v.at(x, y) = upsample_q8(as_const(flow.v(l + 1)), coarser, x, y);
                 }
         };
+        // The best field so far waits in alt_* while another start is iterated.
+        auto stash = [&] {
+            save_box(as_const(u), c.a, work.alt_u.data());
+            save_box(as_const(v), c.a, work.alt_v.data());
+            save_box(as_const(unc), c.a, work.alt_unc.data());
+        };
+        auto keep_stash_where_better = [&] {
+            keep_more_reliable(c.a, work.alt_u.data(), work.alt_v.data(), work.alt_unc.data(), u, v, unc);
+        };
         if (l == coarsest) {
             // Three starts: the previous frame's flow (still in the planes; gestures change speed
             // smoothly, so this captures motion beyond the pyramid's reach), zero (for a move
@@ -674,24 +684,18 @@ void estimate_flow(const PyramidRing& ring, const FlowConfig& config, int levels
                 for (int y = c.a.y0; y < c.a.y1; ++y)
                     for (int x = c.a.x0; x < c.a.x1; ++x) u.at(x, y) = v.at(x, y) = 0;
                 iterate();
-                save_box(as_const(u), c.a, work.alt_u.data());
-                save_box(as_const(v), c.a, work.alt_v.data());
-                save_box(as_const(unc), c.a, work.alt_unc.data());
+                stash();
                 load_box(work.prev_u.data(), c.a, u);
                 load_box(work.prev_v.data(), c.a, v);
                 iterate();
-                keep_more_reliable(c.a, work.alt_u.data(), work.alt_v.data(), work.alt_unc.data(), u, v, unc);
-                save_box(as_const(u), c.a, work.alt_u.data());
-                save_box(as_const(v), c.a, work.alt_v.data());
-                save_box(as_const(unc), c.a, work.alt_unc.data());
+                keep_stash_where_better();
+                stash();
                 load_box(work.search_u.data(), c.a, u);
                 load_box(work.search_v.data(), c.a, v);
                 iterate();
-                keep_more_reliable(c.a, work.alt_u.data(), work.alt_v.data(), work.alt_unc.data(), u, v, unc);
+                keep_stash_where_better();
             };
-            block_search_start(ring, l, c.a, u, v);
-            save_box(as_const(u), c.a, work.search_u.data());
-            save_box(as_const(v), c.a, work.search_v.data());
+            block_search_start(ring, l, c.a, work.search_u.data(), work.search_v.data());
             three_starts();
             if (two_models) {
                 save_box(as_const(u), c.a, work.model_u.data());
@@ -706,14 +710,12 @@ void estimate_flow(const PyramidRing& ring, const FlowConfig& config, int levels
             c.cfg = &uniform_config;
             start_from_coarser();
             iterate();
-            save_box(as_const(u), c.a, work.alt_u.data());
-            save_box(as_const(v), c.a, work.alt_v.data());
-            save_box(as_const(unc), c.a, work.alt_unc.data());
+            stash();
             load_box(work.model_u.data(), above, flow.u(l + 1));
             load_box(work.model_v.data(), above, flow.v(l + 1));
             start_from_coarser();
             iterate();
-            keep_more_reliable(c.a, work.alt_u.data(), work.alt_v.data(), work.alt_unc.data(), u, v, unc);
+            keep_stash_where_better();
         } else {
             start_from_coarser();
             iterate();
