@@ -46,8 +46,9 @@ constexpr int64_t round_div64(int64_t n, int64_t d) {
     return n >= 0 ? (n + d / 2) / d : -((-n + d / 2) / d);
 }
 
-// floor(sqrt(v)) for v >= 0, exact.
-constexpr uint64_t isqrt_u64(uint64_t v) {
+namespace detail {
+// floor(sqrt(v)), exact, one result bit per step: the reference the fast form starts from.
+constexpr uint64_t isqrt_u64_bitwise(uint64_t v) {
     if (v < 2) return v;
     uint64_t r = 0;
     // Highest power of four not above v.
@@ -62,6 +63,41 @@ constexpr uint64_t isqrt_u64(uint64_t v) {
         bit >>= 2;
     }
     return r;
+}
+
+// ceil(sqrt(t + 1) x 64) for t in [256, 1024): a start above the root of any value whose ten
+// leading bits are t.
+struct SqrtStartTable {
+    uint16_t q6[768];
+};
+constexpr SqrtStartTable make_sqrt_start_table() {
+    SqrtStartTable table{};
+    for (int i = 0; i < 768; ++i) {
+        const uint64_t v = static_cast<uint64_t>(i + 257) << 12;
+        uint64_t r = isqrt_u64_bitwise(v);
+        if (r * r < v) ++r;
+        table.q6[i] = static_cast<uint16_t>(r);
+    }
+    return table;
+}
+inline constexpr SqrtStartTable kSqrtStart = make_sqrt_start_table();
+}  // namespace detail
+
+// floor(sqrt(v)) for v >= 0, exact. The flow solve takes two roots per pixel; the bitwise loop
+// cost 32 data-dependent branches each. Here a 10-bit table start (within 0.2 % above the root)
+// and two Newton steps (each squares the relative error, and Newton's iterate stays above the
+// root) leave at most a step or two, which the exact square test removes.
+constexpr uint64_t isqrt_u64(uint64_t v) {
+    if (v < 256) return detail::isqrt_u64_bitwise(v);
+    const int bits = 64 - __builtin_clzll(v);
+    const int e = bits > 10 ? (bits - 9) & ~1 : 0;  // even, so that v >> e in [256, 1024)
+    const uint64_t q6 = detail::kSqrtStart.q6[(v >> e) - 256];
+    const int h = e / 2;
+    uint64_t x = h >= 6 ? q6 << (h - 6) : (q6 + (uint64_t{1} << (6 - h)) - 1) >> (6 - h);
+    x = (x + v / x) >> 1;
+    x = (x + v / x) >> 1;
+    while (static_cast<u128>(x) * x > v) --x;
+    return x;
 }
 
 // floor(sqrt(v)) for 128-bit v >= 0, exact (used for eigenvalues of 64-bit normal matrices).
