@@ -14,7 +14,10 @@ constexpr int32_t kTrackMinSpeedQ8 = 26;  // 0.1 px/frame
 // Above this the marker is also pulled towards the centroid of the moving pixels.
 constexpr int32_t kRecentreMinSpeedQ8 = 128;  // 0.5 px/frame
 
-int locator_level(int levels) { return levels - 1 < 2 ? (levels - 1 < 1 ? 1 : levels - 1) : 2; }
+// The marker search runs on level 1 (the engine has at least 2 levels). At level 2 and coarser a
+// soft moving shadow's edge is as sharp as a hand's and its vectors pass as reliable motion; at
+// level 1 the affine illumination term explains most of it (the --shadow synthetic gestures).
+constexpr int kLocatorLevel = 1;
 
 }  // namespace
 
@@ -26,7 +29,8 @@ Status SpeedEngine::configure(const EngineConfig& config) {
     speed_cell_ = resolve_speed_cell(config_);
     if (levels_ < 2) return {StatusCode::kInvalidArgument, "the engine needs at least 2 pyramid levels"};
     flow_.shape(config_.width, config_.height, levels_);
-    locator_.configure(locator_level(levels_), window_w_, window_h_);
+    locator_.configure(kLocatorLevel, window_w_, window_h_,
+                       reliability_limit_q8(config_.flow, kLocatorLevel));
     reset();
     return Status::ok();
 }
@@ -77,7 +81,7 @@ int32_t SpeedEngine::window_speed(const Rect& win, FlowQ8& marker_flow, int32_t&
     int reliable = 0;
     for (int y = win.y; y < win.y + win.h; ++y)
         for (int x = win.x; x < win.x + win.w; ++x)
-            if (f.uncertainty_q8.at(x, y) <= config_.flow.max_uncertainty_q8) ++reliable;
+            if (f.uncertainty_q8.at(x, y) <= reliability_limit_q8(config_.flow, 0)) ++reliable;
     const int cell = speed_cell_ < win.w && speed_cell_ < win.h ? speed_cell_ : 1;
     const int step = cell > 1 ? cell / 2 : 1;
     for (int y0 = win.y; y0 + cell <= win.y + win.h; y0 += step)
@@ -91,7 +95,7 @@ int32_t SpeedEngine::window_speed(const Rect& win, FlowQ8& marker_flow, int32_t&
             for (int y = y0; y < y0 + cell; ++y)
                 for (int x = x0; x < x0 + cell; ++x) {
                     const int32_t unc_q8 = f.uncertainty_q8.at(x, y);
-                    if (unc_q8 <= config_.flow.max_uncertainty_q8) ++reliable_in_cell;
+                    if (unc_q8 <= reliability_limit_q8(config_.flow, 0)) ++reliable_in_cell;
                     const int64_t unc = unc_q8 > 4096 ? 4096 : unc_q8;
                     const int64_t w = (int64_t{1} << 30) / (unc * unc + 64);
                     su += w * f.u_q8.at(x, y);

@@ -313,8 +313,12 @@ void derivatives(const LevelContext& c, FlowWorkspace& w) {
             trow[x - a.x0] = ta >= 0 ? (ta + 128) >> 8 : -((-ta + 128) >> 8);
         }
     }
+    // The spatial passes run in 32 bits: their inputs are filtered pixel_q7 samples (below 2^16
+    // in magnitude, cubic overshoot included) and each tap set sums to at most 256 in magnitude,
+    // so no sum reaches 2^25.
     const Taps& sp = kTaps5;
     const int ah = a.h();
+    auto shift8 = [](int32_t v) { return v >= 0 ? (v + 128) >> 8 : -((-v + 128) >> 8); };
     // Horizontal pass (replicating the working rectangle's edge).
     for (int y = 0; y < ah; ++y) {
         const int32_t* srow = w.smooth_t.data() + static_cast<long>(y) * aw;
@@ -322,18 +326,28 @@ void derivatives(const LevelContext& c, FlowWorkspace& w) {
         int32_t* o1 = w.hx_s.data() + static_cast<long>(y) * aw;
         int32_t* o2 = w.hdx_s.data() + static_cast<long>(y) * aw;
         int32_t* o3 = w.hx_t.data() + static_cast<long>(y) * aw;
-        for (int x = 0; x < aw; ++x) {
-            int64_t ps = 0, ds = 0, pt = 0;
+        auto at_edge = [&](int x) {
+            int32_t ps = 0, ds = 0, pt = 0;
             for (int i = -2; i <= 2; ++i) {
                 const int xi = clampi(x + i, 0, aw - 1);
                 ps += sp.p[i + 2] * srow[xi];
                 ds += sp.d[i + 2] * srow[xi];
                 pt += sp.p[i + 2] * trow[xi];
             }
-            o1[x] = static_cast<int32_t>(round_shift(ps, 8));
-            o2[x] = static_cast<int32_t>(round_shift(ds, 8));
-            o3[x] = static_cast<int32_t>(round_shift(pt, 8));
+            o1[x] = shift8(ps);
+            o2[x] = shift8(ds);
+            o3[x] = shift8(pt);
+        };
+        const int inner_end = aw - 2 > 2 ? aw - 2 : 2;
+        for (int x = 0; x < 2 && x < aw; ++x) at_edge(x);
+        for (int x = 2; x < inner_end; ++x) {
+            const int32_t* s5 = srow + x - 2;
+            const int32_t* t5 = trow + x - 2;
+            o1[x] = shift8(sp.p[0] * s5[0] + sp.p[1] * s5[1] + sp.p[2] * s5[2] + sp.p[3] * s5[3] + sp.p[4] * s5[4]);
+            o2[x] = shift8(sp.d[0] * s5[0] + sp.d[1] * s5[1] + sp.d[2] * s5[2] + sp.d[3] * s5[3] + sp.d[4] * s5[4]);
+            o3[x] = shift8(sp.p[0] * t5[0] + sp.p[1] * t5[1] + sp.p[2] * t5[2] + sp.p[3] * t5[3] + sp.p[4] * t5[4]);
         }
+        for (int x = inner_end > 2 ? inner_end : 2; x < aw; ++x) at_edge(x);
     }
     // Vertical pass.
     for (int y = 0; y < ah; ++y) {
@@ -351,17 +365,17 @@ void derivatives(const LevelContext& c, FlowWorkspace& w) {
         int32_t* ofy = w.fy.data() + static_cast<long>(y) * aw;
         int32_t* oft = w.ft.data() + static_cast<long>(y) * aw;
         for (int x = 0; x < aw; ++x) {
-            int64_t f = 0, fx = 0, fy = 0, ft = 0;
+            int32_t f = 0, fx = 0, fy = 0, ft = 0;
             for (int j = 0; j < 5; ++j) {
                 f += sp.p[j] * r1[j][x];
                 fy += sp.d[j] * r1[j][x];
                 fx += sp.p[j] * r2[j][x];
                 ft += sp.p[j] * r3[j][x];
             }
-            of[x] = static_cast<int32_t>(round_shift(f, 8));
-            ofx[x] = static_cast<int32_t>(round_shift(fx, 8));
-            ofy[x] = static_cast<int32_t>(round_shift(fy, 8));
-            oft[x] = static_cast<int32_t>(round_shift(ft, 8));
+            of[x] = shift8(f);
+            ofx[x] = shift8(fx);
+            ofy[x] = shift8(fy);
+            oft[x] = shift8(ft);
         }
     }
 }
@@ -476,11 +490,7 @@ void correct_level(const LevelContext& c, FlowWorkspace& w, ImageView<int32_t> u
                    ImageView<int32_t> unc) {
     const Box& a = c.a;
     const int aw = a.w(), ah = a.h();
-    // A coarse vector's error grows 2^level times by the finest level, but coarse levels must
-    // still be trusted enough to capture large motion: the limit tightens by sqrt(2) a level.
-    // (A looser limit at the coarsest level captures 12 px/frame from a cold start on more
-    // textures, but lets illumination garbage through on real sequences such as Yosemite.)
-    const int32_t limit = c.cfg->max_uncertainty_q8 >> (c.level / 2);
+    const int32_t limit = reliability_limit_q8(*c.cfg, c.level);
     // Totals of reliable pixels into du/dv (in place); unreliable keep their increment unused.
     for (int y = 0; y < ah; ++y)
         for (int x = 0; x < aw; ++x) {

@@ -4,14 +4,18 @@
 
 namespace easecam::algo {
 
-void Locator::configure(int level, int box_w, int box_h) {
+void Locator::configure(int level, int box_w, int box_h, int32_t reliable_limit_q8) {
     level_ = level < 1 ? 1 : level;
+    reliable_limit_q8_ = reliable_limit_q8;
     box_w_ = (box_w >> level_) < 2 ? 2 : (box_w >> level_);
     box_h_ = (box_h >> level_) < 2 ? 2 : (box_h >> level_);
 }
 
 LocatorResult Locator::evaluate(const FlowField& field) {
     const int w = field.width(), h = field.height();
+    const int32_t limit = reliable_limit_q8_;
+    auto u_at = [&](int x, int y) { return field.uncertainty_q8.at(x, y) <= limit ? field.u_q8.at(x, y) : 0; };
+    auto v_at = [&](int x, int y) { return field.uncertainty_q8.at(x, y) <= limit ? field.v_q8.at(x, y) : 0; };
     const int bw = box_w_ < w ? box_w_ : w;
     const int bh = box_h_ < h ? box_h_ : h;
     LocatorResult best;
@@ -20,8 +24,8 @@ LocatorResult Locator::evaluate(const FlowField& field) {
     for (int x = 0; x < w; ++x) {
         int64_t su = 0, sv = 0;
         for (int y = 0; y < bh; ++y) {
-            su += field.u_q8.at(x, y);
-            sv += field.v_q8.at(x, y);
+            su += u_at(x, y);
+            sv += v_at(x, y);
         }
         col_u_[static_cast<std::size_t>(x)] = su;
         col_v_[static_cast<std::size_t>(x)] = sv;
@@ -29,8 +33,8 @@ LocatorResult Locator::evaluate(const FlowField& field) {
     for (int y0 = 0; y0 + bh <= h; ++y0) {
         if (y0 > 0) {
             for (int x = 0; x < w; ++x) {
-                col_u_[static_cast<std::size_t>(x)] += field.u_q8.at(x, y0 + bh - 1) - field.u_q8.at(x, y0 - 1);
-                col_v_[static_cast<std::size_t>(x)] += field.v_q8.at(x, y0 + bh - 1) - field.v_q8.at(x, y0 - 1);
+                col_u_[static_cast<std::size_t>(x)] += u_at(x, y0 + bh - 1) - u_at(x, y0 - 1);
+                col_v_[static_cast<std::size_t>(x)] += v_at(x, y0 + bh - 1) - v_at(x, y0 - 1);
             }
         }
         int64_t su = 0, sv = 0;

@@ -140,3 +140,20 @@ TEST(SpeedAccuracy, GesturesTimingCorrelationAtLeast098) {
     const GestureResult r = run_gesture(spec);
     CHECK(r.r_auto >= 0.98);  // ease-in-out: both ends at rest, the segment is found exactly enough
 }
+
+// A soft shadow band sweeping across the frame while the hand rests and moves: the automatic
+// marker must land on the moving hand, not on the shadow (searched at pyramid level 2, the
+// shadow won in seeds 3, 4 and 5 and the speed error was ~97 %).
+TEST(SpeedAccuracy, MovingShadowDoesNotCaptureTheAutomaticMarker) {
+    std::printf("\n");
+    for (uint32_t seed : {3u, 4u, 5u}) {
+        synth::GestureSpec spec;
+        spec.light.moving_shadow = true;
+        spec.seed = seed;
+        const GestureResult r = run_gesture(spec);
+        std::printf("  moving shadow, seed %u: r (given segment) %.4f, speed error %.2f %%\n", seed, r.r_given,
+                    100 * r.speed_error);
+        CHECK(r.speed_error <= 0.05);
+        CHECK(r.r_given >= 0.98);
+    }
+}

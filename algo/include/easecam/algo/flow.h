@@ -95,6 +95,15 @@ NormalSolution solve_normal_equations(const int64_t* sums, int n, int xc, int yc
 
 }  // namespace detail
 
+// The reliability limit of a vector computed on `level`: a coarse vector's error grows 2^level
+// times by the finest level, but coarse levels must still be trusted enough to capture large
+// motion, so the limit tightens by sqrt(2) a level. (A looser limit at the coarsest level
+// captures 12 px/frame from a cold start on more textures, but lets illumination garbage through
+// on real sequences such as Yosemite.)
+constexpr int32_t reliability_limit_q8(const FlowConfig& config, int level) {
+    return config.max_uncertainty_q8 >> (level / 2);
+}
+
 // Computes the flow at the centre frame of `ring` on levels levels-1 down to stop_level, only
 // inside `region` (full-resolution coordinates; grown by the margins the filters need and
 // clipped to the image). Level stop_level's flow is left in `flow`.

@@ -1,6 +1,8 @@
 // Finds where the hand is: the strongest coherent motion in a coarse full-frame flow field.
 // "Coherent" means the vectors in a window-sized box add up: the score of a box is the length
 // of the mean flow vector in it, so noise (random directions) cancels and a moving hand wins.
+// Only reliable vectors count (the others weigh zero): a moving shadow's edge reads as motion at
+// coarse scales, but its vectors there are mostly flagged unreliable, while a hand's are not.
 #pragma once
 
 #include <array>
@@ -20,8 +22,9 @@ struct LocatorResult {
 
 class Locator {
 public:
-    // level: the pyramid level whose flow is searched; box in full-resolution pixels.
-    void configure(int level, int box_w, int box_h);
+    // level: the pyramid level whose flow is searched; box in full-resolution pixels;
+    // vectors with an uncertainty above reliable_limit_q8 count as no motion.
+    void configure(int level, int box_w, int box_h, int32_t reliable_limit_q8);
     LocatorResult evaluate(const FlowField& field);
     int level() const { return level_; }
 
@@ -32,6 +35,7 @@ private:
     int level_ = 2;
     int box_w_ = 8;  // at `level_`
     int box_h_ = 8;
+    int32_t reliable_limit_q8_ = 64;
 };
 
 }  // namespace easecam::algo
