@@ -83,6 +83,38 @@ uint64_t tree_bytes(const std::string& dir) {
     return total;
 }
 
+// Bytes of a file, or of every file under a folder; 0 when absent.
+uint64_t path_bytes(const std::string& path) {
+    struct stat st {};
+    if (::lstat(path.c_str(), &st) != 0) return 0;
+    if (S_ISREG(st.st_mode)) return static_cast<uint64_t>(st.st_size);
+    return S_ISDIR(st.st_mode) ? tree_bytes(path) : 0;
+}
+
+// Moves a store's running total by what `paths` (a take folder, a file and its temp) gained or
+// lost from construction to destruction, whatever path the change took (errors included): the
+// cost of one take's folder, not of the store.
+class UsedBytesChange {
+public:
+    UsedBytesChange(std::atomic<uint64_t>* total, std::vector<std::string> paths)
+        : total_(total), paths_(std::move(paths)), before_(total_ ? bytes() : 0) {}
+    UsedBytesChange(const UsedBytesChange&) = delete;
+    UsedBytesChange& operator=(const UsedBytesChange&) = delete;
+    ~UsedBytesChange() {
+        if (total_) total_->fetch_add(bytes() - before_);  // modular: a loss subtracts
+    }
+
+private:
+    uint64_t bytes() const {
+        uint64_t n = 0;
+        for (const std::string& p : paths_) n += path_bytes(p);
+        return n;
+    }
+    std::atomic<uint64_t>* total_;
+    std::vector<std::string> paths_;
+    uint64_t before_;
+};
+
 bool path_exists(const std::string& path) {
     struct stat st {};
     return ::lstat(path.c_str(), &st) == 0;
@@ -597,6 +629,8 @@ Expected<TakeStore> TakeStore::open(const std::string& root, const StoreOptions&
         for (std::string_view d : {kTakesDir, kTmpDir, kTrashDir})
             if (Status s = make_dir(join(root, d)); !s) return s.error();
         if (Status s = store.repair(); !s) return s.error();
+        // The one walk: from here on every write, commit, removal and abort keeps the total.
+        store.used_bytes_ = std::make_shared<std::atomic<uint64_t>>(store.measure_used_bytes());
     } else {
         uint64_t next = 0;
         if (auto t = read_file(join(root, kNextIdFile)); t && parse_next_id(*t, next))
@@ -677,8 +711,22 @@ Status TakeStore::repair() {
     if (next > UINT32_MAX) return make_error("take store '" + root_ + "': take ids exhausted");
     next_id_ = static_cast<TakeId>(next);
     if (next != recorded)
-        if (Status s = write_file_atomic(next_path, std::to_string(next) + "\n"); !s) return s;
+        if (Status s = write_next_id(next); !s) return s;
     return {};
+}
+
+Status TakeStore::write_next_id(uint64_t next) {
+    const std::string path = join(root_, kNextIdFile);
+    UsedBytesChange change(used_bytes_.get(), {path, path + ".tmp"});
+    return write_file_atomic(path, std::to_string(next) + "\n");
+}
+
+uint64_t TakeStore::measure_used_bytes() const {
+    uint64_t total = 0;
+    for (std::string_view name : {kTakesDir, kTmpDir, kTrashDir}) total += path_bytes(join(root_, name));
+    for (std::string_view name : {kStoreFile, kLockFile, kNextIdFile})
+        total += path_bytes(join(root_, name)) + path_bytes(join(root_, name) + ".tmp");
+    return total;
 }
 
 std::string TakeStore::take_path(TakeId id) const {
@@ -705,7 +753,7 @@ Expected<StoredTake> TakeStore::read(TakeId id, Verify verify) const {
 
 Expected<SpaceInfo> TakeStore::space() const {
     SpaceInfo info;
-    info.used_bytes = tree_bytes(root_);
+    info.used_bytes = used_bytes_ ? used_bytes_->load() : measure_used_bytes();
     info.budget_bytes = options_.budget_bytes;
     struct statvfs vfs {};
     if (::statvfs(root_.c_str(), &vfs) != 0) return errno_error("cannot query free space of", root_);
@@ -736,8 +784,7 @@ Expected<TakeWriter> TakeStore::begin_take(uint64_t reserve_bytes) {
     const TakeId id = next_id_;
     if (id == UINT32_MAX) return make_error("take store '" + root_ + "': take ids exhausted");
     // The id is spent before anything of the take exists, so a crash can never hand it out twice.
-    if (Status s = write_file_atomic(join(root_, kNextIdFile), std::to_string(id + 1) + "\n"); !s)
-        return s.error();
+    if (Status s = write_next_id(uint64_t{id} + 1); !s) return s.error();
     next_id_ = id + 1;
     return begin(id, reserve_bytes);
 }
@@ -748,8 +795,7 @@ Expected<TakeWriter> TakeStore::begin_import(TakeId id, uint64_t reserve_bytes) 
     if (contains(id)) return make_error(take_dir_name(id) + " is already in '" + root_ + "'");
     if (Status s = check_space(reserve_bytes); !s) return s.error();
     if (id >= next_id_) {
-        if (Status s = write_file_atomic(join(root_, kNextIdFile), std::to_string(uint64_t{id} + 1) + "\n"); !s)
-            return s.error();
+        if (Status s = write_next_id(uint64_t{id} + 1); !s) return s.error();
         next_id_ = id + 1;
     }
     return begin(id, reserve_bytes);
@@ -762,6 +808,7 @@ Expected<TakeWriter> TakeStore::begin(TakeId id, uint64_t reserve_bytes) {
     w.takes_dir_ = join(root_, kTakesDir);
     w.final_dir_ = join(w.takes_dir_, take_dir_name(id));
     w.reserve_bytes_ = reserve_bytes;
+    w.used_bytes_ = used_bytes_;
     if (path_exists(w.tmp_dir_)) return make_error(w.tmp_dir_ + " is being written already");
     if (!io_fault::proceed(io_fault::Op::kMkdir, w.tmp_dir_.c_str()) || ::mkdir(w.tmp_dir_.c_str(), 0755) != 0)
         return errno_error("cannot create directory", w.tmp_dir_);
@@ -773,6 +820,7 @@ Status TakeStore::replace_files(TakeId id, const std::vector<std::pair<std::stri
     const std::string dir = take_path(id);
     auto manifest = load_manifest(dir);
     if (!manifest) return manifest.error();
+    UsedBytesChange change(used_bytes_.get(), {dir});
     for (const auto& [name, bytes] : files) {
         if (!valid_file_name(name) || name == kManifestFile)
             return make_error("cannot store a file named '" + name + "' in a take");
@@ -809,6 +857,7 @@ Status TakeStore::remove(TakeId id) {
     if (options_.read_only) return make_error("take store '" + root_ + "' is open read-only");
     if (!contains(id)) return make_error("take " + std::to_string(id) + " is not in '" + root_ + "'");
     const std::string trash = join(join(root_, kTrashDir), take_dir_name(id));
+    UsedBytesChange change(used_bytes_.get(), {take_path(id), trash});
     if (path_exists(trash))
         if (Status s = remove_tree(trash); !s) return s;
     if (!io_fault::proceed(io_fault::Op::kRename, trash.c_str()) ||
@@ -821,7 +870,7 @@ Status TakeStore::remove(TakeId id) {
 // ---- writing --------------------------------------------------------------------------------
 
 TakeWriter::TakeWriter(TakeWriter&& o) noexcept
-    : id_(o.id_), tmp_dir_(std::move(o.tmp_dir_)), final_dir_(std::move(o.final_dir_)),
+    : used_bytes_(std::move(o.used_bytes_)), id_(o.id_), tmp_dir_(std::move(o.tmp_dir_)), final_dir_(std::move(o.final_dir_)),
       takes_dir_(std::move(o.takes_dir_)), reserve_bytes_(o.reserve_bytes_),
       bytes_written_(o.bytes_written_), frame_bytes_(o.frame_bytes_),
       frames_written_(o.frames_written_), frames_(std::move(o.frames_)),
@@ -832,6 +881,7 @@ TakeWriter::TakeWriter(TakeWriter&& o) noexcept
 TakeWriter& TakeWriter::operator=(TakeWriter&& o) noexcept {
     if (this != &o) {
         abandon();
+        used_bytes_ = std::move(o.used_bytes_);
         id_ = o.id_;
         tmp_dir_ = std::move(o.tmp_dir_);
         final_dir_ = std::move(o.final_dir_);
@@ -855,6 +905,13 @@ void TakeWriter::abandon() {
     done_ = true;
     frames_.reset();
     (void)remove_tree(tmp_dir_);
+    settle(path_bytes(tmp_dir_));  // 0 unless the removal failed (repair finishes it at the next open)
+}
+
+void TakeWriter::settle(uint64_t on_disk_bytes) {
+    if (!used_bytes_) return;
+    used_bytes_->fetch_add(on_disk_bytes - bytes_written_);  // modular: less on disk subtracts
+    used_bytes_.reset();
 }
 
 Status TakeWriter::charge(uint64_t bytes) {
@@ -862,6 +919,7 @@ Status TakeWriter::charge(uint64_t bytes) {
         return make_error(take_dir_name(id_) + ": the take has used up its reserved " +
                           megabytes(reserve_bytes_));
     bytes_written_ += bytes;
+    if (used_bytes_) used_bytes_->fetch_add(bytes);  // counted as written until the take settles
     return {};
 }
 
@@ -944,6 +1002,7 @@ Expected<TakeId> TakeWriter::commit() {
         ::rename(tmp_dir_.c_str(), final_dir_.c_str()) != 0)
         return errno_error("cannot commit take into", final_dir_);
     done_ = true;
+    settle(path_bytes(final_dir_));
     if (Status s = fsync_dir(takes_dir_); !s) return s.error();
     const std::size_t slash = tmp_dir_.find_last_of('/');
     if (Status s = fsync_dir(tmp_dir_.substr(0, slash)); !s) return s.error();

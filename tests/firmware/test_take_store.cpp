@@ -268,6 +268,105 @@ TEST(TakeStore, BudgetRefusesANewTake) {
     CHECK(contains_text(last.error().message, "reserved"));
 }
 
+namespace {
+
+// Every regular file under a folder, summed afresh (std::filesystem, not the store's code).
+uint64_t walked_bytes(const std::string& dir) {
+    uint64_t total = 0;
+    for (const auto& e : std::filesystem::recursive_directory_iterator(dir))
+        if (e.is_regular_file()) total += e.file_size();
+    return total;
+}
+
+}  // namespace
+
+// space() keeps a running total instead of walking the store (the soak's growing time per take):
+// it must equal a fresh walk after every kind of change, after a reopen and after a power cut.
+TEST(TakeStore, UsedBytesFollowEveryChangeWithoutAWalk) {
+    std::string cut_copy = *dir / "cut";
+    {
+        TakeStore store = open_store(root());
+        const auto same_as_walk = [&](const char* after) {
+            auto space = store.space();
+            CHECK_TRUE_TEXT(space.ok(), after);
+            CHECK_EQUAL_TEXT(walked_bytes(root()), space->used_bytes, after);
+            CHECK_EQUAL_TEXT(store.measure_used_bytes(), space->used_bytes, after);
+        };
+        same_as_walk("a new store");
+        std::mt19937 rng(11);
+        for (int round = 0; round < 12; ++round) {
+            const TakeId id = write_take(store, 3 + static_cast<int>(rng() % 9), static_cast<uint8_t>(round));
+            same_as_walk("a take");
+            if (round % 3 == 1) {
+                CHECK(store.remove(store.list()->front()).ok());
+                same_as_walk("a removal");
+            }
+            if (round % 4 == 2) {
+                CHECK(store.set_rejected(id, true).ok());  // replace_files: analysis.json grows
+                same_as_walk("an update");
+            }
+            if (round % 5 == 3) {  // an aborted take: frames written, then abandoned
+                auto w = store.begin_take(1 << 20);
+                CHECK(w.ok());
+                CHECK(w->start_frames(small_info()).ok());
+                std::vector<uint8_t> luma(kW * kH, 9);
+                for (int f = 0; f < 4; ++f) CHECK(w->write_frame(luma).ok());
+                CHECK(w->write_file("notes.txt", "half").ok());
+                w->abandon();
+                same_as_walk("an abandoned take");
+            }
+            if (round % 5 == 4) {  // dropped without commit, after a write past its reservation
+                auto w = store.begin_take(500);
+                CHECK(w.ok());
+                CHECK(w->write_file("notes.txt", std::string(400, 'x')).ok());
+                CHECK_FALSE(w->append_file("notes.txt", std::string(200, 'y')).ok());
+            }
+            same_as_walk("a dropped writer");
+        }
+        auto imported = store.begin_import(40, 1 << 20);
+        CHECK(imported.ok());
+        const std::string doc = dump_document(make_analysis_document(fake_analysis(6), meta_for(40, 6)));
+        CHECK(imported->write_file(kAnalysisFile, {}).ok());
+        CHECK(imported->append_file(kAnalysisFile, doc.substr(0, 7)).ok());
+        CHECK(imported->append_file(kAnalysisFile, doc.substr(7)).ok());
+        CHECK(imported->commit().ok());
+        same_as_walk("an import");
+
+        // A power cut mid-take: the store as it is on disk now, a take half written, a removal
+        // and an update interrupted.
+        auto w = store.begin_take(1 << 20);
+        CHECK(w.ok());
+        CHECK(w->start_frames(small_info()).ok());
+        std::vector<uint8_t> luma(kW * kH, 3);
+        for (int f = 0; f < 5; ++f) CHECK(w->write_frame(luma).ok());
+        CHECK(w->finish_frames().ok());
+        std::filesystem::copy(root(), cut_copy, std::filesystem::copy_options::recursive);
+    }
+    auto listed = TakeStore::open(cut_copy, {.read_only = true})->list();
+    CHECK_TRUE(listed.ok() && listed->size() >= 3);
+    const std::string victim = take_dir_name(listed->front());
+    std::filesystem::rename(cut_copy + "/takes/" + victim, cut_copy + "/trash/" + victim);
+    spit(cut_copy + "/takes/" + take_dir_name(listed->back()) + "/analysis.json.new", "half written");
+    {
+        TakeStore store = open_store(cut_copy);  // repairs
+        CHECK_TRUE(store.recovery_log().size() >= 3);
+        CHECK_EQUAL(walked_bytes(cut_copy), store.space()->used_bytes);
+        write_take(store, 5);
+        CHECK(store.remove(listed->back()).ok());
+        CHECK_EQUAL(walked_bytes(cut_copy), store.space()->used_bytes);
+    }
+    // Reopened: the one walk at open gives the same figure the running total had.
+    TakeStore store = open_store(root());
+    const uint64_t before = store.space()->used_bytes;
+    CHECK_EQUAL(walked_bytes(root()), before);
+    write_take(store, 4);
+    CHECK(store.remove(store.list()->front()).ok());
+    CHECK_EQUAL(walked_bytes(root()), store.space()->used_bytes);
+    // A read-only view (another process may be writing) walks each time.
+    auto ro = TakeStore::open(root(), {.read_only = true});
+    CHECK_EQUAL(walked_bytes(root()), ro->space()->used_bytes);
+}
+
 TEST(TakeStore, SecondWriterIsLockedOutReadersAreNot) {
     TakeStore store = open_store(root());
     write_take(store, 6);

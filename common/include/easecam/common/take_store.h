@@ -17,7 +17,9 @@
 // file), fsyncs everything and renames the folder into takes/ (the commit point).
 #pragma once
 
+#include <atomic>
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <span>
 #include <string>
@@ -140,7 +142,10 @@ struct StoreOptions {
 };
 
 struct SpaceInfo {
-    uint64_t used_bytes = 0;       // all files under ROOT
+    // The store's files: STORE, LOCK, next-id, takes/, tmp/, trash/ (not what others put beside
+    // them under ROOT, e.g. a library's partial/ downloads). A running total, kept by the store
+    // that writes (walked once at open, after repair); a read-only store walks each time.
+    uint64_t used_bytes = 0;
     uint64_t budget_bytes = 0;     // 0 = none
     uint64_t fs_free_bytes = 0;    // free space of the filesystem for unprivileged users
     uint64_t available_bytes = 0;  // what a new take may use
@@ -164,6 +169,7 @@ public:
     // The id the next take will get (never one used before in this store).
     TakeId next_id() const { return next_id_; }
 
+    // O(1) in a store open for writing (no walk of the store: hardening, issue 7's soak).
     Expected<SpaceInfo> space() const;
     // An error ("storage full: ...") when a take of `bytes` would not fit.
     Status check_space(uint64_t bytes) const;
@@ -186,13 +192,21 @@ public:
 
     const std::vector<std::string>& recovery_log() const { return recovery_log_; }
 
+    // Walks the store's files and sums their sizes (what the running total must equal when no
+    // take is being written).
+    uint64_t measure_used_bytes() const;
+
 private:
     TakeStore() = default;
     Status repair();
     Expected<TakeWriter> begin(TakeId id, uint64_t reserve_bytes);
+    Status write_next_id(uint64_t next);
     std::string root_;
     StoreOptions options_;
     UniqueFd lock_;
+    // Bytes of the store's files, shared with its writers (they add what they write, on their
+    // thread); null when read-only.
+    std::shared_ptr<std::atomic<uint64_t>> used_bytes_;
     TakeId next_id_ = 1;
     std::vector<std::string> recovery_log_;
 };
@@ -231,6 +245,10 @@ private:
     friend class TakeStore;
     TakeWriter() = default;
     Status charge(uint64_t bytes);
+    // Replaces what this take added to the store's total (bytes_written_, its reservation's
+    // count) by what its folder holds now (`on_disk_bytes`), once.
+    void settle(uint64_t on_disk_bytes);
+    std::shared_ptr<std::atomic<uint64_t>> used_bytes_;
     TakeId id_ = 0;
     std::string tmp_dir_;
     std::string final_dir_;
