@@ -222,9 +222,11 @@ add_dependencies(power_cut_tests easecamd)
 add_dependencies(fault_tests easecamd)
 # Link trouble against the in-process daemon while it records (needs the host tool's client).
 easecam_add_test(link_fault_tests
-  SOURCES faults/test_link_faults.cpp
+  SOURCES faults/test_link_faults.cpp protocol/process.cpp
   LIBS easecam_fault_support easecam_host
   LABELS faults)
+target_compile_definitions(link_fault_tests PRIVATE EASECAM_HOST_TOOL="$<TARGET_FILE:easecam>")
+add_dependencies(link_fault_tests easecam)
 
 # Soak (label soak): >= 1000 takes in one accelerated run, with pulls and deletes over the
 # protocol; memory, descriptors and CPU time per take must stay flat. `ctest --preset soak`.

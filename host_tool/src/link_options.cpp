@@ -95,6 +95,9 @@ Expected<Connection> connect_device(const LinkOptions& o, const char*) {
     for (const auto& p : probes)
         if (p.hello) found.push_back(&p);
     if (found.empty()) {
+        // The one appliance may be there, held by another easecam: say so, not "none found".
+        for (const auto& p : probes)
+            if (p.error == port_busy_message(p.port.path)) return make_error(p.error);
         std::string looked;
         for (const auto& p : probes) looked += (looked.empty() ? "" : ", ") + p.port.path;
         return make_error("no easecam found (" +

@@ -4,6 +4,8 @@
 #include <glob.h>
 #include <libserialport.h>
 #include <poll.h>
+#include <sys/file.h>
+#include <sys/ioctl.h>
 #include <termios.h>
 #include <unistd.h>
 
@@ -22,10 +24,31 @@ std::string real_path_of(const std::string& path) {
     return ::realpath(path.c_str(), buf) ? std::string(buf) : path;
 }
 
+// Takes the port for this program (PortClaim::kExclusive). The flock keeps every other easecam
+// off, root included, and goes with the descriptor (a crashed easecam leaves no lock behind).
+// TIOCEXCL also keeps other programs off a real port (their open() fails with EBUSY, root's
+// excepted); not on a pseudo-terminal, whose other side (easecamd --sim) keeps it open, so
+// that a flag left by a crashed host would lock everyone out until the daemon restarts.
+// Returns false only when another program holds the port.
+bool claim_port(int fd, bool tty_exclusive) {
+    if (::flock(fd, LOCK_EX | LOCK_NB) != 0 && errno == EWOULDBLOCK) return false;
+    // A filesystem without flock leaves the port unguarded, not unusable.
+    if (tty_exclusive) (void)::ioctl(fd, TIOCEXCL);
+    return true;
+}
+
+// Undoes TIOCEXCL before the close: another program may still hold the port (ModemManager), and
+// the flag lives as long as the tty does.
+void release_port(int fd, bool tty_exclusive) {
+    if (tty_exclusive) (void)::ioctl(fd, TIOCNXCL);
+}
+
 class SerialPortLink final : public ByteLink {
 public:
-    SerialPortLink(std::string name, sp_port* port) : name_(std::move(name)), port_(port) {}
+    SerialPortLink(std::string name, sp_port* port, bool tty_exclusive)
+        : name_(std::move(name)), port_(port), tty_exclusive_(tty_exclusive) {}
     ~SerialPortLink() override {
+        if (int fd = -1; sp_get_port_handle(port_, &fd) == SP_OK) release_port(fd, tty_exclusive_);
         sp_close(port_);
         sp_free_port(port_);
     }
@@ -54,12 +77,17 @@ private:
     }
     std::string name_;
     sp_port* port_;
+    bool tty_exclusive_;
 };
 
 class TermiosLink final : public ByteLink {
 public:
-    TermiosLink(std::string name, int fd) : name_(std::move(name)), fd_(fd) {}
-    ~TermiosLink() override { ::close(fd_); }
+    TermiosLink(std::string name, int fd, bool tty_exclusive)
+        : name_(std::move(name)), fd_(fd), tty_exclusive_(tty_exclusive) {}
+    ~TermiosLink() override {
+        release_port(fd_, tty_exclusive_);
+        ::close(fd_);
+    }
     Expected<std::size_t> read(std::span<uint8_t> buf, int timeout_ms) override {
         pollfd p{fd_, POLLIN, 0};
         int r;
@@ -103,20 +131,38 @@ public:
 private:
     std::string name_;
     int fd_;
+    bool tty_exclusive_;
 };
 
-Expected<std::unique_ptr<ByteLink>> open_with_serialport(const std::string& path, std::string& why) {
+// What opening a port came to: the link, or why not (busy: another program holds it).
+struct Opened {
+    std::unique_ptr<ByteLink> link;
+    std::string why;
+    bool busy = false;
+};
+
+Opened open_with_serialport(const std::string& path, PortClaim claim) {
+    Opened out;
     sp_port* port = nullptr;
     if (sp_get_port_by_name(real_path_of(path).c_str(), &port) != SP_OK) {
-        why = "libserialport does not know it";
-        return make_error(why);
+        out.why = "libserialport does not know it";
+        return out;
     }
     if (sp_open(port, SP_MODE_READ_WRITE) != SP_OK) {
+        out.busy = sp_last_error_code() == EBUSY;  // TIOCEXCL of another program
         char* msg = sp_last_error_message();
-        why = msg ? msg : "open failed";
+        out.why = msg ? msg : "open failed";
         sp_free_error_message(msg);
         sp_free_port(port);
-        return make_error(why);
+        return out;
+    }
+    const bool exclusive = claim == PortClaim::kExclusive;
+    int fd = -1;
+    if (exclusive && sp_get_port_handle(port, &fd) == SP_OK && !claim_port(fd, /*tty_exclusive=*/true)) {
+        sp_close(port);
+        sp_free_port(port);
+        out.busy = true;
+        return out;
     }
     // CDC-ACM ignores the rate; a real UART in between would not.
     sp_set_baudrate(port, 115200);
@@ -124,15 +170,26 @@ Expected<std::unique_ptr<ByteLink>> open_with_serialport(const std::string& path
     sp_set_parity(port, SP_PARITY_NONE);
     sp_set_stopbits(port, 1);
     sp_set_flowcontrol(port, SP_FLOWCONTROL_NONE);
-    return std::unique_ptr<ByteLink>(new SerialPortLink(path, port));
+    out.link.reset(new SerialPortLink(path, port, exclusive && fd >= 0));
+    return out;
 }
 
-Expected<std::unique_ptr<ByteLink>> open_with_termios(const std::string& path) {
+bool is_pty(const std::string& real) { return real.rfind("/dev/pts/", 0) == 0; }
+
+Expected<std::unique_ptr<ByteLink>> open_with_termios(const std::string& path, PortClaim claim) {
     const int fd = ::open(path.c_str(), O_RDWR | O_NOCTTY | O_NONBLOCK | O_CLOEXEC);
+    if (fd < 0 && errno == EBUSY) return make_error(port_busy_message(path));
     if (fd < 0) return make_error("cannot open " + path + ": " + std::strerror(errno));
+    // Before any setting: a port another easecam holds is left as that one set it.
+    const bool tty_exclusive = claim == PortClaim::kExclusive && !is_pty(real_path_of(path));
+    if (claim == PortClaim::kExclusive && !claim_port(fd, tty_exclusive)) {
+        ::close(fd);
+        return make_error(port_busy_message(path));
+    }
     termios t{};
     if (::tcgetattr(fd, &t) != 0) {
         const std::string e = std::strerror(errno);
+        release_port(fd, tty_exclusive);
         ::close(fd);
         return make_error(path + " is not a serial port: " + e);
     }
@@ -145,13 +202,12 @@ Expected<std::unique_ptr<ByteLink>> open_with_termios(const std::string& path) {
     ::cfsetospeed(&t, B115200);
     if (::tcsetattr(fd, TCSANOW, &t) != 0) {
         const std::string e = std::strerror(errno);
+        release_port(fd, tty_exclusive);
         ::close(fd);
         return make_error("cannot set up " + path + ": " + e);
     }
-    return std::unique_ptr<ByteLink>(new TermiosLink(path, fd));
+    return std::unique_ptr<ByteLink>(new TermiosLink(path, fd, tty_exclusive));
 }
-
-bool is_pty(const std::string& real) { return real.rfind("/dev/pts/", 0) == 0; }
 
 std::vector<std::string> glob_paths(const std::string& pattern) {
     std::vector<std::string> out;
@@ -164,15 +220,22 @@ std::vector<std::string> glob_paths(const std::string& pattern) {
 
 }  // namespace
 
-Expected<std::unique_ptr<ByteLink>> open_serial(const std::string& path) {
+std::string port_busy_message(const std::string& path) {
+    return path + " is busy: another program has it open (close it, or wait)";
+}
+
+Expected<std::unique_ptr<ByteLink>> open_serial(const std::string& path, PortClaim claim) {
     if (::access(path.c_str(), F_OK) != 0) return make_error("no such port: " + path);
     std::string why;
     if (!is_pty(real_path_of(path))) {
-        auto sp = open_with_serialport(path, why);
-        if (sp) return sp;
+        Opened sp = open_with_serialport(path, claim);
+        if (sp.link) return std::move(sp.link);
+        if (sp.busy) return make_error(port_busy_message(path));
+        why = sp.why;
     }
-    auto t = open_with_termios(path);
-    if (!t && !why.empty()) return make_error(t.error().message + " (libserialport: " + why + ")");
+    auto t = open_with_termios(path, claim);
+    if (!t && !why.empty() && t.error().message != port_busy_message(path))
+        return make_error(t.error().message + " (libserialport: " + why + ")");
     return t;
 }
 

@@ -29,9 +29,20 @@ public:
     virtual const char* backend() const = 0;
 };
 
+// How a program shares a port. kExclusive (every easecam command): while this link is open,
+// another easecam opening the same port is refused at once with port_busy_message() (an
+// flock on the device node, root included; on a real serial port TIOCEXCL too, so that other
+// programs' open() fails with EBUSY). kShared takes no lock: a program that does not care, as a
+// terminal program or a script (tests of the device's side use it).
+enum class PortClaim { kExclusive, kShared };
+
 // Opens `path` (a device node or a symlink to one): libserialport first, termios when
 // libserialport refuses the port. The error names the path and the reason.
-Expected<std::unique_ptr<ByteLink>> open_serial(const std::string& path);
+Expected<std::unique_ptr<ByteLink>> open_serial(const std::string& path, PortClaim claim = PortClaim::kExclusive);
+
+// "PATH is busy: another program has it open (close it, or wait)": open_serial's error when
+// another program holds the port.
+std::string port_busy_message(const std::string& path);
 
 // A serial port as libserialport sees it (USB details when it is a USB port).
 struct PortFacts {

@@ -3,8 +3,9 @@
 // three takes) serves its
 // pseudo-terminal link while a host floods it with garbage, sends oversized, unknown, reply-typed
 // and out-of-order frames, disconnects in the middle of a pull, and talks to it from two
-// programs at once. The device must answer errors, keep recording, and lose nothing: its takes
-// equal, byte for byte, those of the same session run without a link.
+// programs at once (a second easecam is refused at once: the port is taken exclusively; two
+// programs that take no lock share it). The device must answer errors, keep recording, and lose
+// nothing: its takes equal, byte for byte, those of the same session run without a link.
 // Not repeated here (tests/protocol covers them): codec damage per byte, bad payloads against the
 // sample device, repeats, a cut line through the fault relay with the real programs.
 #include <fcntl.h>
@@ -13,6 +14,7 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <filesystem>
 #include <map>
 #include <memory>
 #include <random>
@@ -25,6 +27,7 @@
 #include "easecam/common/protocol/messages.h"
 #include "faults/fault_support.h"
 #include "link_client.h"
+#include "protocol/process.h"
 #include "serial_port.h"
 #include "support/scratch_dir.h"
 #include "take_library.h"
@@ -55,8 +58,9 @@ host::ClientOptions client_options() {
     return o;
 }
 
-std::unique_ptr<host::ByteLink> open_link(const std::string& path) {
-    auto l = host::open_serial(path);
+std::unique_ptr<host::ByteLink> open_link(const std::string& path,
+                                          host::PortClaim claim = host::PortClaim::kExclusive) {
+    auto l = host::open_serial(path, claim);
     CHECK_TRUE_TEXT(l.ok(), l.ok() ? "" : l.error().message.c_str());
     return std::move(l.value());
 }
@@ -284,7 +288,7 @@ TEST(LinkFaults, GarbageOversizeDisorderCutsAndTwoHostsWhileRecording) {
     {
         auto lib = host::TakeLibrary::open(library);
         CHECK(lib.ok());
-        auto cut_port = open_link(pty);
+        auto cut_port = open_link(pty, host::PortClaim::kShared);  // beside the test's own connection
         CutAfter cut(*cut_port, 3000);
         host::Client c(cut, client_options());
         host::PullOptions o;
@@ -312,13 +316,56 @@ TEST(LinkFaults, GarbageOversizeDisorderCutsAndTwoHostsWhileRecording) {
         CHECK_TRUE_TEXT(test::slurp(store_dir + "/takes/take-000001/" + f) == test::slurp(library + "/takes/take-000001/" + f), f);
     report += "the next pull resumed and is byte-identical; ";
 
-    // 5. Two host programs at once on the same port: each reads take 1's analysis.json whole,
-    //    20 times. The bytes are shared between the readers as the kernel hands them out, so
-    //    requests fail or are retried; every answer that arrives must be right.
+    // 5. A second easecam on the port while this one (the test's connection) pulls: refused at
+    //    once, clearly, and with nothing done; the first's pull completes, byte for byte.
+    {
+        const auto same_port = host::open_serial(pty);
+        CHECK_FALSE(same_port.ok());
+        CHECK_EQUAL(host::port_busy_message(pty), same_port.error().message);
+        const std::string first_library = *dir / "library-first", second_library = *dir / "library-second";
+        std::string first_error;
+        std::size_t first_pulled = 0;
+        std::thread first([&] {  // no CHECK in a thread
+            auto lib = host::TakeLibrary::open(first_library);
+            if (!lib) return void(first_error = lib.error().message);
+            host::Client c(*link, client_options());
+            host::PullOptions o;
+            o.frames = true;
+            o.include_rejected = true;
+            auto r = lib->pull(c, o);
+            if (!r) first_error = r.error().message;
+            else first_pulled = r->pulled.size();
+        });
+        const auto t0 = Clock::now();
+        const test::RunResult second =
+            test::run_command({EASECAM_HOST_TOOL, "pull", "--port", pty, "-o", second_library, "--frames"}, dir->path(), 20000);
+        const long second_ms = static_cast<long>(
+            std::chrono::duration_cast<std::chrono::milliseconds>(Clock::now() - t0).count());
+        first.join();
+        CHECK_EQUAL_TEXT(1, second.status, second.err.c_str());
+        const std::string want = "easecam pull: " + host::port_busy_message(pty) + "\n";
+        CHECK_EQUAL(want, second.err);
+        CHECK_TRUE_TEXT(second_ms < 5000, std::to_string(second_ms).c_str());
+        CHECK_FALSE(std::filesystem::exists(second_library + "/takes/take-000001"));
+        CHECK_TRUE_TEXT(first_error.empty(), first_error.c_str());
+        CHECK(first_pulled >= 1);
+        for (const char* f : {"MANIFEST", "analysis.json", "frames.y4m"})
+            CHECK_TRUE_TEXT(test::slurp(store_dir + "/takes/take-000001/" + f) ==
+                                test::slurp(first_library + "/takes/take-000001/" + f), f);
+        CHECK(client.info().ok());  // the first keeps its port
+        report += "a second easecam while the first pulled: refused in " + std::to_string(second_ms) +
+                  " ms, exit 1, \"" + host::port_busy_message(pty) + "\", nothing pulled; the first's pull (" +
+                  std::to_string(first_pulled) + " stored so far) complete and byte-identical; ";
+    }
+
+    // 6. Two programs that take no lock (a terminal program, a script: PortClaim::kShared) on
+    //    the same port: each reads take 1's analysis.json whole, 20 times. The bytes are shared
+    //    between the readers as the kernel hands them out, so requests fail or are retried;
+    //    every answer that arrives must be right.
     const std::string analysis = test::slurp(store_dir + "/takes/take-000001/analysis.json");
     std::atomic<int> right{0}, wrong{0}, failed{0};
     const auto host_program = [&](uint16_t first_id) {  // no CHECK in a thread: CppUTest's are not thread-safe
-        auto port = host::open_serial(pty);
+        auto port = host::open_serial(pty, host::PortClaim::kShared);
         if (!port) {
             failed += 20;
             return;
@@ -346,12 +393,17 @@ TEST(LinkFaults, GarbageOversizeDisorderCutsAndTwoHostsWhileRecording) {
     b.join();
     CHECK_EQUAL(0, wrong.load());
     CHECK(right.load() > 0);
-    report += "two hosts at once, 40 whole-file reads: " + std::to_string(right.load()) + " right, " +
+    report += "two programs without a lock at once, 40 whole-file reads: " + std::to_string(right.load()) + " right, " +
               std::to_string(failed.load()) + " failed clearly, 0 wrong; ";
     link->discard_input();
     CHECK_FALSE_TEXT(daemon_done.load(), "the session ended before the test did: make it longer");
     auto last = client.info();
     CHECK_TRUE_TEXT(last.ok(), last.ok() ? "" : last.error().message.c_str());
+    // The lock goes with the first program's port: the next easecam gets it.
+    link.reset();
+    const test::RunResult next = test::run_command({EASECAM_HOST_TOOL, "info", "--port", pty}, dir->path(), 20000);
+    CHECK_EQUAL_TEXT(0, next.status, next.err.c_str());
+    report += "once the first closed the port, the next easecam got it; ";
 
     // The session ends by itself; what it stored is what the session without a link stored.
     pacer.hurry = true;
