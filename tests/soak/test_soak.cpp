@@ -263,15 +263,23 @@ TEST(Soak, ThousandTakesWithPullsAndDeletesStayFlat) {
         table += line;
     }
     // Flat: after the first 100 takes (warm-up), memory grows by at most 2 MB, no descriptor is
-    // left open, and a take costs no more CPU at the end than at the start (2x: caches, the
-    // machine is shared; wall time is printed but not judged, other programs inflate it).
+    // left open, and a take costs no more CPU at the end than after the warm-up: the median CPU
+    // time of the last 100 takes over that of takes 101-200, in this run, below kMaxCpuGrowth.
+    // Medians of CPU time (not wall time, which other programs inflate: printed, not judged) keep
+    // a busy machine's noise out; a cost that grows with the stores (the walk space() once did:
+    // 1.38 over 1000 takes) does not pass.
+    constexpr double kMaxCpuGrowth = 1.3;
     CHECK_TRUE(host.samples.size() >= 2);
     const Sample& first = host.samples.front();
     const Sample& last = host.samples.back();
     CHECK_TRUE_TEXT(last.rss_kb - first.rss_kb <= 2048, table.c_str());
     CHECK_TRUE_TEXT(last.hwm_kb - first.hwm_kb <= 2048, table.c_str());
     for (const Sample& s : host.samples) CHECK_EQUAL_TEXT(first.fds, s.fds, table.c_str());
-    CHECK_TRUE_TEXT(last.take_cpu_ms <= 2 * host.samples[1].take_cpu_ms + 1, table.c_str());
+    const double cpu_growth = last.take_cpu_ms / std::max(host.samples[1].take_cpu_ms, 1e-3);
+    std::snprintf(line, sizeof line, "\n  CPU per take, last 100 over takes 101-200: %.3f (at most %.2f)", cpu_growth,
+                  kMaxCpuGrowth);
+    table += line;
+    CHECK_TRUE_TEXT(cpu_growth < kMaxCpuGrowth, table.c_str());
     CHECK_EQUAL_TEXT(static_cast<std::size_t>(takes), last.in_library, table.c_str());
     std::snprintf(line, sizeof line,
                   "%d takes in %.1f s (%.1f ms a take); over the link: %d pulled (%.1f MB), %d deleted, %llu requests",
