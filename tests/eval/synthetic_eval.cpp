@@ -59,6 +59,13 @@ std::vector<SyntheticCase> synthetic_suite() {
         v.push_back(c);
     }
     {
+        // Towards the camera: no palm travel, the hand's image grows 1.6 times (its progress is
+        // the ease; no method has a speed truth to be scored against here, only r).
+        SyntheticCase c{"approach-160", base(160, 120, Ease::kEaseInOut, 0, 0, 40)};
+        c.spec.hand_scale_end = 1.6;
+        v.push_back(c);
+    }
+    {
         SyntheticCase c{"inout-320-blur", base(320, 240, Ease::kEaseInOut, 160, -50, 30)};
         c.spec.exposure = 0.5;
         v.push_back(c);
@@ -77,6 +84,9 @@ SyntheticResult evaluate_synthetic(const SyntheticCase& c, algo::SpeedEngine& en
     if (s.light.moving_shadow) light += ", moving shadow";
     if (s.light.moving_spotlight) light += ", spotlight";
     if (s.exposure > 0) light += fmt::format(", motion blur {:.1f} frame", s.exposure);
+    if (s.hand_scale_end > 0)
+        light += fmt::format(", {} the camera: hand scale {:g} -> {:g}", s.hand_scale_end > s.hand_scale ? "towards" : "away from",
+                             s.hand_scale, s.hand_scale_end);
     for (double v : g.speed) res.peak_speed = std::max(res.peak_speed, v);
     res.description = fmt::format("{}x{}, {} ({:g}, {:g}) px in {} frames, noise {:g}{}", s.width, s.height,
                                   synth::ease_name(s.ease), s.dx, s.dy, s.move_frames, s.noise_sigma, light);

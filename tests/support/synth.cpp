@@ -313,6 +313,13 @@ public:
         return std::hypot(vx, vy);
     }
 
+    // The hand's image scale at time t relative to hand_scale (1 without hand_scale_end).
+    double relative_scale(double t) const {
+        if (spec_.hand_scale_end <= 0) return 1;
+        const double s = std::clamp((t - ts_) / spec_.move_frames, 0.0, 1.0);
+        return 1 + (spec_.hand_scale_end / spec_.hand_scale - 1) * ease_position(spec_.ease, s);
+    }
+
     int ts() const { return ts_; }
     int te() const { return te_; }
 
@@ -510,8 +517,15 @@ Gesture render_gesture(const GestureSpec& spec_in) {
         g.timing_abs.push_back(std::hypot(g.x[b] - g.x[a], g.y[b] - g.y[a]));
         path_length += g.timing_abs.back();
     }
-    if (path_length > 0)
+    if (spec.hand_scale_end > 0) {
+        // Towards or away from the camera: the move's progress is the ease itself (a pure
+        // scale change has no palm travel to measure it by); like the travel, counted unsigned.
+        double total = 0;
+        for (std::size_t i = 0; i < g.timing.size(); ++i) total += std::fabs(g.timing[i]);
+        for (std::size_t i = 0; i < g.timing.size(); ++i) g.timing_abs[i] = total > 0 ? std::fabs(g.timing[i]) / total : 0;
+    } else if (path_length > 0) {
         for (double& v : g.timing_abs) v /= path_length;
+    }
 
     // The static background at sub-cell resolution, and its pixel averages.
     const int sw = w * kSub, sh = h * kSub;
@@ -542,17 +556,18 @@ Gesture render_gesture(const GestureSpec& spec_in) {
     }
 
     std::vector<double> radiance(bg_pixel.size());
-    std::vector<double> hx(blur_steps), hy(blur_steps);
+    std::vector<double> hx(blur_steps), hy(blur_steps), hs(blur_steps);
     for (int t = 0; t < frames; ++t) {
         radiance = bg_pixel;
         double xmin = 1e30, xmax = -1e30, ymin = 1e30, ymax = -1e30;
         for (int s = 0; s < blur_steps; ++s) {
             const double ti = blur_steps == 1 ? t : t + exposure * ((s + 0.5) / blur_steps - 0.5);
             path.position(ti, hx[s], hy[s]);
-            xmin = std::min(xmin, hx[s] + hand.x_min());
-            xmax = std::max(xmax, hx[s] + hand.x_max());
-            ymin = std::min(ymin, hy[s] + hand.y_min());
-            ymax = std::max(ymax, hy[s] + hand.y_max());
+            hs[s] = path.relative_scale(ti);
+            xmin = std::min(xmin, hx[s] + hs[s] * hand.x_min());
+            xmax = std::max(xmax, hx[s] + hs[s] * hand.x_max());
+            ymin = std::min(ymin, hy[s] + hs[s] * hand.y_min());
+            ymax = std::max(ymax, hy[s] + hs[s] * hand.y_max());
         }
         const int i0 = std::max(0, int(std::floor(xmin))), i1 = std::min(w, int(std::ceil(xmax)) + 2);
         const int j0 = std::max(0, int(std::floor(ymin))), j1 = std::min(h, int(std::ceil(ymax)) + 2);
@@ -567,7 +582,7 @@ Gesture render_gesture(const GestureSpec& spec_in) {
                         double alpha = 0, lum = 0;
                         for (int s = 0; s < blur_steps; ++s) {
                             double al, lu;
-                            hand.fetch(sx - hx[s], sy - hy[s], al, lu);
+                            hand.fetch((sx - hx[s]) / hs[s], (sy - hy[s]) / hs[s], al, lu);
                             alpha += al;
                             lum += lu;
                         }

@@ -15,7 +15,8 @@
 //    than the background) with a low-contrast texture (+-6) and darker rims (soft shading),
 //    antialiased edges 0.8 px wide. About 42 px tall (fingertip to wrist) at 160x120, scaled by
 //    height/120 * hand_scale. The position (x, y) of the hand is the palm centre; it translates
-//    rigidly.
+//    rigidly, and with hand_scale_end it also grows or shrinks (a move towards or away from the
+//    camera) about that centre.
 //  - Illumination: multiplicative gain per pixel = flicker(t) * slow wave(x, y, t) *
 //    shadow(x, y, t) * spotlight(x, y, t); then Gaussian sensor noise; then rounding and
 //    clamping to 8 bits.
@@ -64,6 +65,10 @@ struct GestureSpec {
     std::optional<double> start_x, start_y;  // palm centre at rest before; default: the move
                                              // is centred in the frame
     double hand_scale = 1.0;
+    // Towards (> hand_scale) or away from (< hand_scale) the camera: the hand's image scale at
+    // the end of the move, reached with the same ease as the travel (0 = no change). The hand
+    // and forearm scale about the palm centre.
+    double hand_scale_end = 0;
     bool forearm = true;
     bool textured_background = true;
     double noise_sigma = 0;   // grey levels
@@ -87,7 +92,8 @@ struct Gesture {
     // between frames ts+i-1 and ts+i; sums to 1. Negative while an overshoot comes back.
     std::vector<double> timing;
     // Same, but from path length |pos(ts+i) - pos(ts+i-1)| normalised to sum 1: what a
-    // speed-based extractor can recover (equals `timing` unless the move reverses).
+    // speed-based extractor can recover (equals `timing` unless the move reverses). With
+    // hand_scale_end (towards or away from the camera) it is |timing| normalised instead.
     std::vector<double> timing_abs;
 };
 

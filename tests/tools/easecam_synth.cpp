@@ -68,6 +68,10 @@ int main(int argc, char** argv) {
         ->capture_default_str();
     app.add_option("--hand-scale", spec.hand_scale, "hand size factor")->capture_default_str()
         ->check(CLI::Range(0.2, 5.0));
+    app.add_option("--hand-scale-end", spec.hand_scale_end,
+                   "hand size factor at the end of the move: a move towards (larger) or away from "
+                   "(smaller) the camera, with the same ease as the travel")
+        ->check(CLI::Range(0.2, 5.0));
     app.add_flag("!--no-forearm", spec.forearm, "no forearm (the hand ends at the wrist)");
     app.add_flag("!--plain", spec.textured_background, "plain background instead of a texture");
     app.add_option("--noise", spec.noise_sigma, "sensor noise sigma, grey levels")

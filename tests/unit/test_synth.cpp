@@ -452,3 +452,33 @@ TEST(SynthSpeed, HundredFrameGestureRendersQuickly) {
     // Generous: the machine is shared and sanitizer builds are slow (qemu-user: scaled).
     CHECK(ms < 10000.0 * EASECAM_TEST_TIME_SCALE);
 }
+
+// Towards the camera: the hand grows about the palm centre by hand_scale_end / hand_scale with
+// the move's ease, and the timing truth is the ease's (unsigned) progress.
+TEST(SynthRender, HandScaleEndGrowsTheHandWithTheEase) {
+    GestureSpec spec = quiet_spec();
+    spec.textured_background = false;
+    spec.forearm = false;
+    spec.dx = 0;
+    spec.hand_scale_end = 1.5;
+    const Gesture g = render_gesture(spec);
+    auto hand_area = [&](const Frame& f) {
+        long n = 0;
+        for (uint8_t p : f) n += std::abs(int(p) - 100) > 10;
+        return double(n);
+    };
+    const double first = hand_area(g.frames.front()), last = hand_area(g.frames.back());
+    const double mid = hand_area(g.frames[std::size_t(g.ts + spec.move_frames / 2)]);
+    CHECK(last / first > 1.5 * 1.5 * 0.9 && last / first < 1.5 * 1.5 * 1.1);
+    // Ease-in-out: half the scale change at the half-way frame.
+    const double half = 1 + 0.5 * 0.5;
+    CHECK(mid / first > half * half * 0.9 && mid / first < half * half * 1.1);
+    // The palm does not travel; the curve is the ease's progress per interval.
+    DOUBLES_EQUAL(g.x.front(), g.x.back(), 1e-9);
+    double sum = 0;
+    for (std::size_t i = 0; i < g.timing_abs.size(); ++i) {
+        sum += g.timing_abs[i];
+        DOUBLES_EQUAL(std::fabs(g.timing[i]), g.timing_abs[i], 1e-9);
+    }
+    DOUBLES_EQUAL(1.0, sum, 1e-9);
+}
