@@ -2,8 +2,8 @@
 // marker track, rest offset, segment and timing curve. The firmware (after a take) and the host
 // tool (`easecam extract`) both call it, so their results are bit-identical.
 //
-// Two passes over the frames when the marker is automatic: pass 1 runs a coarse full-frame flow
-// to find where and when the hand starts to move; pass 2 runs the full pipeline with the marker
+// Two passes over the frames when the marker is automatic: pass 1 runs a full-frame flow down to
+// pyramid level 1 to find where and when the hand starts to move; pass 2 runs the full pipeline with the marker
 // placed there from the first frame, so the rest before the gesture is measured on the hand.
 #pragma once
 

@@ -1,4 +1,4 @@
-// Finds where the hand is: the strongest coherent motion in a coarse full-frame flow field.
+// Finds where the hand is: the strongest coherent motion in a full-frame flow field (level 1).
 // "Coherent" means the vectors in a window-sized box add up: the score of a box is the length
 // of the mean flow vector in it, so noise (random directions) cancels and a moving hand wins.
 // Only reliable vectors count (the others weigh zero): a moving shadow's edge reads as motion at
