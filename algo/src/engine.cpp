@@ -78,10 +78,11 @@ int32_t SpeedEngine::window_speed(const Rect& win, FlowQ8& marker_flow, int32_t&
         }
         top[i] = c;
     };
+    const int32_t limit = reliability_limit_q8(config_.flow, 0);
     int reliable = 0;
     for (int y = win.y; y < win.y + win.h; ++y)
         for (int x = win.x; x < win.x + win.w; ++x)
-            if (f.uncertainty_q8.at(x, y) <= reliability_limit_q8(config_.flow, 0)) ++reliable;
+            if (f.uncertainty_q8.at(x, y) <= limit) ++reliable;
     const int cell = speed_cell_ < win.w && speed_cell_ < win.h ? speed_cell_ : 1;
     const int step = cell > 1 ? cell / 2 : 1;
     for (int y0 = win.y; y0 + cell <= win.y + win.h; y0 += step)
@@ -95,7 +96,7 @@ int32_t SpeedEngine::window_speed(const Rect& win, FlowQ8& marker_flow, int32_t&
             for (int y = y0; y < y0 + cell; ++y)
                 for (int x = x0; x < x0 + cell; ++x) {
                     const int32_t unc_q8 = f.uncertainty_q8.at(x, y);
-                    if (unc_q8 <= reliability_limit_q8(config_.flow, 0)) ++reliable_in_cell;
+                    if (unc_q8 <= limit) ++reliable_in_cell;
                     const int64_t unc = unc_q8 > 4096 ? 4096 : unc_q8;
                     const int64_t w = (int64_t{1} << 30) / (unc * unc + 64);
                     su += w * f.u_q8.at(x, y);

@@ -347,7 +347,7 @@ void derivatives(const LevelContext& c, FlowWorkspace& w) {
             o2[x] = shift8(sp.d[0] * s5[0] + sp.d[1] * s5[1] + sp.d[2] * s5[2] + sp.d[3] * s5[3] + sp.d[4] * s5[4]);
             o3[x] = shift8(sp.p[0] * t5[0] + sp.p[1] * t5[1] + sp.p[2] * t5[2] + sp.p[3] * t5[3] + sp.p[4] * t5[4]);
         }
-        for (int x = inner_end > 2 ? inner_end : 2; x < aw; ++x) at_edge(x);
+        for (int x = inner_end; x < aw; ++x) at_edge(x);
     }
     // Vertical pass.
     for (int y = 0; y < ah; ++y) {

@@ -14,8 +14,10 @@ void Locator::configure(int level, int box_w, int box_h, int32_t reliable_limit_
 LocatorResult Locator::evaluate(const FlowField& field) {
     const int w = field.width(), h = field.height();
     const int32_t limit = reliable_limit_q8_;
-    auto u_at = [&](int x, int y) { return field.uncertainty_q8.at(x, y) <= limit ? field.u_q8.at(x, y) : 0; };
-    auto v_at = [&](int x, int y) { return field.uncertainty_q8.at(x, y) <= limit ? field.v_q8.at(x, y) : 0; };
+    // A reliable vector, or no motion.
+    auto reliable = [&](int x, int y) { return field.uncertainty_q8.at(x, y) <= limit; };
+    auto u_at = [&](int x, int y) { return reliable(x, y) ? field.u_q8.at(x, y) : 0; };
+    auto v_at = [&](int x, int y) { return reliable(x, y) ? field.v_q8.at(x, y) : 0; };
     const int bw = box_w_ < w ? box_w_ : w;
     const int bh = box_h_ < h ? box_h_ : h;
     LocatorResult best;

@@ -25,6 +25,7 @@
 #include "easecam/hal/clock.h"
 #include "easecam/hal/gpio.h"
 #include "support/scratch_dir.h"
+#include "support/gesture_y4m.h"
 #include "support/synth.h"
 
 #include <CppUTest/TestHarness.h>
@@ -116,14 +117,7 @@ TEST(ButtonLatency, ClicksAreServedBeforeTheNextFrameWhileFramesAreSlow) {
     spec.move_frames = 20;
     spec.rest_after = 20;
     const synth::Gesture seq = synth::render_gesture(spec);
-    media::Y4mInfo info;
-    info.width = seq.width;
-    info.height = seq.height;
-    info.fps_num = 30;
-    info.chroma = media::Chroma::kMono;
-    auto w = media::Y4mWriter::create(dir / "g.y4m", info);
-    for (const auto& f : seq.frames) CHECK(w->write_frame(f).ok());
-    CHECK(w->close().ok());
+    CHECK(synth::write_gesture_y4m(dir / "g.y4m", seq).ok());
 
     Config c;
     for (auto [k, v] : {std::pair<const char*, std::string>{"camera.backend", "recorded"},

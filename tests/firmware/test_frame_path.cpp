@@ -11,6 +11,7 @@
 #include "easecam/common/take_store.h"
 #include "easecam/common/y4m.h"
 #include "support/scratch_dir.h"
+#include "support/gesture_y4m.h"
 #include "support/synth.h"
 
 #include <CppUTest/TestHarness.h>
@@ -67,14 +68,7 @@ TEST(FramePath, NoAllocationPerFrameDuringATake) {
     // A gesture recording and a script that records almost all of it.
     synth::GestureSpec spec;
     const synth::Gesture seq = synth::render_gesture(spec);
-    media::Y4mInfo info;
-    info.width = seq.width;
-    info.height = seq.height;
-    info.fps_num = 30;
-    info.chroma = media::Chroma::kMono;
-    auto w = media::Y4mWriter::create(dir / "g.y4m", info);
-    for (const auto& f : seq.frames) CHECK(w->write_frame(f).ok());
-    CHECK(w->close().ok());
+    CHECK(synth::write_gesture_y4m(dir / "g.y4m", seq).ok());
     test::spit(dir / "b.btn", "f0 press\nf1 release\n");
 
     Config c;

@@ -18,6 +18,7 @@
 #include "easecam/common/y4m.h"
 #include "support/scratch_dir.h"
 #include "support/subprocess.h"
+#include "support/gesture_y4m.h"
 #include "support/synth.h"
 
 #include <CppUTest/TestHarness.h>
@@ -43,14 +44,7 @@ synth::Gesture write_gesture(const std::string& path, int width = 160, int heigh
     spec.move_frames = move;
     spec.rest_after = rest_after;
     synth::Gesture g = synth::render_gesture(spec);
-    media::Y4mInfo info;
-    info.width = width;
-    info.height = height;
-    info.fps_num = 30;
-    info.chroma = media::Chroma::kMono;
-    auto w = media::Y4mWriter::create(path, info);
-    for (const auto& f : g.frames) CHECK(w->write_frame(f).ok());
-    CHECK(w->close().ok());
+    CHECK(synth::write_gesture_y4m(path, g).ok());
     return g;
 }
 

@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "easecam/common/y4m.h"
+#include "support/gesture_y4m.h"
 #include "support/synth.h"
 
 namespace {
@@ -28,20 +29,6 @@ bool parse_frames(const std::string& s, int& before, int& move, int& after) {
     int consumed = 0;
     return std::sscanf(s.c_str(), "%d,%d,%d%n", &before, &move, &after, &consumed) == 3 &&
            consumed == int(s.size()) && before >= 0 && move >= 1 && after >= 1;
-}
-
-// Frame rate as the Y4M header's ratio: integers exactly, NTSC-style rates as n*1000/1001.
-void fps_ratio(double fps, int& num, int& den) {
-    if (std::abs(fps - std::round(fps)) < 1e-9) {
-        num = int(std::round(fps));
-        den = 1;
-    } else if (std::abs(fps * 1.001 - std::round(fps * 1.001)) < 1e-3) {
-        num = int(std::round(fps * 1.001)) * 1000;
-        den = 1001;
-    } else {
-        num = int(std::round(fps * 1000));
-        den = 1000;
-    }
 }
 
 }  // namespace
@@ -106,16 +93,7 @@ int main(int argc, char** argv) {
 
     const easecam::synth::Gesture g = easecam::synth::render_gesture(spec);
 
-    easecam::media::Y4mInfo info;
-    info.width = g.width;
-    info.height = g.height;
-    info.chroma = easecam::media::Chroma::kMono;
-    fps_ratio(spec.fps, info.fps_num, info.fps_den);
-    auto writer = easecam::media::Y4mWriter::create(out_path, info);
-    if (!writer) return fail(1, writer.error().message);
-    for (const auto& f : g.frames)
-        if (auto s = writer->write_frame(f); !s) return fail(1, s.error().message);
-    if (auto s = writer->close(); !s) return fail(1, s.error().message);
+    if (auto s = easecam::synth::write_gesture_y4m(out_path, g); !s) return fail(1, s.error().message);
 
     if (!truth_path.empty()) {
         nlohmann::json j;
