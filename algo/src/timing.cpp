@@ -7,6 +7,14 @@
 // falling back to the trapezoid (V(t-1) + V(t)) / 2 where a neighbour is undefined; p is the
 // displacement divided by the total. Frames without a speed (the first and last two of a take)
 // count as V = 0.
+//
+// The two end intervals are the exception. The stencil at ts (and at te) straddles the boundary
+// between rest and motion, so where a move starts or stops at speed V(ts) (V(te)) reads about
+// half the speed, and an interpolation through it loses a third of the first (last) interval,
+// the largest one of an ease-out (ease-in). Inside the segment the speed profile is smooth, so
+// the end intervals are extrapolated linearly from the two nearest inner frames instead:
+// (3 V(ts+1) - V(ts+2)) / 2. That is exact for a linear profile, so it serves a move that leaves
+// rest at speed and one that eases out of it alike.
 #include "easecam/algo/timing.h"
 
 #include <array>
@@ -79,6 +87,10 @@ RestStats initial_rest(const SpeedSeries& s) {
     const int32_t cut = buf[static_cast<std::size_t>(n / 5)];
     return rest_stats(s, [&](int t) { return s.speed_q8[static_cast<std::size_t>(t)] <= cut; });
 }
+
+// Shortest segment whose end intervals are extrapolated from inside (two inner frames per end,
+// distinct from the other end's).
+constexpr int kMinFramesForEndExtrapolation = 4;
 
 // Minimum peak of a gesture: below this there is no gesture to speak of.
 constexpr int32_t kMinPeakQ8 = 51;  // 0.2 px/frame
@@ -208,8 +220,14 @@ Status timing_curve(const SpeedSeries& s, int32_t offset_q8, Segment seg, std::s
     for (int i = 1; i <= f; ++i) {
         const int t = seg.ts + i;
         const int64_t a = offset_free(s, t - 1, offset_q8), b = offset_free(s, t, offset_q8);
+        // The inner frames next to an end interval, nearest first (first: ts+1, ts+2; last:
+        // te-1, te-2), when the segment is long enough to have two on each side.
+        const int near = i == 1 ? seg.ts + 1 : seg.te - 1;
+        const int far = i == 1 ? seg.ts + 2 : seg.te - 2;
         int64_t di;
-        if (s.defined(t - 2) && s.defined(t + 1) && s.defined(t - 1) && s.defined(t))
+        if ((i == 1 || i == f) && f >= kMinFramesForEndExtrapolation && s.defined(near) && s.defined(far))
+            di = 12 * (3 * offset_free(s, near, offset_q8) - offset_free(s, far, offset_q8));
+        else if (s.defined(t - 2) && s.defined(t + 1) && s.defined(t - 1) && s.defined(t))
             di = -offset_free(s, t - 2, offset_q8) + 13 * a + 13 * b - offset_free(s, t + 1, offset_q8);
         else
             di = 12 * (a + b);

@@ -141,6 +141,31 @@ TEST(SpeedAccuracy, GesturesTimingCorrelationAtLeast098) {
     CHECK(r.r_auto >= 0.98);  // ease-in-out: both ends at rest, the segment is found exactly enough
 }
 
+// Short fast eases leave or reach rest at full speed (9.5 and 10 px/frame here). Their largest
+// interval is the one at the jump, where the 5-frame stencil reads about half the speed (r was
+// 0.981 and 0.956 before the end intervals were extrapolated from inside the segment).
+TEST(SpeedAccuracy, FastEasesThatStartOrStopAtSpeed) {
+    std::printf("\n");
+    struct Case {
+        synth::Ease ease;
+        double dx;
+        int frames;
+    };
+    for (const Case& c : {Case{synth::Ease::kEaseOut, 100, 20}, Case{synth::Ease::kEaseIn, 80, 15}}) {
+        synth::GestureSpec spec;
+        spec.ease = c.ease;
+        spec.dx = c.dx;
+        spec.move_frames = c.frames;
+        spec.rest_before = spec.rest_after = 10;
+        spec.noise_sigma = 1;
+        const GestureResult r = run_gesture(spec);
+        std::printf("  fast %-4s %.0f px in %d frames: r (given segment) %.4f, r (auto segment) %.4f, speed error %.2f %%\n",
+                    synth::ease_name(c.ease), c.dx, c.frames, r.r_given, r.r_auto, 100 * r.speed_error);
+        CHECK(r.r_given >= 0.99);
+        CHECK(r.r_auto >= 0.98);
+    }
+}
+
 // A soft shadow band sweeping across the frame while the hand rests and moves: the automatic
 // marker must land on the moving hand, not on the shadow (searched at pyramid level 2, the
 // shadow won in seeds 3, 4 and 5 and the speed error was ~97 %).

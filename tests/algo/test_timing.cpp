@@ -54,6 +54,40 @@ TEST(Timing, ConstantSpeedGivesALinearCurve) {
     for (int32_t v : p) CHECK(std::abs(v - kOneQ30 / 20) <= 2);
 }
 
+// A move at a constant 4 px/frame from frame 10 to 30, as the 5-frame stencil reports it: the
+// frames at the ends straddle rest and motion and read half the speed, the frames outside show
+// a small echo. Every interval is 4 px, so p must be flat, the end intervals included (an
+// interpolation through the half-speed end frames made them about 23 % short).
+TEST(Timing, MoveThatStartsAndStopsAtSpeedKeepsItsEndIntervals) {
+    Series s;
+    for (int t = 0; t < 40; ++t) {
+        double v = 0.0;
+        if (t > 10 && t < 30) v = 4.0;
+        if (t == 10 || t == 30) v = 2.0;
+        if (t == 9 || t == 31) v = 0.4;
+        s.add(v);
+    }
+    std::vector<int32_t> p(20);
+    CHECK(timing_curve(s.view(), 0, Segment{10, 30}, p).is_ok());
+    const double flat = 1.0 / 20;
+    for (int i = 0; i < 20; ++i) DOUBLES_EQUAL(flat, p[static_cast<std::size_t>(i)] / double(kOneQ30), 0.02 * flat);
+}
+
+// The end rule must not invent motion: a segment that starts before the move (a frame of rest
+// inside it) gets nothing for the rest interval, and a smooth start from rest (speed rising
+// linearly) keeps its exact small first interval.
+TEST(Timing, EndIntervalsOfRestAndOfASmoothStart) {
+    Series s;
+    for (int t = 0; t < 40; ++t) s.add(t > 10 && t < 30 ? 0.5 * (t - 10) : 0.0);
+    std::vector<int32_t> p(21);
+    CHECK(timing_curve(s.view(), 0, Segment{9, 30}, p).is_ok());
+    CHECK_EQUAL(0, p[0]);
+    // Interval 10 -> 11 of the ramp is 0.25 px; the whole move is the area under the ramp.
+    double total = 0;
+    for (int t = 11; t < 30; ++t) total += 0.5 * (t - 10);
+    DOUBLES_EQUAL(0.25 / total, p[1] / double(kOneQ30), 0.15 * 0.25 / total);
+}
+
 TEST(Timing, RestOffsetIsTheSpeedAtRest) {
     const Series s = bell(25, 40, 3.0, 0.35);
     int32_t v0 = 0;
