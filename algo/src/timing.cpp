@@ -95,6 +95,29 @@ constexpr int kMinFramesForEndExtrapolation = 4;
 // Minimum peak of a gesture: below this there is no gesture to speak of.
 constexpr int32_t kMinPeakQ8 = 51;  // 0.2 px/frame
 
+// Puts a gesture end that eases out of (into) rest on its frame. The thresholds above place such
+// an end a frame early or late: the frame at ts reads a third of the next one's speed (the
+// stencil sees the motion after it), and hand tremor raises the rest level. Where the speed
+// ramps up from rest, the line through V(c+2) and V(c+3) reaches zero at the start (exact for a
+// linear ramp, and frames c+2 on are clear of the stencil's smear). So among ts, ts-1 and ts+1,
+// the start is the first candidate c whose line reaches zero within half a frame of c:
+// 1.5 < V(c+2) / (V(c+3) - V(c+2)) <= 2.5. A move that starts at speed has no rising line there
+// and keeps its end. `dir` is +1 for the start, -1 for the end (mirrored); `limit` is a frame the
+// start may not precede (the previous gesture's end) or the end may not reach (its own start).
+int32_t refine_ramp_end(const SpeedSeries& s, int32_t offset_q8, Segment g, int32_t limit, int dir) {
+    const int32_t at = dir > 0 ? g.ts : g.te;
+    for (int32_t c : {at, at - dir, at + dir}) {
+        const int f1 = c + 2 * dir, f2 = c + 3 * dir;
+        const bool inside = dir > 0 ? (c >= limit && f2 <= g.te) : (c > limit && f2 >= limit);
+        if (!inside) continue;
+        if (!s.defined(c) || !s.defined(f1) || !s.defined(f2)) continue;
+        const int64_t v1 = offset_free(s, f1, offset_q8);
+        const int64_t rise = offset_free(s, f2, offset_q8) - v1;
+        if (rise > 0 && 3 * rise < 2 * v1 && 2 * v1 <= 5 * rise) return c;
+    }
+    return at;
+}
+
 int find_gestures_with(const SpeedSeries& s, int32_t offset_q8, int32_t spread_q8, std::span<Segment> out) {
     const int n = s.size();
     int32_t peak = 0;
@@ -154,6 +177,12 @@ int find_gestures_with(const SpeedSeries& s, int32_t offset_q8, int32_t spread_q
             }
         }
         found[static_cast<std::size_t>(m++)] = found[static_cast<std::size_t>(i)];
+    }
+    for (int i = 0; i < m; ++i) {
+        Segment& g = found[static_cast<std::size_t>(i)];
+        const int32_t floor_ts = i > 0 ? found[static_cast<std::size_t>(i - 1)].te : 0;
+        g.ts = refine_ramp_end(s, offset_q8, g, floor_ts, +1);
+        g.te = refine_ramp_end(s, offset_q8, g, g.ts, -1);
     }
     const int written = m < static_cast<int>(out.size()) ? m : static_cast<int>(out.size());
     for (int i = 0; i < written; ++i) out[static_cast<std::size_t>(i)] = found[static_cast<std::size_t>(i)];

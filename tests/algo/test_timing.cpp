@@ -88,6 +88,32 @@ TEST(Timing, EndIntervalsOfRestAndOfASmoothStart) {
     DOUBLES_EQUAL(0.25 / total, p[1] / double(kOneQ30), 0.15 * 0.25 / total);
 }
 
+// The speeds the 5-frame stencil reports for a smoothstep move of 40 frames from frame 20 (each
+// frame sees the interval displacements around it with weights 28, 100, 100, 28 /256), over a
+// rest that jitters like a hand's tremor. The frame at ts already reads a third of the next
+// frame's speed and the tremor raises the rest threshold, so thresholds alone put the ends a
+// frame off; the ramp rule must find both exactly.
+TEST(Timing, SmoothEndsAreFoundOnTheirFrame) {
+    for (double travel : {20.0, 60.0, 120.0}) {
+        const int ts = 20, te = 60, n = 80;
+        auto smoothstep = [](double x) { return x <= 0 ? 0.0 : x >= 1 ? 1.0 : x * x * (3 - 2 * x); };
+        auto d = [&](int i) {  // displacement between frames i and i+1
+            return travel * (smoothstep((i + 1.0 - ts) / (te - ts)) - smoothstep((i - double(ts)) / (te - ts)));
+        };
+        Series s;
+        for (int t = 0; t < n; ++t) {
+            const double tremor = (t < ts - 6 || t > te + 6) ? 0.04 * ((t * 7) % 5 - 2) : 0.0;
+            s.add(0.05 + std::fabs(tremor) + (28 * d(t - 2) + 100 * d(t - 1) + 100 * d(t) + 28 * d(t + 1)) / 256);
+        }
+        int32_t v0 = 0;
+        CHECK(estimate_rest_offset(s.view(), v0).is_ok());
+        Segment g;
+        CHECK(find_main_gesture(s.view(), v0, g).is_ok());
+        CHECK_EQUAL(ts, g.ts);
+        CHECK_EQUAL(te, g.te);
+    }
+}
+
 TEST(Timing, RestOffsetIsTheSpeedAtRest) {
     const Series s = bell(25, 40, 3.0, 0.35);
     int32_t v0 = 0;
