@@ -26,14 +26,9 @@ namespace easecam::algo {
 
 namespace {
 
-int32_t offset_free(const SpeedSeries& s, int t, int32_t offset_q8) {
-    if (!s.defined(t)) return 0;
-    const int32_t v = s.speed_q8[static_cast<std::size_t>(t)] - offset_q8;
-    return v > 0 ? v : 0;
-}
-
-// In-place insertion sort for the small selections below (n <= kMaxTakeFrames, run once per
-// take, not per frame). Shell gaps keep it fast enough for a 7200-frame take.
+// In-place insertion sort for the selections below (five speeds around a frame, or up to
+// kMaxTakeFrames once per take; never per camera frame). Shell gaps keep it fast enough for a
+// 7200-frame take.
 void sort_i32(int32_t* a, int n) {
     static constexpr int kGaps[] = {1750, 701, 301, 132, 57, 23, 10, 4, 1};
     for (int gap : kGaps) {
@@ -49,6 +44,34 @@ void sort_i32(int32_t* a, int n) {
     }
 }
 
+// A burst above this many times the median of the five frames around it (and by at least
+// kBurstMinQ8) is a light event, not the hand: the stencil spreads each interval's motion over
+// four frames (weights 28, 100, 100, 28), so a moving hand's speed cannot rise and fall within
+// one or two frames. Such bursts are a shadow edge or a spotlight crossing the window; the frame
+// counts as the median instead. (A flick of 4 frames or less would be clipped too.)
+constexpr int32_t kBurstRatioQ8 = 384;  // 1.5
+constexpr int32_t kBurstMinQ8 = 128;    // 0.5 px/frame
+
+// v(t) as the timing maths use it: the measured speed, with bursts replaced (see above).
+int32_t measured_q8(const SpeedSeries& s, int t) {
+    const int32_t v = s.speed_q8[static_cast<std::size_t>(t)];
+    std::array<int32_t, 5> w{};
+    int n = 0;
+    for (int k = t - 2; k <= t + 2; ++k)
+        if (s.defined(k)) w[static_cast<std::size_t>(n++)] = s.speed_q8[static_cast<std::size_t>(k)];
+    if (n < 5) return v;
+    sort_i32(w.data(), n);
+    const int64_t median = w[2];
+    const bool burst = int64_t{v} * kOneQ8 > median * kBurstRatioQ8 && v - median > kBurstMinQ8;
+    return burst ? static_cast<int32_t>(median) : v;
+}
+
+int32_t offset_free(const SpeedSeries& s, int t, int32_t offset_q8) {
+    if (!s.defined(t)) return 0;
+    const int32_t v = measured_q8(s, t) - offset_q8;
+    return v > 0 ? v : 0;
+}
+
 struct RestStats {
     int32_t level_q8 = 0;   // median speed at rest
     int32_t spread_q8 = 0;  // robust spread (1.5 x median absolute deviation)
@@ -61,7 +84,7 @@ RestStats rest_stats(const SpeedSeries& s, Keep keep) {
     std::array<int32_t, kMaxTakeFrames> buf;
     int n = 0;
     for (int t = 0; t < s.size() && n < kMaxTakeFrames; ++t)
-        if (s.defined(t) && keep(t)) buf[static_cast<std::size_t>(n++)] = s.speed_q8[static_cast<std::size_t>(t)];
+        if (s.defined(t) && keep(t)) buf[static_cast<std::size_t>(n++)] = measured_q8(s, t);
     RestStats r;
     r.count = n;
     if (n == 0) return r;
@@ -81,11 +104,11 @@ RestStats initial_rest(const SpeedSeries& s) {
     std::array<int32_t, kMaxTakeFrames> buf;
     int n = 0;
     for (int t = 0; t < s.size() && n < kMaxTakeFrames; ++t)
-        if (s.defined(t)) buf[static_cast<std::size_t>(n++)] = s.speed_q8[static_cast<std::size_t>(t)];
+        if (s.defined(t)) buf[static_cast<std::size_t>(n++)] = measured_q8(s, t);
     if (n == 0) return {};
     sort_i32(buf.data(), n);
     const int32_t cut = buf[static_cast<std::size_t>(n / 5)];
-    return rest_stats(s, [&](int t) { return s.speed_q8[static_cast<std::size_t>(t)] <= cut; });
+    return rest_stats(s, [&](int t) { return measured_q8(s, t) <= cut; });
 }
 
 // Shortest segment whose end intervals are extrapolated from inside (two inner frames per end,
@@ -216,7 +239,7 @@ Status estimate_rest_offset(const SpeedSeries& s, int32_t& offset_q8) {
 int find_gestures(const SpeedSeries& s, int32_t offset_q8, std::span<Segment> out) {
     // Rest spread measured around the given offset.
     const RestStats r = rest_stats(s, [&](int t) {
-        return s.speed_q8[static_cast<std::size_t>(t)] <= offset_q8 + offset_q8 / 2 + 26;
+        return measured_q8(s, t) <= offset_q8 + offset_q8 / 2 + 26;
     });
     return find_gestures_with(s, offset_q8, r.spread_q8, out);
 }

@@ -114,6 +114,26 @@ TEST(Timing, SmoothEndsAreFoundOnTheirFrame) {
     }
 }
 
+// A shadow edge or a spotlight crossing the window reads as a one- or two-frame burst of speed.
+// A moving hand cannot make one (the stencil spreads each interval over four frames), so the
+// timing maths count such a frame as the median of its five: the curve is the clean one's, and
+// a burst during the rest is no gesture.
+TEST(Timing, OneAndTwoFrameBurstsAreLightNotMotion) {
+    const Series clean = bell(25, 40, 3.0, 0.1);
+    Series noisy = clean;
+    noisy.speed[35] += 3 * kOneQ8;                                  // one frame, mid-move
+    noisy.speed[50] += 2 * kOneQ8, noisy.speed[51] += 2 * kOneQ8;  // two frames
+    noisy.speed[8] += 2 * kOneQ8;                                   // during the rest
+    std::vector<int32_t> p_clean(40), p_noisy(40);
+    CHECK(timing_curve(clean.view(), 26, Segment{25, 65}, p_clean).is_ok());
+    CHECK(timing_curve(noisy.view(), 26, Segment{25, 65}, p_noisy).is_ok());
+    for (int i = 0; i < 40; ++i)
+        DOUBLES_EQUAL(p_clean[static_cast<std::size_t>(i)] / double(kOneQ30), p_noisy[static_cast<std::size_t>(i)] / double(kOneQ30),
+                      0.004);
+    std::vector<Segment> found(8);
+    CHECK_EQUAL(1, find_gestures(noisy.view(), 26, found));
+}
+
 TEST(Timing, RestOffsetIsTheSpeedAtRest) {
     const Series s = bell(25, 40, 3.0, 0.35);
     int32_t v0 = 0;
