@@ -14,6 +14,19 @@ constexpr int32_t kTrackMinSpeedQ8 = 26;  // 0.1 px/frame
 // Above this the marker is also pulled towards the centroid of the moving pixels.
 constexpr int32_t kRecentreMinSpeedQ8 = 128;  // 0.5 px/frame
 
+// Above this hand speed the next frame's cells are gated by the hand's last flow: a cell is
+// the hand's only if its flow is within half the hand's speed (at least kGateMinToleranceQ8)
+// across the hand's direction, and along it between standing still and twice the speed. A moving shadow edge or spotlight makes cells whose apparent motion has nothing to do with
+// the hand's, and, being faster, they would otherwise win the speed and drag the marker away.
+constexpr int32_t kGateMinSpeedQ8 = 256;     // 1 px/frame
+constexpr int32_t kGateMinToleranceQ8 = 128;  // 0.5 px/frame
+// The prediction counts once the hand has moved above the gate speed this many frames in a row:
+// the first frame of a move straddles rest and motion, and its flow is no direction to hold to.
+constexpr int32_t kGateMinMovingFrames = 2;
+// Fewer gated cells than this: the prediction no longer holds (the hand stopped or turned at
+// once), and all cells count.
+constexpr int kGateMinCells = 3;
+
 // The marker search runs on level 1 (the engine has at least 2 levels). At level 2 and coarser a
 // soft moving shadow's edge is as sharp as a hand's and its vectors pass as reliable motion; at
 // level 1 the affine illumination term explains most of it (the --shadow synthetic gestures).
@@ -40,6 +53,8 @@ void SpeedEngine::reset() {
     flow_.clear();
     pushed_ = 0;
     marker_placed_ = config_.tracker.marker_given;
+    hand_flow_ = {};
+    moving_frames_ = 0;
     marker_ = config_.tracker.marker_given
                   ? config_.tracker.marker
                   : PointQ8{(config_.width / 2) << kQ8, (config_.height / 2) << kQ8};
@@ -67,16 +82,32 @@ int32_t SpeedEngine::window_speed(const Rect& win, FlowQ8& marker_flow, int32_t&
     struct Cell {
         int32_t speed_q8, u_q8, v_q8, cx, cy;
     };
-    Cell top[kTopSpeeds];
-    int count = 0;
-    auto offer = [&](const Cell& c) {
-        if (count == kTopSpeeds && c.speed_q8 <= top[kTopSpeeds - 1].speed_q8) return;
-        int i = count < kTopSpeeds ? count++ : kTopSpeeds - 1;
-        while (i > 0 && top[i - 1].speed_q8 < c.speed_q8) {
-            top[i] = top[i - 1];
-            --i;
+    struct TopCells {
+        Cell top[kTopSpeeds];
+        int count = 0;
+        void offer(const Cell& c) {
+            if (count == kTopSpeeds && c.speed_q8 <= top[kTopSpeeds - 1].speed_q8) return;
+            int i = count < kTopSpeeds ? count++ : kTopSpeeds - 1;
+            while (i > 0 && top[i - 1].speed_q8 < c.speed_q8) {
+                top[i] = top[i - 1];
+                --i;
+            }
+            top[i] = c;
         }
-        top[i] = c;
+    };
+    TopCells all, gated;
+    const int32_t hand_speed = hypot_q(hand_flow_.u_q8, hand_flow_.v_q8);
+    const bool gate = hand_speed >= kGateMinSpeedQ8 && moving_frames_ >= kGateMinMovingFrames;
+    // Along the hand's direction the flow may change fast (a move that starts at speed reads
+    // half, then all of it; a stop reads nothing); across it, only by the tolerance.
+    const int64_t hs = hand_speed;
+    const int64_t across = hs / 2 > kGateMinToleranceQ8 ? hs / 2 : kGateMinToleranceQ8;
+    auto consistent_with_hand = [&](int64_t u, int64_t v) {
+        const int64_t along_x_hs = u * hand_flow_.u_q8 + v * hand_flow_.v_q8;   // along * |hand|
+        const int64_t across_x_hs = u * hand_flow_.v_q8 - v * hand_flow_.u_q8;  // across * |hand|
+        const int64_t abs_across = across_x_hs < 0 ? -across_x_hs : across_x_hs;
+        return abs_across <= across * hs && along_x_hs >= -kGateMinToleranceQ8 * hs &&
+               along_x_hs <= (3 * hs + kOneQ8) * hs;
     };
     const int32_t limit = reliability_limit_q8(config_.flow, 0);
     int reliable = 0;
@@ -105,8 +136,13 @@ int32_t SpeedEngine::window_speed(const Rect& win, FlowQ8& marker_flow, int32_t&
                 }
             if (reliable_in_cell == 0) continue;
             const int32_t u = static_cast<int32_t>(su / sw), v = static_cast<int32_t>(sv / sw);
-            offer({hypot_q(u, v), u, v, x0 + cell / 2, y0 + cell / 2});
+            const Cell c{hypot_q(u, v), u, v, x0 + cell / 2, y0 + cell / 2};
+            all.offer(c);
+            if (gate && consistent_with_hand(u, v)) gated.offer(c);
         }
+    const TopCells& chosen = gate && gated.count >= kGateMinCells ? gated : all;
+    const Cell* top = chosen.top;
+    const int count = chosen.count;
     const int area = win.w * win.h;
     reliable_permille = area > 0 ? static_cast<int32_t>((reliable * 1000LL) / area) : 0;
     const int32_t speed = count == 0 ? 0 : top[count / 2].speed_q8;
@@ -115,6 +151,9 @@ int32_t SpeedEngine::window_speed(const Rect& win, FlowQ8& marker_flow, int32_t&
     // v(t), and their centroid (to keep the window centred on the hand). Pixel-wise means
     // would mix in the hand's blurred edges and the forearm, and the window would fall behind.
     marker_flow = {};
+    hand_flow_ = {};
+    const int32_t was_moving = moving_frames_;
+    moving_frames_ = 0;
     if (speed < kTrackMinSpeedQ8) return speed;
     int64_t su = 0, sv = 0, sx = 0, sy = 0;
     int n = 0;
@@ -129,6 +168,8 @@ int32_t SpeedEngine::window_speed(const Rect& win, FlowQ8& marker_flow, int32_t&
     if (n == 0) return speed;
     marker_flow.u_q8 = static_cast<int32_t>(su / n);
     marker_flow.v_q8 = static_cast<int32_t>(sv / n);
+    hand_flow_ = marker_flow;
+    if (hypot_q(hand_flow_.u_q8, hand_flow_.v_q8) >= kGateMinSpeedQ8) moving_frames_ = was_moving + 1;
     if (speed >= kRecentreMinSpeedQ8 && !config_.tracker.window_fixed) {
         const int32_t cx_q8 = static_cast<int32_t>((sx << kQ8) / n);
         const int32_t cy_q8 = static_cast<int32_t>((sy << kQ8) / n);

@@ -141,6 +141,32 @@ TEST(SpeedAccuracy, GesturesTimingCorrelationAtLeast098) {
     CHECK(r.r_auto >= 0.98);  // ease-in-out: both ends at rest, the segment is found exactly enough
 }
 
+// A shadow band and a spotlight sweep across while the hand eases out. Their edges make cells
+// whose apparent motion is faster than the hand's and crosses it: without the gate on the
+// hand's last flow they won v(t) for frames at a time and dragged the marker off the hand (r with
+// the true segment was 0.966 and 0.83 on these seeds, 0.01 on seed 54).
+TEST(SpeedAccuracy, ShadowAndSpotlightDoNotWinTheSpeedOrTheMarker) {
+    std::printf("\n");
+    for (uint32_t seed : {8u, 56u}) {
+        synth::GestureSpec spec;
+        spec.ease = synth::Ease::kEaseOut;
+        spec.dx = 70;
+        spec.dy = 10;
+        spec.move_frames = 40;
+        spec.rest_before = spec.rest_after = 10;
+        spec.noise_sigma = 2;
+        spec.light.moving_shadow = true;
+        spec.light.moving_spotlight = true;
+        spec.seed = seed;
+        const GestureResult r = run_gesture(spec);
+        std::printf("  shadow + spotlight, seed %u: r (given segment) %.4f, r (auto segment) %.4f, speed error %.2f %%\n",
+                    seed, r.r_given, r.r_auto, 100 * r.speed_error);
+        CHECK(r.r_given >= 0.98);
+        CHECK(r.r_auto >= 0.98);
+        CHECK(r.speed_error <= 0.05);
+    }
+}
+
 // Short fast eases leave or reach rest at full speed (9.5 and 10 px/frame here). Their largest
 // interval is the one at the jump, where the 5-frame stencil reads about half the speed (r was
 // 0.981 and 0.956 before the end intervals were extrapolated from inside the segment).

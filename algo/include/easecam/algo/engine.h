@@ -77,6 +77,8 @@ private:
     int32_t pushed_ = 0;
     bool marker_placed_ = false;
     PointQ8 marker_{};
+    FlowQ8 hand_flow_{};  // the hand's mean flow at the last frame (zero at rest), the prediction
+    int32_t moving_frames_ = 0;  // consecutive frames up to the last with the hand above the gate speed
     Rect region_{};
     PyramidRing ring_;
     FlowPyramid flow_;
