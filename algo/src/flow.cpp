@@ -125,9 +125,11 @@ inline u128 abs_u128(i128 v) { return v < 0 ? static_cast<u128>(-v) : static_cas
 // The illumination unknowns are eliminated exactly (Schur complement with the adjugate in 128-bit
 // integers), leaving the 2x2 system M [du dv] = r; M is also what the reliability index uses:
 // its smallest eigenvalue is the texture left once illumination has taken its share.
-Solution solve_pixel(const int64_t* raw, int n, int xc, int yc, const FlowConfig& cfg, int32_t max_step_q8) {  // NOLINT
+// The shifts below depend only on bit lengths: the bit length of the largest magnitude among
+// several values is the bit length of their bitwise OR, which needs no compare chain.
+template <int K>
+Solution solve_pixel_k(const int64_t* raw, int n, int xc, int yc, int32_t noise_q7, int32_t max_step_q8) {
     const Solution bad{0, 0, kUnreliable};
-    const int k = cfg.illumination == Illumination::kNone ? 0 : (cfg.illumination == Illumination::kUniform ? 1 : 3);
     // Sums of the model's coefficient products: g0 = fx, g1 = fy, basis phi = {1, dx, dy}.
     int64_t sg[2][3];      // sum g_i * f * phi_j
     int64_t sff[3][3];     // sum f^2 * phi_j * phi_l
@@ -136,7 +138,10 @@ Solution solve_pixel(const int64_t* raw, int n, int xc, int yc, const FlowConfig
     sg[1][0] = raw[kYF];
     sff[0][0] = raw[kFF];
     sft[0] = raw[kFT];
-    if (k == 3) {
+    // Normalise: the largest sum below 2^28 keeps every 128-bit product below 2^120.
+    uint64_t mx = 0;
+    for (int i = 0; i < kBaseTerms; ++i) mx |= abs_u64(raw[i]);
+    if constexpr (K == 3) {
         const int64_t X = xc, Y = yc;
         sg[0][1] = raw[kXFx] - X * raw[kXF];
         sg[0][2] = raw[kXFy] - Y * raw[kXF];
@@ -149,19 +154,9 @@ Solution solve_pixel(const int64_t* raw, int n, int xc, int yc, const FlowConfig
         sff[1][2] = sff[2][1] = raw[kFFxy] - X * raw[kFFy] - Y * raw[kFFx] + X * Y * raw[kFF];
         sft[1] = raw[kFTx] - X * raw[kFT];
         sft[2] = raw[kFTy] - Y * raw[kFT];
-    }
-    // Normalise: the largest sum below 2^28 keeps every 128-bit product below 2^120.
-    uint64_t mx = 0;
-    auto see = [&mx](int64_t v) {
-        const uint64_t a = abs_u64(v);
-        if (a > mx) mx = a;
-    };
-    for (int i = 0; i < kBaseTerms; ++i) see(raw[i]);
-    for (int j = 0; j < k; ++j) {
-        see(sg[0][j]);
-        see(sg[1][j]);
-        see(sft[j]);
-        for (int l = 0; l < k; ++l) see(sff[j][l]);
+        mx |= abs_u64(sg[0][1]) | abs_u64(sg[0][2]) | abs_u64(sg[1][1]) | abs_u64(sg[1][2]) | abs_u64(sft[1]) |
+              abs_u64(sft[2]) | abs_u64(sff[0][1]) | abs_u64(sff[0][2]) | abs_u64(sff[1][1]) | abs_u64(sff[2][2]) |
+              abs_u64(sff[1][2]);
     }
     const int shift = bit_length(mx) > 28 ? bit_length(mx) - 28 : 0;
     // Every sum is now below 2^28 in magnitude; the elimination below runs in 64-bit integers,
@@ -170,31 +165,29 @@ Solution solve_pixel(const int64_t* raw, int n, int xc, int yc, const FlowConfig
     const int64_t sxx = raw[kXX] >> shift, sxy = raw[kXY] >> shift, syy = raw[kYY] >> shift;
     const int64_t sxt = raw[kXT] >> shift, syt = raw[kYT] >> shift, stt = raw[kTT] >> shift;
     int64_t q[2][3], rm[3][3], bw[3];
-    for (int j = 0; j < k; ++j) {
+    for (int j = 0; j < K; ++j) {
         q[0][j] = -(sg[0][j] >> shift);
         q[1][j] = -(sg[1][j] >> shift);
         bw[j] = sft[j] >> shift;
-        for (int l = 0; l < k; ++l) rm[j][l] = sff[j][l] >> shift;
+        for (int l = 0; l < K; ++l) rm[j][l] = sff[j][l] >> shift;
     }
-    const int64_t noise = (static_cast<int64_t>(cfg.constraint_noise_q7) * cfg.constraint_noise_q7 * n) >> shift;
+    const int64_t noise = (static_cast<int64_t>(noise_q7) * noise_q7 * n) >> shift;
 
     // adj(R) and det(R), both scaled by 2^-s1 (their ratio is what matters).
     int64_t adj[3][3] = {};
     int64_t det_r = 1;
-    if (k == 1) {
+    if constexpr (K == 1) {
         adj[0][0] = 1;
         det_r = rm[0][0];
-    } else if (k == 3) {
+    } else if constexpr (K == 3) {
         adj[0][0] = rm[1][1] * rm[2][2] - rm[1][2] * rm[2][1];
         adj[0][1] = rm[0][2] * rm[2][1] - rm[0][1] * rm[2][2];
         adj[0][2] = rm[0][1] * rm[1][2] - rm[0][2] * rm[1][1];
         adj[1][1] = rm[0][0] * rm[2][2] - rm[0][2] * rm[2][0];
         adj[1][2] = rm[0][2] * rm[1][0] - rm[0][0] * rm[1][2];
         adj[2][2] = rm[0][0] * rm[1][1] - rm[0][1] * rm[1][0];
-        uint64_t big_adj = 0;
-        for (int j = 0; j < 3; ++j)
-            for (int l = j; l < 3; ++l)
-                if (abs_u64(adj[j][l]) > big_adj) big_adj = abs_u64(adj[j][l]);
+        const uint64_t big_adj = abs_u64(adj[0][0]) | abs_u64(adj[0][1]) | abs_u64(adj[0][2]) | abs_u64(adj[1][1]) |
+                                 abs_u64(adj[1][2]) | abs_u64(adj[2][2]);
         const int s1 = bit_length(big_adj) > 30 ? bit_length(big_adj) - 30 : 0;
         for (int j = 0; j < 3; ++j)
             for (int l = j; l < 3; ++l) adj[l][j] = adj[j][l] = adj[j][l] >> s1;
@@ -205,22 +198,20 @@ Solution solve_pixel(const int64_t* raw, int n, int xc, int yc, const FlowConfig
     // with det(R) and Q adj(R) scaled by 2^-s2 to 30 bits.
     int64_t qa[2][3] = {};
     int64_t tb[3] = {};  // adj(R) b_w, for the residual
-    for (int l = 0; l < k; ++l)
-        for (int j = 0; j < k; ++j) {
+    for (int l = 0; l < K; ++l)
+        for (int j = 0; j < K; ++j) {
             qa[0][l] += q[0][j] * adj[j][l];
             qa[1][l] += q[1][j] * adj[j][l];
             tb[l] += bw[j] * adj[j][l];
         }
     uint64_t big_d = abs_u64(det_r);
-    for (int l = 0; l < k; ++l)
-        for (int64_t x : {qa[0][l], qa[1][l]})
-            if (abs_u64(x) > big_d) big_d = abs_u64(x);
+    for (int l = 0; l < K; ++l) big_d |= abs_u64(qa[0][l]) | abs_u64(qa[1][l]);
     const int s2 = bit_length(big_d) > 30 ? bit_length(big_d) - 30 : 0;
     det_r >>= s2;
     if (det_r <= 0) return bad;
     int64_t m11 = sxx * det_r, m12 = sxy * det_r, m22 = syy * det_r;
     int64_t r1 = -sxt * det_r, r2 = -syt * det_r;
-    for (int l = 0; l < k; ++l) {
+    for (int l = 0; l < K; ++l) {
         const int64_t a0 = qa[0][l] >> s2, a1 = qa[1][l] >> s2;
         m11 -= a0 * q[0][l];
         m12 -= a0 * q[1][l];
@@ -230,9 +221,7 @@ Solution solve_pixel(const int64_t* raw, int n, int xc, int yc, const FlowConfig
     }
     // Scale M~ and r~ down to 30 bits for the 2x2 solve (the common factor cancels), so that
     // the solve and the eigenvalue run in 64-bit arithmetic.
-    uint64_t big = abs_u64(m11);
-    for (int64_t x : {m12, m22, r1, r2})
-        if (abs_u64(x) > big) big = abs_u64(x);
+    const uint64_t big = abs_u64(m11) | abs_u64(m12) | abs_u64(m22) | abs_u64(r1) | abs_u64(r2);
     const int t = bit_length(big) > 30 ? bit_length(big) - 30 : 0;
     const int64_t n11 = m11 >> t, n12 = m12 >> t;
     const int64_t n22 = m22 >> t;
@@ -262,14 +251,14 @@ Solution solve_pixel(const int64_t* raw, int n, int xc, int yc, const FlowConfig
     const int64_t lmin_n = det2 / lmax_n;
     if (lmin_n <= 0) return bad;
     i128 wnum = 0;  // b_w^T adj(R) b_w, scaled like det(R)
-    for (int l = 0; l < k; ++l) wnum += static_cast<i128>(tb[l]) * bw[l];
+    for (int l = 0; l < K; ++l) wnum += static_cast<i128>(tb[l]) * bw[l];
     wnum >>= s2;
     const int64_t qx = q1 * du + q2 * dv;  // r^T x, in units of n, Q8
     i128 e_det = static_cast<i128>(stt) * det_r - wnum - ((static_cast<i128>(qx) << t) >> kQ8);
     if (e_det < 0) e_det = 0;
     const i128 var_num = e_det + static_cast<i128>(noise) * det_r;
     const i128 var_den = (static_cast<i128>(lmin_n) * n) << t;
-    const int sw = bit_length_u128(abs_u128(var_num) > abs_u128(var_den) ? abs_u128(var_num) : abs_u128(var_den));
+    const int sw = bit_length_u128(abs_u128(var_num) | abs_u128(var_den));
     const int drop = sw > 46 ? sw - 46 : 0;  // leave room for the Q16 scale in 64 bits
     const int64_t vden = static_cast<int64_t>(var_den >> drop);
     if (vden <= 0) return {static_cast<int32_t>(du), static_cast<int32_t>(dv), kUnreliable - 1};
@@ -277,6 +266,14 @@ Solution solve_pixel(const int64_t* raw, int n, int xc, int yc, const FlowConfig
     if (var_q16 > (int64_t{1} << 40)) return {static_cast<int32_t>(du), static_cast<int32_t>(dv), kUnreliable - 1};
     const int32_t unc = static_cast<int32_t>(isqrt_u64(static_cast<uint64_t>(var_q16)));
     return {static_cast<int32_t>(du), static_cast<int32_t>(dv), unc};
+}
+
+Solution solve_pixel(const int64_t* raw, int n, int xc, int yc, const FlowConfig& cfg, int32_t max_step_q8) {
+    switch (cfg.illumination) {
+        case Illumination::kNone: return solve_pixel_k<0>(raw, n, xc, yc, cfg.constraint_noise_q7, max_step_q8);
+        case Illumination::kUniform: return solve_pixel_k<1>(raw, n, xc, yc, cfg.constraint_noise_q7, max_step_q8);
+        default: return solve_pixel_k<3>(raw, n, xc, yc, cfg.constraint_noise_q7, max_step_q8);
+    }
 }
 
 struct LevelContext {
