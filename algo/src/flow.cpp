@@ -109,7 +109,6 @@ inline uint64_t abs_u64(int64_t v) { return v < 0 ? static_cast<uint64_t>(-v) : 
 using namespace detail;
 constexpr int kBaseTerms = kTT + 1;
 
-int terms_for(Illumination model) { return model == Illumination::kAffine ? kTermCount : kBaseTerms; }
 
 using Solution = NormalSolution;
 
@@ -286,7 +285,7 @@ struct LevelContext {
 };
 
 // Steps 1 and 2: warped stack, temporal filters, then the separable spatial filters.
-void derivatives(const LevelContext& c, FlowWorkspace& w) {
+[[gnu::noinline]] void derivatives(const LevelContext& c, FlowWorkspace& w) {
     const Box& a = c.a;
     const int aw = a.w();
     const Taps& tt = *c.taps_t;
@@ -381,7 +380,7 @@ void derivatives(const LevelContext& c, FlowWorkspace& w) {
 // [1 4 6 4 1]/16 in x and y. Warping with a rough field would put the roughness's own
 // derivatives into fx, fy and ft and make each iteration noisier than the last; solving for
 // the increment over a smooth warp keeps the iterations converging.
-void smooth_warp(const LevelContext& c, ImageView<const int32_t> u, ImageView<const int32_t> v,
+[[gnu::noinline]] void smooth_warp(const LevelContext& c, ImageView<const int32_t> u, ImageView<const int32_t> v,
                  FlowWorkspace& w) {
     const Box& a = c.a;
     const int aw = a.w(), ah = a.h();
@@ -407,8 +406,12 @@ void smooth_warp(const LevelContext& c, ImageView<const int32_t> u, ImageView<co
     }
 }
 
-// Adds (sign = +1) or removes (-1) one row's products to the column sums.
-void accumulate_row(FlowWorkspace& w, int row, int aw, int sign, int terms) {
+// Column sums: the ten products, and with the affine model their five moments in y. A moment in
+// x needs no column sum of its own: over one column x is a constant, so its column sum is x
+// times the product's (fx f x = x * fx f, f^2 x y = x * f^2 y, ...), formed as the box slides.
+// All sums are exact integers, so the box sums are the same whichever way they are formed.
+template <bool kAffineTerms, bool kAdd>
+void accumulate_row(FlowWorkspace& w, int row, int aw) {
     const long off = static_cast<long>(row) * aw;
     const int32_t* f = w.f.data() + off;
     const int32_t* fx = w.fx.data() + off;
@@ -416,63 +419,90 @@ void accumulate_row(FlowWorkspace& w, int row, int aw, int sign, int terms) {
     const int32_t* ft = w.ft.data() + off;
     auto& cs = w.column_sums;
     const int64_t y = row;
+    auto upd = [](int64_t& s, int64_t v) {
+        if constexpr (kAdd)
+            s += v;
+        else
+            s -= v;
+    };
     for (int x = 0; x < aw; ++x) {
         const int64_t a = fx[x], b = fy[x], g = f[x], t = ft[x];
         const std::size_t i = static_cast<std::size_t>(x);
         const int64_t xf = a * g, yf = b * g, ff = g * g, ftf = g * t;
-        cs[kXX][i] += sign * a * a;
-        cs[kXY][i] += sign * a * b;
-        cs[kYY][i] += sign * b * b;
-        cs[kXF][i] += sign * xf;
-        cs[kYF][i] += sign * yf;
-        cs[kFF][i] += sign * ff;
-        cs[kXT][i] += sign * a * t;
-        cs[kYT][i] += sign * b * t;
-        cs[kFT][i] += sign * ftf;
-        cs[kTT][i] += sign * t * t;
-        if (terms > kBaseTerms) {
-            const int64_t X = x;
-            cs[kXFx][i] += sign * xf * X;
-            cs[kXFy][i] += sign * xf * y;
-            cs[kYFx][i] += sign * yf * X;
-            cs[kYFy][i] += sign * yf * y;
-            cs[kFFx][i] += sign * ff * X;
-            cs[kFFy][i] += sign * ff * y;
-            cs[kFTx][i] += sign * ftf * X;
-            cs[kFTy][i] += sign * ftf * y;
-            cs[kFFxx][i] += sign * ff * X * X;
-            cs[kFFxy][i] += sign * ff * X * y;
-            cs[kFFyy][i] += sign * ff * y * y;
+        upd(cs[i][kXX], a * a);
+        upd(cs[i][kXY], a * b);
+        upd(cs[i][kYY], b * b);
+        upd(cs[i][kXF], xf);
+        upd(cs[i][kYF], yf);
+        upd(cs[i][kFF], ff);
+        upd(cs[i][kXT], a * t);
+        upd(cs[i][kYT], b * t);
+        upd(cs[i][kFT], ftf);
+        upd(cs[i][kTT], t * t);
+        if constexpr (kAffineTerms) {
+            const int64_t ffy = ff * y;
+            upd(cs[i][kXFy], xf * y);
+            upd(cs[i][kYFy], yf * y);
+            upd(cs[i][kFFy], ffy);
+            upd(cs[i][kFTy], ftf * y);
+            upd(cs[i][kFFyy], ffy * y);
         }
     }
 }
 
+// Adds (kAdd) or removes column c of the column sums to the box sums.
+template <bool kAffineTerms, bool kAdd>
+inline void slide_column(const FlowWorkspace& w, int c, int64_t* box) {
+    const auto& cs = w.column_sums;
+    const std::size_t i = static_cast<std::size_t>(c);
+    auto upd = [&box](int k, int64_t v) {
+        if constexpr (kAdd)
+            box[k] += v;
+        else
+            box[k] -= v;
+    };
+    for (int k = 0; k < kBaseTerms; ++k) upd(k, cs[i][static_cast<std::size_t>(k)]);
+    if constexpr (kAffineTerms) {
+        const int64_t X = c;
+        const int64_t xff = X * cs[i][kFF];
+        upd(kXFy, cs[i][kXFy]);
+        upd(kYFy, cs[i][kYFy]);
+        upd(kFFy, cs[i][kFFy]);
+        upd(kFTy, cs[i][kFTy]);
+        upd(kFFyy, cs[i][kFFyy]);
+        upd(kXFx, X * cs[i][kXF]);
+        upd(kYFx, X * cs[i][kYF]);
+        upd(kFFx, xff);
+        upd(kFTx, X * cs[i][kFT]);
+        upd(kFFxx, X * xff);
+        upd(kFFxy, X * cs[i][kFFy]);
+    }
+}
+
 // Step 3: box sums of the products over L x M, and the per-pixel solve into du, dv, unc.
-void solve_level(const LevelContext& c, FlowWorkspace& w) {
+template <int K>
+[[gnu::noinline]] void solve_level_k(const LevelContext& c, FlowWorkspace& w) {
+    constexpr bool affine = K == 3;
     const int aw = c.a.w(), ah = c.a.h();
     const int rl = c.cfg->nbhd_l / 2, rm = c.cfg->nbhd_m / 2;
-    const int terms = terms_for(c.cfg->illumination);
-    for (int k = 0; k < terms; ++k)
-        for (int x = 0; x < aw; ++x) w.column_sums[static_cast<std::size_t>(k)][static_cast<std::size_t>(x)] = 0;
-    for (int y = 0; y <= rm && y < ah; ++y) accumulate_row(w, y, aw, +1, terms);
+    const int32_t noise_q7 = c.cfg->constraint_noise_q7;
+    for (int x = 0; x < aw; ++x) w.column_sums[static_cast<std::size_t>(x)] = {};
+    for (int y = 0; y <= rm && y < ah; ++y) accumulate_row<affine, true>(w, y, aw);
     for (int y = 0; y < ah; ++y) {
         if (y > 0) {
-            if (y + rm < ah) accumulate_row(w, y + rm, aw, +1, terms);
-            if (y - rm - 1 >= 0) accumulate_row(w, y - rm - 1, aw, -1, terms);
+            if (y + rm < ah) accumulate_row<affine, true>(w, y + rm, aw);
+            if (y - rm - 1 >= 0) accumulate_row<affine, false>(w, y - rm - 1, aw);
         }
         const int rows = (y + rm < ah ? y + rm : ah - 1) - (y - rm > 0 ? y - rm : 0) + 1;
         int64_t box[FlowWorkspace::kTerms] = {};
-        for (int x = 0; x <= rl && x < aw; ++x)
-            for (int k = 0; k < terms; ++k) box[k] += w.column_sums[static_cast<std::size_t>(k)][static_cast<std::size_t>(x)];
+        for (int x = 0; x <= rl && x < aw; ++x) slide_column<affine, true>(w, x, box);
         for (int x = 0; x < aw; ++x) {
             if (x > 0) {
-                if (x + rl < aw)
-                    for (int k = 0; k < terms; ++k) box[k] += w.column_sums[static_cast<std::size_t>(k)][static_cast<std::size_t>(x + rl)];
-                if (x - rl - 1 >= 0)
-                    for (int k = 0; k < terms; ++k) box[k] -= w.column_sums[static_cast<std::size_t>(k)][static_cast<std::size_t>(x - rl - 1)];
+                if (x + rl < aw) slide_column<affine, true>(w, x + rl, box);
+                if (x - rl - 1 >= 0) slide_column<affine, false>(w, x - rl - 1, box);
             }
             const int cols = (x + rl < aw ? x + rl : aw - 1) - (x - rl > 0 ? x - rl : 0) + 1;
-            const Solution s = solve_pixel(box, rows * cols, x, y, *c.cfg, c.max_step_q8);
+            const Solution s = solve_pixel_k<K>(box, rows * cols, x, y, noise_q7, c.max_step_q8);
 
             const long i = static_cast<long>(y) * aw + x;
             w.du[static_cast<std::size_t>(i)] = s.du_q8;
@@ -482,8 +512,16 @@ void solve_level(const LevelContext& c, FlowWorkspace& w) {
     }
 }
 
+void solve_level(const LevelContext& c, FlowWorkspace& w) {
+    switch (c.cfg->illumination) {
+        case Illumination::kNone: solve_level_k<0>(c, w); break;
+        case Illumination::kUniform: solve_level_k<1>(c, w); break;
+        default: solve_level_k<3>(c, w); break;
+    }
+}
+
 // Step 4: apply reliable increments; replace unreliable vectors from reliable neighbours.
-void correct_level(const LevelContext& c, FlowWorkspace& w, ImageView<int32_t> u, ImageView<int32_t> v,
+[[gnu::noinline]] void correct_level(const LevelContext& c, FlowWorkspace& w, ImageView<int32_t> u, ImageView<int32_t> v,
                    ImageView<int32_t> unc) {
     const Box& a = c.a;
     const int aw = a.w(), ah = a.h();
@@ -587,7 +625,7 @@ void keep_more_reliable(const Box& a, const int32_t* cu, const int32_t* cv, cons
 // change does not pull the match). Gradient steps at the coarsest level reach about a pixel;
 // the search reaches R, within half a pixel, whatever the texture.
 // Writes the box packed row by row (as save_box does) into out_u, out_v.
-void block_search_start(const PyramidRing& ring, int level, const Box& a, int32_t* out_u, int32_t* out_v) {
+[[gnu::noinline]] void block_search_start(const PyramidRing& ring, int level, const Box& a, int32_t* out_u, int32_t* out_v) {
     constexpr int kR = 2, kB = 2;
     const ImageView<const int16_t> prev = ring.at(-1).level(level), next = ring.at(1).level(level);
     const int w = prev.width, h = prev.height;

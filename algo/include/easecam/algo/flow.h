@@ -68,7 +68,7 @@ struct FlowWorkspace {
     std::array<int32_t, level_capacity_pixels(1)> model_u, model_v;
     std::array<int32_t, level_capacity_pixels(1)> search_u, search_v;
     static constexpr int kTerms = 21;       // detail::kTermCount: products and moments
-    std::array<std::array<int64_t, kMaxWidth>, kTerms> column_sums;
+    std::array<std::array<int64_t, kTerms>, kMaxWidth> column_sums;  // [column][term]
 };
 
 namespace detail {
