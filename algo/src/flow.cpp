@@ -65,19 +65,20 @@ constexpr CubicWeights make_cubic_weights() {
 constexpr CubicWeights kCubic = make_cubic_weights();
 
 // Cubic sample of a pixel_q7 level at a Q8 position, clamped to the image.
-inline int32_t sample_q7(ImageView<const int16_t> img, int32_t xq, int32_t yq) {
+[[gnu::always_inline]] inline int32_t sample_q7(ImageView<const int16_t> img, int32_t xq, int32_t yq) {
     xq = clamp_i32(xq, 0, (img.width - 1) << kQ8);
     yq = clamp_i32(yq, 0, (img.height - 1) << kQ8);
     const int ix = xq >> kQ8, iy = yq >> kQ8;
     const int16_t* wx = kCubic.w[xq & 0xff];
     const int16_t* wy = kCubic.w[yq & 0xff];
-    if (ix >= 1 && iy >= 1 && ix + 2 < img.width && iy + 2 < img.height) {  // inside: no clamping
+    // Inside (1 <= ix <= width - 3, the same for iy): no clamping. One unsigned compare each.
+    if (static_cast<unsigned>(ix - 1) < static_cast<unsigned>(img.width - 3) &&
+        static_cast<unsigned>(iy - 1) < static_cast<unsigned>(img.height - 3)) {
         const int16_t* r = img.row(iy - 1) + (ix - 1);
-        int32_t acc = 0;
-        for (int j = 0; j < 4; ++j, r += img.stride) {
-            const int32_t h = r[0] * wx[0] + r[1] * wx[1] + r[2] * wx[2] + r[3] * wx[3];
-            acc += ((h + 512) >> 10) * wy[j];
-        }
+        const long s = img.stride;
+        const int32_t w0 = wx[0], w1 = wx[1], w2 = wx[2], w3 = wx[3];
+        auto h = [=](const int16_t* q) { return (q[0] * w0 + q[1] * w1 + q[2] * w2 + q[3] * w3 + 512) >> 10; };
+        const int32_t acc = h(r) * wy[0] + h(r + s) * wy[1] + h(r + 2 * s) * wy[2] + h(r + 3 * s) * wy[3];
         return (acc + 512) >> 10;
     }
     int xs[4];
@@ -285,28 +286,40 @@ struct LevelContext {
 };
 
 // Steps 1 and 2: warped stack, temporal filters, then the separable spatial filters.
-[[gnu::noinline]] void derivatives(const LevelContext& c, FlowWorkspace& w) {
+// kHalf = 2: the 5-tap pair p = [9 64 110 64 9], d = [-28 -72 0 72 28]; kHalf = 1: the 3-tap
+// pair [64 128 64], [-128 0 128] (kTaps5, kTaps3), written out with their symmetry (exact
+// integer sums, so the same values as the tap-by-tap loops).
+template <int kHalf>
+[[gnu::noinline]] void derivatives_t(const LevelContext& c, FlowWorkspace& w) {
     const Box& a = c.a;
     const int aw = a.w();
-    const Taps& tt = *c.taps_t;
     ImageView<const int16_t> img[5];
-    for (int k = -tt.half; k <= tt.half; ++k) img[k + tt.half] = c.ring->at(k).level(c.level);
+    for (int k = -kHalf; k <= kHalf; ++k) img[k + kHalf] = c.ring->at(k).level(c.level);
     for (int y = a.y0; y < a.y1; ++y) {
-        int32_t* srow = w.smooth_t.data() + static_cast<long>(y - a.y0) * aw;
-        int32_t* trow = w.deriv_t.data() + static_cast<long>(y - a.y0) * aw;
+        int32_t* srow = w.smooth_t.data() + static_cast<long>(y - a.y0) * aw - a.x0;
+        int32_t* trow = w.deriv_t.data() + static_cast<long>(y - a.y0) * aw - a.x0;
         const int32_t* urow = w.warp_u.data() + static_cast<long>(y - a.y0) * aw - a.x0;
         const int32_t* vrow = w.warp_v.data() + static_cast<long>(y - a.y0) * aw - a.x0;
+        const int16_t* crow = img[kHalf].row(y);
+        const int32_t yq = y << kQ8;
         for (int x = a.x0; x < a.x1; ++x) {
-            const int32_t xq = x << kQ8, yq = y << kQ8;
-            int32_t sa = 0, ta = 0;
-            for (int k = -tt.half; k <= tt.half; ++k) {
-                const int32_t smp = k == 0 ? img[tt.half].at(x, y)
-                                           : sample_q7(img[k + tt.half], xq + k * urow[x], yq + k * vrow[x]);
-                sa += tt.p[k + tt.half] * smp;
-                ta += tt.d[k + tt.half] * smp;
+            const int32_t xq = x << kQ8;
+            const int32_t u = urow[x], v = vrow[x];
+            const int32_t s0 = crow[x];
+            const int32_t sm1 = sample_q7(img[kHalf - 1], xq - u, yq - v);
+            const int32_t sp1 = sample_q7(img[kHalf + 1], xq + u, yq + v);
+            int32_t sa, ta;
+            if constexpr (kHalf == 2) {
+                const int32_t sm2 = sample_q7(img[0], xq - 2 * u, yq - 2 * v);
+                const int32_t sp2 = sample_q7(img[4], xq + 2 * u, yq + 2 * v);
+                sa = 9 * (sm2 + sp2) + 64 * (sm1 + sp1) + 110 * s0;
+                ta = 28 * (sp2 - sm2) + 72 * (sp1 - sm1);
+            } else {
+                sa = 64 * (sm1 + sp1) + 128 * s0;
+                ta = 128 * (sp1 - sm1);
             }
-            srow[x - a.x0] = (sa + 128) >> 8;
-            trow[x - a.x0] = ta >= 0 ? (ta + 128) >> 8 : -((-ta + 128) >> 8);
+            srow[x] = (sa + 128) >> 8;
+            trow[x] = ta >= 0 ? (ta + 128) >> 8 : -((-ta + 128) >> 8);
         }
     }
     // The spatial passes run in 32 bits: their inputs are filtered pixel_q7 samples (below 2^16
@@ -315,6 +328,13 @@ struct LevelContext {
     const Taps& sp = kTaps5;
     const int ah = a.h();
     auto shift8 = [](int32_t v) { return v >= 0 ? (v + 128) >> 8 : -((-v + 128) >> 8); };
+    static_assert(kTaps5.p[0] == 9 && kTaps5.p[1] == 64 && kTaps5.p[2] == 110 && kTaps5.p[3] == 64 &&
+                  kTaps5.p[4] == 9 && kTaps5.d[0] == -28 && kTaps5.d[1] == -72 && kTaps5.d[2] == 0 &&
+                  kTaps5.d[3] == 72 && kTaps5.d[4] == 28, "pre5 and der5 are kTaps5");
+    auto pre5 = [](int32_t a0, int32_t a1, int32_t a2, int32_t a3, int32_t a4) {
+        return 9 * (a0 + a4) + 64 * (a1 + a3) + 110 * a2;
+    };
+    auto der5 = [](int32_t a0, int32_t a1, int32_t a3, int32_t a4) { return 28 * (a4 - a0) + 72 * (a3 - a1); };
     // Horizontal pass (replicating the working rectangle's edge).
     for (int y = 0; y < ah; ++y) {
         const int32_t* srow = w.smooth_t.data() + static_cast<long>(y) * aw;
@@ -339,9 +359,9 @@ struct LevelContext {
         for (int x = 2; x < inner_end; ++x) {
             const int32_t* s5 = srow + x - 2;
             const int32_t* t5 = trow + x - 2;
-            o1[x] = shift8(sp.p[0] * s5[0] + sp.p[1] * s5[1] + sp.p[2] * s5[2] + sp.p[3] * s5[3] + sp.p[4] * s5[4]);
-            o2[x] = shift8(sp.d[0] * s5[0] + sp.d[1] * s5[1] + sp.d[2] * s5[2] + sp.d[3] * s5[3] + sp.d[4] * s5[4]);
-            o3[x] = shift8(sp.p[0] * t5[0] + sp.p[1] * t5[1] + sp.p[2] * t5[2] + sp.p[3] * t5[3] + sp.p[4] * t5[4]);
+            o1[x] = shift8(pre5(s5[0], s5[1], s5[2], s5[3], s5[4]));
+            o2[x] = shift8(der5(s5[0], s5[1], s5[3], s5[4]));
+            o3[x] = shift8(pre5(t5[0], t5[1], t5[2], t5[3], t5[4]));
         }
         for (int x = inner_end; x < aw; ++x) at_edge(x);
     }
@@ -361,19 +381,22 @@ struct LevelContext {
         int32_t* ofy = w.fy.data() + static_cast<long>(y) * aw;
         int32_t* oft = w.ft.data() + static_cast<long>(y) * aw;
         for (int x = 0; x < aw; ++x) {
-            int32_t f = 0, fx = 0, fy = 0, ft = 0;
-            for (int j = 0; j < 5; ++j) {
-                f += sp.p[j] * r1[j][x];
-                fy += sp.d[j] * r1[j][x];
-                fx += sp.p[j] * r2[j][x];
-                ft += sp.p[j] * r3[j][x];
-            }
-            of[x] = shift8(f);
-            ofx[x] = shift8(fx);
-            ofy[x] = shift8(fy);
-            oft[x] = shift8(ft);
+            of[x] = shift8(pre5(r1[0][x], r1[1][x], r1[2][x], r1[3][x], r1[4][x]));
+            ofx[x] = shift8(pre5(r2[0][x], r2[1][x], r2[2][x], r2[3][x], r2[4][x]));
+            ofy[x] = shift8(der5(r1[0][x], r1[1][x], r1[3][x], r1[4][x]));
+            oft[x] = shift8(pre5(r3[0][x], r3[1][x], r3[2][x], r3[3][x], r3[4][x]));
         }
     }
+}
+
+void derivatives(const LevelContext& c, FlowWorkspace& w) {
+    static_assert(kTaps3.half == 1 && kTaps3.p[0] == 64 && kTaps3.p[1] == 128 && kTaps3.p[2] == 64 &&
+                  kTaps3.d[0] == -128 && kTaps3.d[1] == 0 && kTaps3.d[2] == 128 && kTaps5.half == 2,
+                  "derivatives_t writes these taps out");
+    if (c.taps_t->half == 2)
+        derivatives_t<2>(c, w);
+    else
+        derivatives_t<1>(c, w);
 }
 
 // The flow the stack is warped with: the current estimate smoothed with the binomial
@@ -384,25 +407,32 @@ struct LevelContext {
                  FlowWorkspace& w) {
     const Box& a = c.a;
     const int aw = a.w(), ah = a.h();
-    static constexpr int32_t k[5] = {1, 4, 6, 4, 1};
+    // [1 4 6 4 1] in 64 bits (exact sums: the same value whatever the grouping).
+    auto b5 = [](int64_t a0, int64_t a1, int64_t a2, int64_t a3, int64_t a4) {
+        return static_cast<int32_t>(round_shift(a0 + a4 + 4 * (a1 + a3) + 6 * a2, 4));
+    };
+    const int inner_end = aw - 2 > 2 ? aw - 2 : 2;
     for (int pass = 0; pass < 2; ++pass) {
         ImageView<const int32_t> src = pass == 0 ? u : v;
         int32_t* tmp = w.hx_s.data();
         int32_t* out = pass == 0 ? w.warp_u.data() : w.warp_v.data();
         for (int y = 0; y < ah; ++y) {
-            const int32_t* r = src.row(a.y0 + y);
-            for (int x = 0; x < aw; ++x) {
-                int64_t acc = 0;
-                for (int i = -2; i <= 2; ++i) acc += k[i + 2] * r[a.x0 + clampi(x + i, 0, aw - 1)];
-                tmp[y * aw + x] = static_cast<int32_t>(round_shift(acc, 4));
-            }
+            const int32_t* r = src.row(a.y0 + y) + a.x0;
+            int32_t* t = tmp + static_cast<long>(y) * aw;
+            auto at_edge = [&](int x) {
+                return b5(r[clampi(x - 2, 0, aw - 1)], r[clampi(x - 1, 0, aw - 1)], r[x], r[clampi(x + 1, 0, aw - 1)],
+                          r[clampi(x + 2, 0, aw - 1)]);
+            };
+            for (int x = 0; x < 2 && x < aw; ++x) t[x] = at_edge(x);
+            for (int x = 2; x < inner_end; ++x) t[x] = b5(r[x - 2], r[x - 1], r[x], r[x + 1], r[x + 2]);
+            for (int x = inner_end; x < aw; ++x) t[x] = at_edge(x);
         }
-        for (int y = 0; y < ah; ++y)
-            for (int x = 0; x < aw; ++x) {
-                int64_t acc = 0;
-                for (int j = -2; j <= 2; ++j) acc += k[j + 2] * tmp[clampi(y + j, 0, ah - 1) * aw + x];
-                out[y * aw + x] = static_cast<int32_t>(round_shift(acc, 4));
-            }
+        for (int y = 0; y < ah; ++y) {
+            const int32_t* t[5];
+            for (int j = -2; j <= 2; ++j) t[j + 2] = tmp + static_cast<long>(clampi(y + j, 0, ah - 1)) * aw;
+            int32_t* o = out + static_cast<long>(y) * aw;
+            for (int x = 0; x < aw; ++x) o[x] = b5(t[0][x], t[1][x], t[2][x], t[3][x], t[4][x]);
+        }
     }
 }
 
