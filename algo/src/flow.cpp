@@ -655,39 +655,57 @@ void keep_more_reliable(const Box& a, const int32_t* cu, const int32_t* cv, cons
 // change does not pull the match). Gradient steps at the coarsest level reach about a pixel;
 // the search reaches R, within half a pixel, whatever the texture.
 // Writes the box packed row by row (as save_box does) into out_u, out_v.
-[[gnu::noinline]] void block_search_start(const PyramidRing& ring, int level, const Box& a, int32_t* out_u, int32_t* out_v) {
-    constexpr int kR = 2, kB = 2;
+// Per candidate d, the difference image D = next(x + d) - prev(x - d) (clamped reads, as the
+// blocks read them) is formed once over the box and its block margin, in the workspace's hx_s;
+// the best cost so far per pixel waits in hdx_s. Both are free scratch here (every pass that
+// reads them writes them first), and the coarsest level is at most level 1 (the engine has at
+// least 2 levels), so (w + 4) x (h + 4) fits a level-0 plane. The candidates are visited in the
+// same order with the same strict comparison, so ties go the same way. The cost fits 32 bits:
+// |diff| < 2^16, so |diff - mean| < 2^17, 25 of them < 2^22, times 64 plus 8 below 2^29.
+[[gnu::noinline]] void block_search_start(const PyramidRing& ring, int level, const Box& a, FlowWorkspace& work,
+                                          int32_t* out_u, int32_t* out_v) {
+    constexpr int kR = 2, kB = 2, kN = (2 * kB + 1) * (2 * kB + 1);
     const ImageView<const int16_t> prev = ring.at(-1).level(level), next = ring.at(1).level(level);
     const int w = prev.width, h = prev.height;
-    for (int y = a.y0; y < a.y1; ++y)
-        for (int x = a.x0; x < a.x1; ++x) {
-            int64_t best = INT64_MAX;
-            int bu = 0, bv = 0;
-            for (int dv = -kR; dv <= kR; ++dv)
-                for (int du = -kR; du <= kR; ++du) {
-                    int32_t diff[(2 * kB + 1) * (2 * kB + 1)];
-                    int64_t sum = 0;
-                    int n = 0;
-                    for (int j = -kB; j <= kB; ++j)
-                        for (int k = -kB; k <= kB; ++k) {
-                            const int32_t p = prev.at(clampi(x + k - du, 0, w - 1), clampi(y + j - dv, 0, h - 1));
-                            const int32_t q = next.at(clampi(x + k + du, 0, w - 1), clampi(y + j + dv, 0, h - 1));
-                            diff[n++] = q - p;
-                            sum += q - p;
+    const int aw = a.w(), ah = a.h();
+    const int dw = aw + 2 * kB, dh = ah + 2 * kB;
+    int32_t* d = work.hx_s.data();
+    int32_t* best = work.hdx_s.data();
+    for (int i = 0; i < aw * ah; ++i) best[i] = INT32_MAX;
+    for (int dv = -kR; dv <= kR; ++dv)
+        for (int du = -kR; du <= kR; ++du) {
+            for (int Y = 0; Y < dh; ++Y) {
+                const int y = a.y0 - kB + Y;
+                const int16_t* pr = prev.row(clampi(y - dv, 0, h - 1));
+                const int16_t* nr = next.row(clampi(y + dv, 0, h - 1));
+                int32_t* drow = d + static_cast<long>(Y) * dw;
+                for (int X = 0; X < dw; ++X) {
+                    const int x = a.x0 - kB + X;
+                    drow[X] = static_cast<int32_t>(nr[clampi(x + du, 0, w - 1)]) - pr[clampi(x - du, 0, w - 1)];
+                }
+            }
+            const int32_t tie = du * du + dv * dv;  // ties go to the smaller motion (a flat patch matches everywhere)
+            for (int y = 0; y < ah; ++y)
+                for (int x = 0; x < aw; ++x) {
+                    const int32_t* blk = d + static_cast<long>(y) * dw + x;
+                    int32_t sum = 0;
+                    for (int j = 0; j < 2 * kB + 1; ++j)
+                        for (int k = 0; k < 2 * kB + 1; ++k) sum += blk[j * dw + k];
+                    const int32_t mean = sum / kN;
+                    int32_t cost = 0;
+                    for (int j = 0; j < 2 * kB + 1; ++j)
+                        for (int k = 0; k < 2 * kB + 1; ++k) {
+                            const int32_t diff = blk[j * dw + k];
+                            cost += diff > mean ? diff - mean : mean - diff;
                         }
-                    const int32_t mean = static_cast<int32_t>(sum / n);
-                    int64_t cost = 0;
-                    for (int i = 0; i < n; ++i) cost += diff[i] > mean ? diff[i] - mean : mean - diff[i];
-                    // Ties go to the smaller motion (a flat patch matches everywhere).
-                    cost = cost * 64 + du * du + dv * dv;
-                    if (cost < best) {
-                        best = cost;
-                        bu = du;
-                        bv = dv;
+                    cost = cost * 64 + tie;
+                    const int i = y * aw + x;
+                    if (cost < best[i]) {
+                        best[i] = cost;
+                        out_u[i] = du * kOneQ8;
+                        out_v[i] = dv * kOneQ8;
                     }
                 }
-            *out_u++ = bu * kOneQ8;
-            *out_v++ = bv * kOneQ8;
         }
 }
 
@@ -770,7 +788,7 @@ void estimate_flow(const PyramidRing& ring, const FlowConfig& config, int levels
                 iterate();
                 keep_stash_where_better();
             };
-            block_search_start(ring, l, c.a, work.search_u.data(), work.search_v.data());
+            block_search_start(ring, l, c.a, work, work.search_u.data(), work.search_v.data());
             three_starts();
             if (two_models) {
                 save_box(as_const(u), c.a, work.model_u.data());
