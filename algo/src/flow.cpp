@@ -566,24 +566,47 @@ void solve_level(const LevelContext& c, FlowWorkspace& w) {
                 w.dv[i] += w.warp_v[i];
             }
         }
-    for (int y = 0; y < ah; ++y)
+    // Each unreliable pixel takes the rounded mean of the reliable ones among its 5x5 neighbours
+    // (clipped to the box). The sums come from per-column sums over the 5 rows (kept in the
+    // column_sums scratch: [x][0] du, [1] dv, [2] count), formed only for rows with an unreliable
+    // pixel: exact integer sums, the same as adding the neighbours one by one. The planes u, v
+    // are only written here and du, dv, unc only read, so reliable pixels are written in the same
+    // pass.
+    auto& cs = w.column_sums;
+    for (int y = 0; y < ah; ++y) {
+        const int32_t* urow = w.unc.data() + static_cast<long>(y) * aw;
+        bool any = false;
+        for (int x = 0; x < aw; ++x) any |= urow[x] > limit;
+        if (any) {
+            const int ya = y - 2 > 0 ? y - 2 : 0, yb = y + 2 < ah - 1 ? y + 2 : ah - 1;
+            for (int x = 0; x < aw; ++x) {
+                int64_t su = 0, sv = 0, n = 0;
+                for (int yy = ya; yy <= yb; ++yy) {
+                    const std::size_t q = static_cast<std::size_t>(yy * aw + x);
+                    const bool ok = w.unc[q] <= limit;
+                    su += ok ? w.du[q] : 0;
+                    sv += ok ? w.dv[q] : 0;
+                    n += ok ? 1 : 0;
+                }
+                cs[static_cast<std::size_t>(x)][0] = su;
+                cs[static_cast<std::size_t>(x)][1] = sv;
+                cs[static_cast<std::size_t>(x)][2] = n;
+            }
+        }
         for (int x = 0; x < aw; ++x) {
             const std::size_t i = static_cast<std::size_t>(y * aw + x);
-            if (w.unc[i] <= limit) continue;
+            if (w.unc[i] <= limit) {
+                u.at(a.x0 + x, a.y0 + y) = w.du[i];
+                v.at(a.x0 + x, a.y0 + y) = w.dv[i];
+                continue;
+            }
             int64_t su = 0, sv = 0;
             int n = 0;
-            for (int j = -2; j <= 2; ++j) {
-                const int yy = y + j;
-                if (yy < 0 || yy >= ah) continue;
-                for (int k = -2; k <= 2; ++k) {
-                    const int xx = x + k;
-                    if (xx < 0 || xx >= aw) continue;
-                    const std::size_t q = static_cast<std::size_t>(yy * aw + xx);
-                    if (w.unc[q] > limit) continue;
-                    su += w.du[q];
-                    sv += w.dv[q];
-                    ++n;
-                }
+            const int xa = x - 2 > 0 ? x - 2 : 0, xb = x + 2 < aw - 1 ? x + 2 : aw - 1;
+            for (int xx = xa; xx <= xb; ++xx) {
+                su += cs[static_cast<std::size_t>(xx)][0];
+                sv += cs[static_cast<std::size_t>(xx)][1];
+                n += static_cast<int>(cs[static_cast<std::size_t>(xx)][2]);
             }
             if (n > 0) {
                 u.at(a.x0 + x, a.y0 + y) = static_cast<int32_t>(su >= 0 ? (su + n / 2) / n : -((-su + n / 2) / n));
@@ -593,14 +616,7 @@ void solve_level(const LevelContext& c, FlowWorkspace& w) {
                 v.at(a.x0 + x, a.y0 + y) = w.warp_v[i];
             }
         }
-    for (int y = 0; y < ah; ++y)
-        for (int x = 0; x < aw; ++x) {
-            const std::size_t i = static_cast<std::size_t>(y * aw + x);
-            if (w.unc[i] <= limit) {
-                u.at(a.x0 + x, a.y0 + y) = w.du[i];
-                v.at(a.x0 + x, a.y0 + y) = w.dv[i];
-            }
-        }
+    }
 }
 
 Box level_box(Rect region, int level, int margin, int lw, int lh, bool full) {
