@@ -164,60 +164,107 @@ Solution solve_pixel_k(const int64_t* raw, int n, int xc, int yc, int32_t noise_
     // product below 2^62 and drop only bits beyond the 30th significant one.
     const int64_t sxx = raw[kXX] >> shift, sxy = raw[kXY] >> shift, syy = raw[kYY] >> shift;
     const int64_t sxt = raw[kXT] >> shift, syt = raw[kYT] >> shift, stt = raw[kTT] >> shift;
-    int64_t q[2][3], rm[3][3], bw[3];
-    for (int j = 0; j < K; ++j) {
-        q[0][j] = -(sg[0][j] >> shift);
-        q[1][j] = -(sg[1][j] >> shift);
-        bw[j] = sft[j] >> shift;
-        for (int l = 0; l < K; ++l) rm[j][l] = sff[j][l] >> shift;
-    }
     const int64_t noise = (static_cast<int64_t>(noise_q7) * noise_q7 * n) >> shift;
-
-    // adj(R) and det(R), both scaled by 2^-s1 (their ratio is what matters).
-    int64_t adj[3][3] = {};
-    int64_t det_r = 1;
-    if constexpr (K == 1) {
-        adj[0][0] = 1;
-        det_r = rm[0][0];
-    } else if constexpr (K == 3) {
-        adj[0][0] = rm[1][1] * rm[2][2] - rm[1][2] * rm[2][1];
-        adj[0][1] = rm[0][2] * rm[2][1] - rm[0][1] * rm[2][2];
-        adj[0][2] = rm[0][1] * rm[1][2] - rm[0][2] * rm[1][1];
-        adj[1][1] = rm[0][0] * rm[2][2] - rm[0][2] * rm[2][0];
-        adj[1][2] = rm[0][2] * rm[1][0] - rm[0][0] * rm[1][2];
-        adj[2][2] = rm[0][0] * rm[1][1] - rm[0][1] * rm[1][0];
-        const uint64_t big_adj = abs_u64(adj[0][0]) | abs_u64(adj[0][1]) | abs_u64(adj[0][2]) | abs_u64(adj[1][1]) |
-                                 abs_u64(adj[1][2]) | abs_u64(adj[2][2]);
+    int64_t det_r, m11, m12, m22, r1, r2;
+    i128 wnum = 0;  // b_w^T adj(R) b_w, scaled like det(R)
+    if constexpr (K == 3) {
+        // The k = 3 elimination below written out in scalars (R is symmetric, and so is adj(R));
+        // the same products and sums as the loops of the k < 3 path.
+        const int64_t q00 = -(sg[0][0] >> shift), q01 = -(sg[0][1] >> shift), q02 = -(sg[0][2] >> shift);
+        const int64_t q10 = -(sg[1][0] >> shift), q11 = -(sg[1][1] >> shift), q12 = -(sg[1][2] >> shift);
+        const int64_t b0 = sft[0] >> shift, b1 = sft[1] >> shift, b2 = sft[2] >> shift;
+        const int64_t r00 = sff[0][0] >> shift, r01 = sff[0][1] >> shift, r02 = sff[0][2] >> shift;
+        const int64_t r11 = sff[1][1] >> shift, r12 = sff[1][2] >> shift, r22 = sff[2][2] >> shift;
+        // adj(R) and det(R), both scaled by 2^-s1 (their ratio is what matters).
+        int64_t a00 = r11 * r22 - r12 * r12;
+        int64_t a01 = r02 * r12 - r01 * r22;
+        int64_t a02 = r01 * r12 - r02 * r11;
+        int64_t a11 = r00 * r22 - r02 * r02;
+        int64_t a12 = r02 * r01 - r00 * r12;
+        int64_t a22 = r00 * r11 - r01 * r01;
+        const uint64_t big_adj =
+            abs_u64(a00) | abs_u64(a01) | abs_u64(a02) | abs_u64(a11) | abs_u64(a12) | abs_u64(a22);
         const int s1 = bit_length(big_adj) > 30 ? bit_length(big_adj) - 30 : 0;
-        for (int j = 0; j < 3; ++j)
-            for (int l = j; l < 3; ++l) adj[l][j] = adj[j][l] = adj[j][l] >> s1;
-        det_r = rm[0][0] * adj[0][0] + rm[0][1] * adj[1][0] + rm[0][2] * adj[2][0];
-    }
-    if (det_r <= 0) return bad;
-    // M~ = P det(R) - Q adj(R) Q^T,  r~ = b_uv det(R) - Q adj(R) b_w  (both = det(R) x the true),
-    // with det(R) and Q adj(R) scaled by 2^-s2 to 30 bits.
-    int64_t qa[2][3] = {};
-    int64_t tb[3] = {};  // adj(R) b_w, for the residual
-    for (int l = 0; l < K; ++l)
+        a00 >>= s1;
+        a01 >>= s1;
+        a02 >>= s1;
+        a11 >>= s1;
+        a12 >>= s1;
+        a22 >>= s1;
+        det_r = r00 * a00 + r01 * a01 + r02 * a02;
+        if (det_r <= 0) return bad;
+        // Q adj(R) and adj(R) b_w (column l: sum over j of row j's entries times adj[j][l]).
+        const int64_t qa00 = q00 * a00 + q01 * a01 + q02 * a02;
+        const int64_t qa01 = q00 * a01 + q01 * a11 + q02 * a12;
+        const int64_t qa02 = q00 * a02 + q01 * a12 + q02 * a22;
+        const int64_t qa10 = q10 * a00 + q11 * a01 + q12 * a02;
+        const int64_t qa11 = q10 * a01 + q11 * a11 + q12 * a12;
+        const int64_t qa12 = q10 * a02 + q11 * a12 + q12 * a22;
+        const int64_t tb0 = b0 * a00 + b1 * a01 + b2 * a02;
+        const int64_t tb1 = b0 * a01 + b1 * a11 + b2 * a12;
+        const int64_t tb2 = b0 * a02 + b1 * a12 + b2 * a22;
+        const uint64_t big_d = abs_u64(det_r) | abs_u64(qa00) | abs_u64(qa01) | abs_u64(qa02) | abs_u64(qa10) |
+                               abs_u64(qa11) | abs_u64(qa12);
+        const int s2 = bit_length(big_d) > 30 ? bit_length(big_d) - 30 : 0;
+        det_r >>= s2;
+        if (det_r <= 0) return bad;
+        // M~ = P det(R) - Q adj(R) Q^T, r~ = b_uv det(R) - Q adj(R) b_w (both = det(R) x the true),
+        // with det(R) and Q adj(R) scaled by 2^-s2 to 30 bits.
+        const int64_t c00 = qa00 >> s2, c01 = qa01 >> s2, c02 = qa02 >> s2;
+        const int64_t c10 = qa10 >> s2, c11 = qa11 >> s2, c12 = qa12 >> s2;
+        m11 = sxx * det_r - c00 * q00 - c01 * q01 - c02 * q02;
+        m12 = sxy * det_r - c00 * q10 - c01 * q11 - c02 * q12;
+        m22 = syy * det_r - c10 * q10 - c11 * q11 - c12 * q12;
+        r1 = -sxt * det_r - c00 * b0 - c01 * b1 - c02 * b2;
+        r2 = -syt * det_r - c10 * b0 - c11 * b1 - c12 * b2;
+        wnum = (static_cast<i128>(tb0) * b0 + static_cast<i128>(tb1) * b1 + static_cast<i128>(tb2) * b2) >> s2;
+    } else {  // k = 0 or 1
+        int64_t q[2][3], rm[3][3], bw[3];
         for (int j = 0; j < K; ++j) {
-            qa[0][l] += q[0][j] * adj[j][l];
-            qa[1][l] += q[1][j] * adj[j][l];
-            tb[l] += bw[j] * adj[j][l];
+            q[0][j] = -(sg[0][j] >> shift);
+            q[1][j] = -(sg[1][j] >> shift);
+            bw[j] = sft[j] >> shift;
+            for (int l = 0; l < K; ++l) rm[j][l] = sff[j][l] >> shift;
         }
-    uint64_t big_d = abs_u64(det_r);
-    for (int l = 0; l < K; ++l) big_d |= abs_u64(qa[0][l]) | abs_u64(qa[1][l]);
-    const int s2 = bit_length(big_d) > 30 ? bit_length(big_d) - 30 : 0;
-    det_r >>= s2;
-    if (det_r <= 0) return bad;
-    int64_t m11 = sxx * det_r, m12 = sxy * det_r, m22 = syy * det_r;
-    int64_t r1 = -sxt * det_r, r2 = -syt * det_r;
-    for (int l = 0; l < K; ++l) {
-        const int64_t a0 = qa[0][l] >> s2, a1 = qa[1][l] >> s2;
-        m11 -= a0 * q[0][l];
-        m12 -= a0 * q[1][l];
-        m22 -= a1 * q[1][l];
-        r1 -= a0 * bw[l];
-        r2 -= a1 * bw[l];
+
+        // adj(R) and det(R), both scaled by 2^-s1 (their ratio is what matters).
+        int64_t adj[3][3] = {};
+        det_r = 1;
+        if constexpr (K == 1) {
+            adj[0][0] = 1;
+            det_r = rm[0][0];
+        }
+        if (det_r <= 0) return bad;
+        // M~ = P det(R) - Q adj(R) Q^T,  r~ = b_uv det(R) - Q adj(R) b_w  (both = det(R) x the true),
+        // with det(R) and Q adj(R) scaled by 2^-s2 to 30 bits.
+        int64_t qa[2][3] = {};
+        int64_t tb[3] = {};  // adj(R) b_w, for the residual
+        for (int l = 0; l < K; ++l)
+            for (int j = 0; j < K; ++j) {
+                qa[0][l] += q[0][j] * adj[j][l];
+                qa[1][l] += q[1][j] * adj[j][l];
+                tb[l] += bw[j] * adj[j][l];
+            }
+        uint64_t big_d = abs_u64(det_r);
+        for (int l = 0; l < K; ++l) big_d |= abs_u64(qa[0][l]) | abs_u64(qa[1][l]);
+        const int s2 = bit_length(big_d) > 30 ? bit_length(big_d) - 30 : 0;
+        det_r >>= s2;
+        if (det_r <= 0) return bad;
+        m11 = sxx * det_r;
+        m12 = sxy * det_r;
+        m22 = syy * det_r;
+        r1 = -sxt * det_r;
+        r2 = -syt * det_r;
+        for (int l = 0; l < K; ++l) {
+            const int64_t a0 = qa[0][l] >> s2, a1 = qa[1][l] >> s2;
+            m11 -= a0 * q[0][l];
+            m12 -= a0 * q[1][l];
+            m22 -= a1 * q[1][l];
+            r1 -= a0 * bw[l];
+            r2 -= a1 * bw[l];
+        }
+        for (int l = 0; l < K; ++l) wnum += static_cast<i128>(tb[l]) * bw[l];
+        wnum >>= s2;
     }
     // Scale M~ and r~ down to 30 bits for the 2x2 solve (the common factor cancels), so that
     // the solve and the eigenvalue run in 64-bit arithmetic.
@@ -250,9 +297,6 @@ Solution solve_pixel_k(const int64_t* raw, int n, int xc, int yc, int32_t noise_
     if (lmax_n <= 0) return bad;
     const int64_t lmin_n = det2 / lmax_n;
     if (lmin_n <= 0) return bad;
-    i128 wnum = 0;  // b_w^T adj(R) b_w, scaled like det(R)
-    for (int l = 0; l < K; ++l) wnum += static_cast<i128>(tb[l]) * bw[l];
-    wnum >>= s2;
     const int64_t qx = q1 * du + q2 * dv;  // r^T x, in units of n, Q8
     i128 e_det = static_cast<i128>(stt) * det_r - wnum - ((static_cast<i128>(qx) << t) >> kQ8);
     if (e_det < 0) e_det = 0;

@@ -85,8 +85,13 @@ inline constexpr SqrtStartTable kSqrtStart = make_sqrt_start_table();
 
 // floor(sqrt(v)) for v >= 0, exact. The flow solve takes two roots per pixel; the bitwise loop
 // cost 32 data-dependent branches each. Here a 10-bit table start (within 0.2 % above the root)
-// and two Newton steps (each squares the relative error, and Newton's iterate stays above the
-// root) leave at most a step or two, which the exact square test removes.
+// and Newton steps (each squares the relative error, and an integer Newton step from any x > 0
+// lands on or above floor(sqrt(v)), by the AM-GM inequality) leave at most a few steps, which the
+// exact square test removes: the result is exact whatever the number of steps, only the number
+// of decrements depends on it. Below 2^40 one step leaves the start's 2e-3 at 2e-6 of a root
+// below 2^20, so at most 3 decrements (tested exhaustively below 2^26, and at every table
+// boundary, square and neighbour of a square over the whole range); above, two steps as before.
+// Below 2^32 the step divides in 32 bits (the same quotient, a cheaper division).
 constexpr uint64_t isqrt_u64(uint64_t v) {
     if (v < 256) return detail::isqrt_u64_bitwise(v);
     const int bits = 64 - __builtin_clzll(v);
@@ -94,8 +99,12 @@ constexpr uint64_t isqrt_u64(uint64_t v) {
     const uint64_t q6 = detail::kSqrtStart.q6[(v >> e) - 256];
     const int h = e / 2;
     uint64_t x = h >= 6 ? q6 << (h - 6) : (q6 + (uint64_t{1} << (6 - h)) - 1) >> (6 - h);
-    x = (x + v / x) >> 1;
-    x = (x + v / x) >> 1;
+    if (v < (uint64_t{1} << 32)) {  // then x < 2^17
+        x = (x + static_cast<uint32_t>(v) / static_cast<uint32_t>(x)) >> 1;
+    } else {
+        x = (x + v / x) >> 1;
+        if (v >= (uint64_t{1} << 40)) x = (x + v / x) >> 1;
+    }
     while (static_cast<u128>(x) * x > v) --x;
     return x;
 }
