@@ -32,6 +32,26 @@ constexpr Taps kTaps3 = {1, {64, 128, 64, 0, 0}, {-128, 0, 128, 0, 0}};
 
 inline int clampi(int v, int lo, int hi) { return v < lo ? lo : (v > hi ? hi : v); }
 
+// Rounding half away from zero without a branch on the sign (derivative and increment signs are
+// random, so a branch mispredicts about half the time): with m = 0 or -1 for v >= 0 or v < 0,
+// (v ^ m) - m = |v| and (r ^ m) - m = r with v's sign, so these are v >= 0 ? (v + h) >> b :
+// -((-v + h) >> b) and n >= 0 ? (n + d/2) / d : -((-n + d/2) / d), value for value.
+inline int32_t round_shift_sym32(int32_t v, int b) {
+    const int32_t m = v >> 31;
+    const int32_t r = (((v ^ m) - m) + (int32_t{1} << (b - 1))) >> b;
+    return (r ^ m) - m;
+}
+inline int64_t round_shift_sym64(int64_t v, int b) {
+    const int64_t m = v >> 63;
+    const int64_t r = (((v ^ m) - m) + (int64_t{1} << (b - 1))) >> b;
+    return (r ^ m) - m;
+}
+inline int64_t round_div_sym(int64_t n, int64_t d) {  // d > 0
+    const int64_t m = n >> 63;
+    const int64_t r = (((n ^ m) - m) + d / 2) / d;
+    return (r ^ m) - m;
+}
+
 struct Box {
     int x0 = 0, y0 = 0, x1 = 0, y1 = 0;  // [x0, x1) x [y0, y1)
     int w() const { return x1 - x0; }
@@ -279,11 +299,11 @@ Solution solve_pixel_k(const int64_t* raw, int n, int xc, int yc, int32_t noise_
     const int64_t du_num = n22 * q1 - n12 * q2, dv_num = n11 * q2 - n12 * q1;
     int64_t du, dv;
     if (det2 >= (int64_t{1} << 24)) {
-        du = round_div64(du_num, det2 >> kQ8);
-        dv = round_div64(dv_num, det2 >> kQ8);
+        du = round_div_sym(du_num, det2 >> kQ8);  // det2 >> 8 >= 2^16 > 0
+        dv = round_div_sym(dv_num, det2 >> kQ8);
     } else {
-        du = round_div64(du_num * kOneQ8, det2);
-        dv = round_div64(dv_num * kOneQ8, det2);
+        du = round_div_sym(du_num * kOneQ8, det2);  // det2 > 0
+        dv = round_div_sym(dv_num * kOneQ8, det2);
     }
     // An increment larger than the step allowed at this level means the linearisation does not
     // hold here (occlusion, a motion boundary): the coarser estimate was already closer.
@@ -363,7 +383,7 @@ template <int kHalf>
                 ta = 128 * (sp1 - sm1);
             }
             srow[x] = (sa + 128) >> 8;
-            trow[x] = ta >= 0 ? (ta + 128) >> 8 : -((-ta + 128) >> 8);
+            trow[x] = round_shift_sym32(ta, 8);
         }
     }
     // The spatial passes run in 32 bits: their inputs are filtered pixel_q7 samples (below 2^16
@@ -371,7 +391,7 @@ template <int kHalf>
     // so no sum reaches 2^25.
     const Taps& sp = kTaps5;
     const int ah = a.h();
-    auto shift8 = [](int32_t v) { return v >= 0 ? (v + 128) >> 8 : -((-v + 128) >> 8); };
+    auto shift8 = [](int32_t v) { return round_shift_sym32(v, 8); };
     static_assert(kTaps5.p[0] == 9 && kTaps5.p[1] == 64 && kTaps5.p[2] == 110 && kTaps5.p[3] == 64 &&
                   kTaps5.p[4] == 9 && kTaps5.d[0] == -28 && kTaps5.d[1] == -72 && kTaps5.d[2] == 0 &&
                   kTaps5.d[3] == 72 && kTaps5.d[4] == 28, "pre5 and der5 are kTaps5");
@@ -453,7 +473,7 @@ void derivatives(const LevelContext& c, FlowWorkspace& w) {
     const int aw = a.w(), ah = a.h();
     // [1 4 6 4 1] in 64 bits (exact sums: the same value whatever the grouping).
     auto b5 = [](int64_t a0, int64_t a1, int64_t a2, int64_t a3, int64_t a4) {
-        return static_cast<int32_t>(round_shift(a0 + a4 + 4 * (a1 + a3) + 6 * a2, 4));
+        return static_cast<int32_t>(round_shift_sym64(a0 + a4 + 4 * (a1 + a3) + 6 * a2, 4));
     };
     const int inner_end = aw - 2 > 2 ? aw - 2 : 2;
     for (int pass = 0; pass < 2; ++pass) {
@@ -653,8 +673,8 @@ void solve_level(const LevelContext& c, FlowWorkspace& w) {
                 n += static_cast<int>(cs[static_cast<std::size_t>(xx)][2]);
             }
             if (n > 0) {
-                u.at(a.x0 + x, a.y0 + y) = static_cast<int32_t>(su >= 0 ? (su + n / 2) / n : -((-su + n / 2) / n));
-                v.at(a.x0 + x, a.y0 + y) = static_cast<int32_t>(sv >= 0 ? (sv + n / 2) / n : -((-sv + n / 2) / n));
+                u.at(a.x0 + x, a.y0 + y) = static_cast<int32_t>(round_div_sym(su, n));
+                v.at(a.x0 + x, a.y0 + y) = static_cast<int32_t>(round_div_sym(sv, n));
             } else {  // no reliable neighbour: keep the (smoothed) previous estimate
                 u.at(a.x0 + x, a.y0 + y) = w.warp_u[i];
                 v.at(a.x0 + x, a.y0 + y) = w.warp_v[i];
