@@ -40,8 +40,19 @@ Status locate_pass(SpeedEngine& engine, FrameSource& source, const EngineConfig&
         }
     }
     if (best < kMinLocateScoreQ8 || best_t < 0) return Status::ok();
+    // Walk back to where the motion first reached a quarter of its peak, as long as the best box
+    // stays with it: a jump of more than half a window between frames is another mover (a
+    // shadow's edge while the hand still starts slowly), not the hand.
+    int win_w = 0, win_h = 0;
+    resolve_window_size(config, win_w, win_h);
+    const auto same_mover = [&](const PointQ8& a, const PointQ8& b) {
+        const int32_t dx = a.x_q8 - b.x_q8, dy = a.y_q8 - b.y_q8;
+        return (dx < 0 ? -dx : dx) <= (win_w << kQ8) / 2 && (dy < 0 ? -dy : dy) <= (win_h << kQ8) / 2;
+    };
     int t = best_t;
-    while (t > 0 && out.speed_q8[static_cast<std::size_t>(t - 1)] >= best / 4) --t;
+    while (t > 0 && out.speed_q8[static_cast<std::size_t>(t - 1)] >= best / 4 &&
+           same_mover(out.marker[static_cast<std::size_t>(t - 1)], out.marker[static_cast<std::size_t>(t)]))
+        --t;
     where.found = true;
     where.frame = t - kStackFrames / 2;  // scores were stored at push index; centre frame is 2 behind
     where.position = out.marker[static_cast<std::size_t>(t)];

@@ -67,9 +67,13 @@ int resolve_speed_cell(const EngineConfig& c) {
     // Per-pixel flow estimates share most of their L x M data with their neighbours, so the 9
     // largest of thousands of pixels are the noise tail, not the hand. Cells of a quarter of the
     // window still resolve the fastest part of a hand (fingers) and average that tail away.
+    // But a flat palm measures nothing: the motion is read in bands of fixed width in pixels
+    // beside the hand's edges, so a wider cell mixes in more static background and reads low
+    // (a vertical move at 320x240 with 24 px cells: 14-23 % low). Hence at most kMaxAutoSpeedCell.
     int w = 0, h = 0;
     resolve_window_size(c, w, h);
-    const int cell = (w < h ? w : h) / 4;
+    int cell = (w < h ? w : h) / 4;
+    if (cell > kMaxAutoSpeedCell) cell = kMaxAutoSpeedCell;
     return cell < 4 ? 4 : (cell & ~1);
 }
 

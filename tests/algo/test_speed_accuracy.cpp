@@ -167,6 +167,35 @@ TEST(SpeedAccuracy, ShadowAndSpotlightDoNotWinTheSpeedOrTheMarker) {
     }
 }
 
+// Moving along the forearm (down the image) leaves the palm's faint texture and the forearm's
+// edges nothing to measure; only the fingertips' and knuckles' edges carry the speed. With
+// cells of a quarter of the window (24 px at 320x240) the background they mix in made v(t)
+// read 14-15 % low here; the automatic cell is capped at kMaxAutoSpeedCell for this.
+TEST(SpeedAccuracy, MovesAlongTheForearmAt320x240KeepTheirSpeed) {
+    std::printf("\n");
+    struct Case {
+        synth::Ease ease;
+        double dx, dy;
+    };
+    for (const Case& c : {Case{synth::Ease::kEaseIn, 0, 60}, Case{synth::Ease::kEaseInOut, 0, -80}}) {
+        synth::GestureSpec spec;
+        spec.width = 320;
+        spec.height = 240;
+        spec.ease = c.ease;
+        spec.dx = c.dx;
+        spec.dy = c.dy;
+        spec.move_frames = 40;
+        spec.rest_before = spec.rest_after = 10;
+        spec.noise_sigma = 1;
+        const GestureResult r = run_gesture(spec);
+        std::printf("  320x240 %-5s (%.0f, %.0f) px: r (given segment) %.4f, r (auto segment) %.4f, speed error %.2f %%\n",
+                    synth::ease_name(c.ease), c.dx, c.dy, r.r_given, r.r_auto, 100 * r.speed_error);
+        CHECK(r.r_given >= 0.98);
+        CHECK(r.r_auto >= 0.98);
+        CHECK(r.speed_error <= 0.05);
+    }
+}
+
 // Short fast eases leave or reach rest at full speed (9.5 and 10 px/frame here). Their largest
 // interval is the one at the jump, where the 5-frame stencil reads about half the speed (r was
 // 0.981 and 0.956 before the end intervals were extrapolated from inside the segment).
@@ -207,4 +236,26 @@ TEST(SpeedAccuracy, MovingShadowDoesNotCaptureTheAutomaticMarker) {
         CHECK(r.speed_error <= 0.05);
         CHECK(r.r_given >= 0.98);
     }
+}
+
+// A slow upward ease-in under a sweeping shadow: while the hand still creeps (0.3 px/frame),
+// the shadow's edge makes the strongest coherent motion for a frame, and walking back from the
+// peak to a quarter of it placed the marker there, 44 px off the hand (speed error 98 %, r
+// -0.81). The walk back now stops where the best box jumps by more than half a window. r stays
+// below 0.98 on this take (0.95): the shadow still crosses the hand's window (notes on issue 2).
+TEST(SpeedAccuracy, SlowStartUnderAShadowPlacesTheMarkerOnTheHand) {
+    std::printf("\n");
+    synth::GestureSpec spec;
+    spec.ease = synth::Ease::kEaseIn;
+    spec.dx = 0;
+    spec.dy = -40;
+    spec.noise_sigma = 2;
+    spec.light.moving_shadow = true;
+    spec.seed = 4;
+    const GestureResult r = run_gesture(spec);
+    std::printf("  slow upward ease-in, moving shadow: r (given segment) %.4f, r (auto segment) %.4f, speed error %.2f %%\n",
+                r.r_given, r.r_auto, 100 * r.speed_error);
+    CHECK(r.speed_error <= 0.05);
+    CHECK(r.r_given >= 0.94);
+    CHECK(r.r_auto >= 0.94);
 }

@@ -36,6 +36,10 @@ enum class RegionMode : uint8_t {
     kFullFrame,  // flow over the whole frame; speed still taken in the window
 };
 
+// Largest automatic speed cell, px (docs/algorithm.md step 5): at 320x240 a quarter of the
+// window (24) read vertical moves 14-23 % low, 12 read horizontal ones up to 8 % high.
+inline constexpr int kMaxAutoSpeedCell = 16;
+
 struct TrackerConfig {
     RegionMode mode = RegionMode::kWindow;
     int window_w = 0;          // Wx in pixels; 0 = automatic (about 0.3 x the frame width)
@@ -44,7 +48,8 @@ struct TrackerConfig {
     PointQ8 marker;            // the given marker (frame coordinates)
     bool window_fixed = false; // true: the window never moves (the marker still reports flow)
     // Speeds are sampled as the mean flow of C x C cells (half-overlapping) of the window; 0 =
-    // automatic (window width / 4, at least 4), 1 = every pixel (the paper's literal rule).
+    // automatic (window width / 4, from 4 to kMaxAutoSpeedCell), 1 = every pixel (the paper's
+    // literal rule).
     int speed_cell = 0;
 };
 
