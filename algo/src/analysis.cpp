@@ -10,6 +10,7 @@ namespace {
 // motion first rises to a quarter of its peak (early in the move, so the hand has not travelled
 // far; late enough that the box sits on the hand, not on noise).
 constexpr int32_t kMinLocateScoreQ8 = 38;  // 0.15 px/frame: below this nothing moved
+constexpr int kMaxStrayFrames = 2;          // frames the walk back steps over off the mover
 
 struct Placement {
     bool found = false;
@@ -40,9 +41,10 @@ Status locate_pass(SpeedEngine& engine, FrameSource& source, const EngineConfig&
         }
     }
     if (best < kMinLocateScoreQ8 || best_t < 0) return Status::ok();
-    // Walk back to where the motion first reached a quarter of its peak, as long as the best box
-    // stays with it: a jump of more than half a window between frames is another mover (a
-    // shadow's edge while the hand still starts slowly), not the hand.
+    // Walk back to where the motion first reached a quarter of its peak, following the best box:
+    // a box more than half a window from the last one followed is another mover (a shadow's
+    // edge while the hand still starts slowly). One or two such frames are stepped over (the
+    // box flickers to the forearm or a shadow and back); a third in a row ends the walk.
     int win_w = 0, win_h = 0;
     resolve_window_size(config, win_w, win_h);
     const auto same_mover = [&](const PointQ8& a, const PointQ8& b) {
@@ -50,9 +52,15 @@ Status locate_pass(SpeedEngine& engine, FrameSource& source, const EngineConfig&
         return (dx < 0 ? -dx : dx) <= (win_w << kQ8) / 2 && (dy < 0 ? -dy : dy) <= (win_h << kQ8) / 2;
     };
     int t = best_t;
-    while (t > 0 && out.speed_q8[static_cast<std::size_t>(t - 1)] >= best / 4 &&
-           same_mover(out.marker[static_cast<std::size_t>(t - 1)], out.marker[static_cast<std::size_t>(t)]))
-        --t;
+    int strays = 0;
+    for (int u = best_t - 1; u >= 0 && out.speed_q8[static_cast<std::size_t>(u)] >= best / 4; --u) {
+        if (same_mover(out.marker[static_cast<std::size_t>(u)], out.marker[static_cast<std::size_t>(t)])) {
+            t = u;
+            strays = 0;
+        } else if (++strays > kMaxStrayFrames) {
+            break;
+        }
+    }
     where.found = true;
     where.frame = t - kStackFrames / 2;  // scores were stored at push index; centre frame is 2 behind
     where.position = out.marker[static_cast<std::size_t>(t)];

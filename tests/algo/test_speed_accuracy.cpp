@@ -223,10 +223,12 @@ TEST(SpeedAccuracy, FastEasesThatStartOrStopAtSpeed) {
 
 // A soft shadow band sweeping across the frame while the hand rests and moves: the automatic
 // marker must land on the moving hand, not on the shadow (searched at pyramid level 2, the
-// shadow won in seeds 3, 4 and 5 and the speed error was ~97 %).
+// shadow won in seeds 3, 4 and 5 and the speed error was ~97 %). In seed 20 the locator's box
+// flickers to the forearm for two frames mid-move: a walk back that stopped there placed the
+// marker late, ahead of the hand (r 0.968).
 TEST(SpeedAccuracy, MovingShadowDoesNotCaptureTheAutomaticMarker) {
     std::printf("\n");
-    for (uint32_t seed : {3u, 4u, 5u}) {
+    for (uint32_t seed : {3u, 4u, 5u, 20u}) {
         synth::GestureSpec spec;
         spec.light.moving_shadow = true;
         spec.seed = seed;
@@ -241,7 +243,7 @@ TEST(SpeedAccuracy, MovingShadowDoesNotCaptureTheAutomaticMarker) {
 // A slow upward ease-in under a sweeping shadow: while the hand still creeps (0.3 px/frame),
 // the shadow's edge makes the strongest coherent motion for a frame, and walking back from the
 // peak to a quarter of it placed the marker there, 44 px off the hand (speed error 98 %, r
-// -0.81). The walk back now stops where the best box jumps by more than half a window. r stays
+// -0.81). The walk back now follows the best box and ends where it leaves for three frames. r stays
 // below 0.98 on this take (0.95): the shadow still crosses the hand's window (notes on issue 2).
 TEST(SpeedAccuracy, SlowStartUnderAShadowPlacesTheMarkerOnTheHand) {
     std::printf("\n");
