@@ -1,6 +1,7 @@
 // Speed and timing accuracy of the whole pipeline on sequences with exactly known motion
 // (issue 2, "What tests must prove").
 #include <algorithm>
+#include <cstdarg>
 #include <cmath>
 #include <cstdio>
 #include <memory>
@@ -91,6 +92,29 @@ GestureResult run_gesture(const synth::GestureSpec& spec) {
     return r;
 }
 
+// A short take: 10 frames of rest around the move, sensor noise 1 grey level.
+synth::GestureSpec short_take(synth::Ease ease, double dx, double dy, int move_frames) {
+    synth::GestureSpec spec;
+    spec.ease = ease;
+    spec.dx = dx;
+    spec.dy = dy;
+    spec.move_frames = move_frames;
+    spec.rest_before = spec.rest_after = 10;
+    spec.noise_sigma = 1;
+    return spec;
+}
+
+// One line per gesture: "  <label>: r (given segment) ..., r (auto segment) ..., speed error ...".
+__attribute__((format(printf, 2, 3))) void print_result(const GestureResult& r, const char* label_format, ...) {
+    char label[160];
+    va_list args;
+    va_start(args, label_format);
+    std::vsnprintf(label, sizeof label, label_format, args);
+    va_end(args);
+    std::printf("  %s: r (given segment) %.4f, r (auto segment) %.4f, speed error %.2f %%\n", label, r.r_given,
+                r.r_auto, 100 * r.speed_error);
+}
+
 }  // namespace
 
 TEST_GROUP(SpeedAccuracy){};
@@ -131,8 +155,7 @@ TEST(SpeedAccuracy, GesturesTimingCorrelationAtLeast098) {
         spec.dx = 70;
         spec.dy = ease == synth::Ease::kEaseIn ? 20 : 0;
         const GestureResult r = run_gesture(spec);
-        std::printf("  gesture %-6s r (given segment) %.4f, r (auto segment) %.4f, speed error %.2f %%\n",
-                    synth::ease_name(ease), r.r_given, r.r_auto, 100 * r.speed_error);
+        print_result(r, "gesture %s", synth::ease_name(ease));
         CHECK(r.r_given >= 0.98);
         CHECK(r.speed_error <= 0.05);
     }
@@ -159,8 +182,7 @@ TEST(SpeedAccuracy, ShadowAndSpotlightDoNotWinTheSpeedOrTheMarker) {
         spec.light.moving_spotlight = true;
         spec.seed = seed;
         const GestureResult r = run_gesture(spec);
-        std::printf("  shadow + spotlight, seed %u: r (given segment) %.4f, r (auto segment) %.4f, speed error %.2f %%\n",
-                    seed, r.r_given, r.r_auto, 100 * r.speed_error);
+        print_result(r, "shadow + spotlight, seed %u", seed);
         CHECK(r.r_given >= 0.98);
         CHECK(r.r_auto >= 0.98);
         CHECK(r.speed_error <= 0.05);
@@ -178,18 +200,11 @@ TEST(SpeedAccuracy, MovesAlongTheForearmAt320x240KeepTheirSpeed) {
         double dx, dy;
     };
     for (const Case& c : {Case{synth::Ease::kEaseIn, 0, 60}, Case{synth::Ease::kEaseInOut, 0, -80}}) {
-        synth::GestureSpec spec;
+        synth::GestureSpec spec = short_take(c.ease, c.dx, c.dy, 40);
         spec.width = 320;
         spec.height = 240;
-        spec.ease = c.ease;
-        spec.dx = c.dx;
-        spec.dy = c.dy;
-        spec.move_frames = 40;
-        spec.rest_before = spec.rest_after = 10;
-        spec.noise_sigma = 1;
         const GestureResult r = run_gesture(spec);
-        std::printf("  320x240 %-5s (%.0f, %.0f) px: r (given segment) %.4f, r (auto segment) %.4f, speed error %.2f %%\n",
-                    synth::ease_name(c.ease), c.dx, c.dy, r.r_given, r.r_auto, 100 * r.speed_error);
+        print_result(r, "320x240 %s (%.0f, %.0f) px", synth::ease_name(c.ease), c.dx, c.dy);
         CHECK(r.r_given >= 0.98);
         CHECK(r.r_auto >= 0.98);
         CHECK(r.speed_error <= 0.05);
@@ -207,15 +222,8 @@ TEST(SpeedAccuracy, FastEasesThatStartOrStopAtSpeed) {
         int frames;
     };
     for (const Case& c : {Case{synth::Ease::kEaseOut, 100, 20}, Case{synth::Ease::kEaseIn, 80, 15}}) {
-        synth::GestureSpec spec;
-        spec.ease = c.ease;
-        spec.dx = c.dx;
-        spec.move_frames = c.frames;
-        spec.rest_before = spec.rest_after = 10;
-        spec.noise_sigma = 1;
-        const GestureResult r = run_gesture(spec);
-        std::printf("  fast %-4s %.0f px in %d frames: r (given segment) %.4f, r (auto segment) %.4f, speed error %.2f %%\n",
-                    synth::ease_name(c.ease), c.dx, c.frames, r.r_given, r.r_auto, 100 * r.speed_error);
+        const GestureResult r = run_gesture(short_take(c.ease, c.dx, 0, c.frames));
+        print_result(r, "fast %s %.0f px in %d frames", synth::ease_name(c.ease), c.dx, c.frames);
         CHECK(r.r_given >= 0.99);
         CHECK(r.r_auto >= 0.98);
     }
@@ -255,8 +263,7 @@ TEST(SpeedAccuracy, SlowStartUnderAShadowPlacesTheMarkerOnTheHand) {
     spec.light.moving_shadow = true;
     spec.seed = 4;
     const GestureResult r = run_gesture(spec);
-    std::printf("  slow upward ease-in, moving shadow: r (given segment) %.4f, r (auto segment) %.4f, speed error %.2f %%\n",
-                r.r_given, r.r_auto, 100 * r.speed_error);
+    print_result(r, "slow upward ease-in, moving shadow");
     CHECK(r.speed_error <= 0.05);
     CHECK(r.r_given >= 0.94);
     CHECK(r.r_auto >= 0.94);
