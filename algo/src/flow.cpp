@@ -14,6 +14,8 @@
 //  4. reliability: the predicted standard error of (du, dv) from the residual and the smallest
 //     eigenvalue of the (u, v) normal matrix once w is eliminated; vectors above the limit are
 //     replaced by the mean of reliable neighbours (5x5), or keep the coarser estimate.
+// Each level starts from twice the coarser flow; levels above 0 also from their own flow of the
+// previous frame, and the coarsest from zero and a block search as well (see estimate_flow).
 #include "easecam/algo/flow.h"
 
 #include "easecam/algo/fixed_point.h"
@@ -889,12 +891,35 @@ void estimate_flow(const PyramidRing& ring, const FlowConfig& config, int levels
             start_from_coarser();
             iterate();
             keep_stash_where_better();
+        } else if (l >= 1) {
+            // Two starts: twice the coarser flow, and this level's flow of the previous frame
+            // (still in the planes). Where a moving shadow's edge crosses the hand, the coarser
+            // levels see it as sharp as the hand's own edges and their field follows the shadow;
+            // the hand's motion of the frame before, refined here, stays on the hand (gestures
+            // change speed smoothly). The coarser start's result stays only where it is the more
+            // reliable: where neither is (the flat inside of a hand), the fill from the frame
+            // before carries the hand's motion. A stream's first flow has no frame before.
+            // Level 0 has one start: the stash holds at most a level-1 box.
+            if (flow.has_previous()) {
+                save_box(as_const(u), c.a, work.prev_u.data());
+                save_box(as_const(v), c.a, work.prev_v.data());
+            }
+            start_from_coarser();
+            iterate();
+            if (flow.has_previous()) {
+                stash();
+                load_box(work.prev_u.data(), c.a, u);
+                load_box(work.prev_v.data(), c.a, v);
+                iterate();
+                keep_stash_where_better();
+            }
         } else {
             start_from_coarser();
             iterate();
         }
         coarser = c.a;
     }
+    flow.mark_computed();
 }
 
 }  // namespace easecam::algo

@@ -251,8 +251,9 @@ TEST(SpeedAccuracy, MovingShadowDoesNotCaptureTheAutomaticMarker) {
 // A slow upward ease-in under a sweeping shadow: while the hand still creeps (0.3 px/frame),
 // the shadow's edge makes the strongest coherent motion for a frame, and walking back from the
 // peak to a quarter of it placed the marker there, 44 px off the hand (speed error 98 %, r
-// -0.81). The walk back now follows the best box and ends where it leaves for three frames. r stays
-// below 0.98 on this take (0.95): the shadow still crosses the hand's window (notes on issue 2).
+// -0.81). The walk back now follows the best box and ends where it leaves for three frames
+// (r 0.95); the finer levels' start from the frame before keeps the hand's motion while the
+// shadow crosses it (r 0.980).
 TEST(SpeedAccuracy, SlowStartUnderAShadowPlacesTheMarkerOnTheHand) {
     std::printf("\n");
     synth::GestureSpec spec;
@@ -265,6 +266,61 @@ TEST(SpeedAccuracy, SlowStartUnderAShadowPlacesTheMarkerOnTheHand) {
     const GestureResult r = run_gesture(spec);
     print_result(r, "slow upward ease-in, moving shadow");
     CHECK(r.speed_error <= 0.05);
-    CHECK(r.r_given >= 0.94);
-    CHECK(r.r_auto >= 0.94);
+    CHECK(r.r_given >= 0.975);
+    CHECK(r.r_auto >= 0.975);
+}
+
+// A shadow's edge crossing the hand while it moves. At the coarse levels the soft edge is as
+// sharp as the hand's, and the field that came down from them followed the shadow: the hand's
+// speed read a fifth for a frame or two, the window slid off the hand, and the curve broke
+// (r 0.917, -0.02 and 0.960 on these three takes with the true segment). Each level above 0
+// now also starts from its own flow of the frame before (flow.cpp, estimate_flow).
+TEST(SpeedAccuracy, ShadowCrossingTheMovingHandKeepsTheHandsSpeed) {
+    std::printf("\n");
+    struct Case {
+        const char* label;
+        synth::GestureSpec spec;
+    };
+    std::vector<Case> cases;
+    {
+        synth::GestureSpec s;  // two-stage move of 100 px across a 160x120 frame
+        s.ease = synth::Ease::kTwoStage;
+        s.move_frames = 35;
+        s.dx = 100;
+        s.noise_sigma = 1;
+        s.seed = 1003;
+        cases.push_back({"160x120 two-stage 100 px", s});
+    }
+    {
+        synth::GestureSpec s;  // a small quick overshoot at 320x240, spotlight as well
+        s.width = 320;
+        s.height = 240;
+        s.ease = synth::Ease::kOvershoot;
+        s.move_frames = 15;
+        s.dx = 17;
+        s.light.moving_spotlight = true;
+        s.seed = 1000;
+        cases.push_back({"320x240 overshoot 17 px, spotlight", s});
+    }
+    {
+        synth::GestureSpec s;  // 60 fps ease-out with motion blur and an uneven light change
+        s.fps = 60;
+        s.rest_before = s.rest_after = 40;
+        s.move_frames = 30;
+        s.ease = synth::Ease::kEaseOut;
+        s.dx = 100;
+        s.noise_sigma = 1;
+        s.exposure = 0.5;
+        s.light.gain_change_per_frame = 0.05;
+        s.seed = 1043;
+        cases.push_back({"160x120 60 fps ease-out 100 px, blur, light change", s});
+    }
+    for (Case& c : cases) {
+        c.spec.light.moving_shadow = true;
+        const GestureResult r = run_gesture(c.spec);
+        print_result(r, "moving shadow, %s", c.label);
+        CHECK(r.r_given >= 0.98);
+        CHECK(r.r_auto >= 0.98);
+        CHECK(r.speed_error <= 0.05);
+    }
 }

@@ -37,7 +37,11 @@ public:
         u_.fill(0);
         v_.fill(0);
         unc_.fill(kUnreliable);
+        has_previous_ = false;
     }
+    // Whether the planes hold a previous frame's flow (a start for the next frame's levels).
+    bool has_previous() const { return has_previous_; }
+    void mark_computed() { has_previous_ = true; }
     ImageView<int32_t> u(int l) { return u_.level(l); }
     ImageView<int32_t> v(int l) { return v_.level(l); }
     ImageView<int32_t> uncertainty(int l) { return unc_.level(l); }
@@ -46,6 +50,7 @@ private:
     LevelPlanes<int32_t> u_;
     LevelPlanes<int32_t> v_;
     LevelPlanes<int32_t> unc_;
+    bool has_previous_ = false;
 };
 
 // Scratch planes for one level's derivatives (sized for level 0) and the running sums of the
@@ -60,9 +65,9 @@ struct FlowWorkspace {
     std::array<int32_t, kPlane> f, fx, fy, ft;
     std::array<int32_t, kPlane> du, dv, unc;  // increments and reliability before correction
     std::array<int32_t, kPlane> warp_u, warp_v;  // smoothed flow the stack is warped with
-    // The coarsest level's starts and models, and the candidate field the level below it keeps
-    // the more reliable pixels of (the coarsest level and the one below it are at most a
-    // quarter of the frame: the engine needs at least 2 levels, two models 3).
+    // The coarsest level's starts and models, the candidate field a finer level keeps the more
+    // reliable pixels of, and a level's flow of the previous frame (levels 1 and coarser are
+    // at most a quarter of the frame: level 0 has a single start).
     std::array<int32_t, level_capacity_pixels(1)> alt_u, alt_v, alt_unc;
     std::array<int32_t, level_capacity_pixels(1)> prev_u, prev_v;
     std::array<int32_t, level_capacity_pixels(1)> model_u, model_v;
