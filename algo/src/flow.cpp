@@ -896,23 +896,19 @@ void estimate_flow(const PyramidRing& ring, const FlowConfig& config, int levels
             // (still in the planes). Where a moving shadow's edge crosses the hand, the coarser
             // levels see it as sharp as the hand's own edges and their field follows the shadow;
             // the hand's motion of the frame before, refined here, stays on the hand (gestures
-            // change speed smoothly). The coarser start's result stays only where it is the more
-            // reliable: where neither is (the flat inside of a hand), the fill from the frame
-            // before carries the hand's motion. A stream's first flow has no frame before.
-            // Level 0 has one start: the stash holds at most a level-1 box.
+            // change speed smoothly). The previous frame's result is kept only where it is the
+            // more reliable: on ties (pixels unreliable either way keep their start, or a fill)
+            // it would hold a motion that has passed, frame after frame (a real pendulum's
+            // deceleration read 13 px/frame for five frames where it fell from 11 to 7). A
+            // stream's first flow has no frame before. Level 0 has one start: the stash holds at
+            // most a level-1 box.
             if (flow.has_previous()) {
-                save_box(as_const(u), c.a, work.prev_u.data());
-                save_box(as_const(v), c.a, work.prev_v.data());
+                iterate();
+                stash();
             }
             start_from_coarser();
             iterate();
-            if (flow.has_previous()) {
-                stash();
-                load_box(work.prev_u.data(), c.a, u);
-                load_box(work.prev_v.data(), c.a, v);
-                iterate();
-                keep_stash_where_better();
-            }
+            if (flow.has_previous()) keep_stash_where_better();
         } else {
             start_from_coarser();
             iterate();
