@@ -58,9 +58,10 @@ TEST(EvalSubset, YosemiteFlowAgainstGroundTruth) {
     const eval::MethodFlow& full = r->methods.at(1);
     std::printf("\nYosemite: window EPE %.3f px, AE %.2f deg; full frame EPE %.3f px, AE %.2f deg\n", window.window.epe,
                 window.window.angular_deg, full.whole.epe, full.whole.angular_deg);
-    // Measured 0.305 / 2.75 (window) and 0.195 / 3.56 (full frame) when set.
-    CHECK(window.window.epe < 0.36);
-    CHECK(window.window.angular_deg < 3.2);
+    // Measured 0.162 / 2.37 (window) and 0.195 / 3.56 (full frame) on 1b6e5cb (the window's
+    // figures were 0.305 / 2.75 when the thresholds were first set, two flow changes before).
+    CHECK(window.window.epe < 0.20);
+    CHECK(window.window.angular_deg < 2.8);
     CHECK(full.whole.epe < 0.23);
     CHECK(full.whole.angular_deg < 4.0);
 }
