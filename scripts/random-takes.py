@@ -125,12 +125,12 @@ def fmt_r(v):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--seed", type=int, default=7)
-    ap.add_argument("--count", type=int, default=40)
-    ap.add_argument("--easecam", default=os.path.join(ROOT, "build/host_tool/easecam"))
-    ap.add_argument("--synth", default=os.path.join(ROOT, "build/tests/easecam_synth"))
-    ap.add_argument("--work", default=os.path.join(ROOT, "build/random-takes"))
-    ap.add_argument("--jobs", type=int, default=os.cpu_count() or 1)
+    ap.add_argument("--seed", type=int, default=7, help="generator seed: the same seed draws the same takes (default 7)")
+    ap.add_argument("--count", type=int, default=40, help="how many takes (default 40)")
+    ap.add_argument("--easecam", default=os.path.join(ROOT, "build/host_tool/easecam"), help="the easecam binary to score")
+    ap.add_argument("--synth", default=os.path.join(ROOT, "build/tests/easecam_synth"), help="the renderer")
+    ap.add_argument("--work", default=os.path.join(ROOT, "build/random-takes"), help="where renders are cached")
+    ap.add_argument("--jobs", type=int, default=os.cpu_count() or 1, help="takes scored at once (default: the CPU count)")
     ap.add_argument("--json", help="write the per-take results here")
     ap.add_argument("--compare", help="results of an earlier run (--json) to compare with")
     opt = ap.parse_args()
