@@ -14,8 +14,9 @@
 //  4. reliability: the predicted standard error of (du, dv) from the residual and the smallest
 //     eigenvalue of the (u, v) normal matrix once w is eliminated; vectors above the limit are
 //     replaced by the mean of reliable neighbours (5x5), or keep the coarser estimate.
-// Each level starts from twice the coarser flow; levels above 0 also from their own flow of the
-// previous frame, and the coarsest from zero and a block search as well (see estimate_flow).
+// Each level starts from twice the coarser flow; the levels above 0 that are not the coarsest
+// (nor, with the affine model, the two-model level below it) also from their own flow of the
+// previous frame, and the coarsest from zero and a block search too (see estimate_flow).
 #include "easecam/algo/flow.h"
 
 #include "easecam/algo/fixed_point.h"
