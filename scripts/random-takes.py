@@ -163,7 +163,7 @@ def main():
     for direction in "HVDT":
         for size in ("160x120", "320x240"):
             ratios = sorted(r["speed_ratio"] for r in results if r["direction"] == direction and r["size"] == size
-                            and r.get("speed_ratio") == r.get("speed_ratio") and "speed_ratio" in r)
+                            and not math.isnan(r.get("speed_ratio", math.nan)))
             if ratios:
                 off = sum(1 for q in ratios if abs(q - 1) > 0.05)
                 print(f"speed/seen {direction} {size}: median {ratios[len(ratios) // 2]:.3f}, "

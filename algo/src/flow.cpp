@@ -892,7 +892,7 @@ void estimate_flow(const PyramidRing& ring, const FlowConfig& config, int levels
             start_from_coarser();
             iterate();
             keep_stash_where_better();
-        } else if (l >= 1) {
+        } else if (l >= 1 && flow.has_previous()) {
             // Two starts: twice the coarser flow, and this level's flow of the previous frame
             // (still in the planes). Where a moving shadow's edge crosses the hand, the coarser
             // levels see it as sharp as the hand's own edges and their field follows the shadow;
@@ -903,13 +903,11 @@ void estimate_flow(const PyramidRing& ring, const FlowConfig& config, int levels
             // deceleration read 13 px/frame for five frames where it fell from 11 to 7). A
             // stream's first flow has no frame before. Level 0 has one start: the stash holds at
             // most a level-1 box.
-            if (flow.has_previous()) {
-                iterate();
-                stash();
-            }
+            iterate();
+            stash();
             start_from_coarser();
             iterate();
-            if (flow.has_previous()) keep_stash_where_better();
+            keep_stash_where_better();
         } else {
             start_from_coarser();
             iterate();

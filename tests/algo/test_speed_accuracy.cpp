@@ -115,6 +115,14 @@ __attribute__((format(printf, 2, 3))) void print_result(const GestureResult& r, 
                 r.r_auto, 100 * r.speed_error);
 }
 
+// Issue 2's targets for one gesture: r >= 0.98 with the true and with the automatic segment, and
+// speed error <= 5 %. (A failure names this line; the gesture is the one printed just above.)
+void check_targets(const GestureResult& r) {
+    CHECK(r.r_given >= 0.98);
+    CHECK(r.r_auto >= 0.98);
+    CHECK(r.speed_error <= 0.05);
+}
+
 }  // namespace
 
 TEST_GROUP(SpeedAccuracy){};
@@ -183,9 +191,7 @@ TEST(SpeedAccuracy, ShadowAndSpotlightDoNotWinTheSpeedOrTheMarker) {
         spec.seed = seed;
         const GestureResult r = run_gesture(spec);
         print_result(r, "shadow + spotlight, seed %u", seed);
-        CHECK(r.r_given >= 0.98);
-        CHECK(r.r_auto >= 0.98);
-        CHECK(r.speed_error <= 0.05);
+        check_targets(r);
     }
 }
 
@@ -205,9 +211,7 @@ TEST(SpeedAccuracy, MovesAlongTheForearmAt320x240KeepTheirSpeed) {
         spec.height = 240;
         const GestureResult r = run_gesture(spec);
         print_result(r, "320x240 %s (%.0f, %.0f) px", synth::ease_name(c.ease), c.dx, c.dy);
-        CHECK(r.r_given >= 0.98);
-        CHECK(r.r_auto >= 0.98);
-        CHECK(r.speed_error <= 0.05);
+        check_targets(r);
     }
 }
 
@@ -319,8 +323,6 @@ TEST(SpeedAccuracy, ShadowCrossingTheMovingHandKeepsTheHandsSpeed) {
         c.spec.light.moving_shadow = true;
         const GestureResult r = run_gesture(c.spec);
         print_result(r, "moving shadow, %s", c.label);
-        CHECK(r.r_given >= 0.98);
-        CHECK(r.r_auto >= 0.98);
-        CHECK(r.speed_error <= 0.05);
+        check_targets(r);
     }
 }

@@ -65,9 +65,9 @@ struct FlowWorkspace {
     std::array<int32_t, kPlane> f, fx, fy, ft;
     std::array<int32_t, kPlane> du, dv, unc;  // increments and reliability before correction
     std::array<int32_t, kPlane> warp_u, warp_v;  // smoothed flow the stack is warped with
-    // The coarsest level's starts and models, the candidate field a finer level keeps the more
-    // reliable pixels of, and a level's flow of the previous frame (levels 1 and coarser are
-    // at most a quarter of the frame: level 0 has a single start).
+    // The coarsest level's starts and models, and the candidate field a finer level keeps the
+    // more reliable pixels of (levels 1 and coarser are at most a quarter of the frame: level 0
+    // has a single start).
     std::array<int32_t, level_capacity_pixels(1)> alt_u, alt_v, alt_unc;
     std::array<int32_t, level_capacity_pixels(1)> prev_u, prev_v;
     std::array<int32_t, level_capacity_pixels(1)> model_u, model_v;
