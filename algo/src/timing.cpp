@@ -99,8 +99,11 @@ RestStats rest_stats(const SpeedSeries& s, Keep keep) {
     return r;
 }
 
-// A first rest estimate from the slowest fifth of the take (a take is mostly rest and eases).
-RestStats initial_rest(const SpeedSeries& s) {
+// Fewest frames the main gesture's surroundings must leave for a rest estimate of their own.
+constexpr int kMinRestFrames = 10;
+
+// The slowest fifth of the take (a take is mostly rest and eases).
+RestStats slowest_fifth_rest(const SpeedSeries& s) {
     std::array<int32_t, kMaxTakeFrames> buf;
     int n = 0;
     for (int t = 0; t < s.size() && n < kMaxTakeFrames; ++t)
@@ -109,6 +112,44 @@ RestStats initial_rest(const SpeedSeries& s) {
     sort_i32(buf.data(), n);
     const int32_t cut = buf[static_cast<std::size_t>(n / 5)];
     return rest_stats(s, [&](int t) { return measured_q8(s, t) <= cut; });
+}
+
+// The rest around the main gesture: the frames away from its body, the run of frames with the
+// largest sum of v - peak/4 (faster frames add to it, slower ones take away, so a tremor burst
+// in the rest joins it only where it touches it), widened by a quarter of its length on either
+// side (the eases are slow but not rest). Count 0 when that leaves fewer than kMinRestFrames.
+// Where the hand trembles at rest, the slowest fifth of the take holds only its stillest
+// moments, so the rest level and spread it gives are too low: tremor rises above the gesture
+// threshold and the gesture swallows the rest.
+RestStats rest_around_main_body(const SpeedSeries& s) {
+    int32_t peak = 0;
+    for (int t = 0; t < s.size(); ++t)
+        if (s.defined(t) && measured_q8(s, t) > peak) peak = measured_q8(s, t);
+    const int64_t quarter = peak / 4;
+    int64_t best = 0, run = 0;
+    int body_a = -1, body_b = -1, run_a = 0;
+    for (int t = 0; t < s.size(); ++t) {  // maximum-sum run (Kadane)
+        if (run <= 0) {
+            run = 0;
+            run_a = t;
+        }
+        run += (s.defined(t) ? measured_q8(s, t) : 0) - quarter;
+        if (run > best) {
+            best = run;
+            body_a = run_a;
+            body_b = t;
+        }
+    }
+    if (body_a < 0) return {};
+    const int guard = (body_b - body_a + 1) / 4;
+    const RestStats r = rest_stats(s, [&](int t) { return t < body_a - guard || t > body_b + guard; });
+    return r.count >= kMinRestFrames ? r : RestStats{};
+}
+
+// A first rest estimate: the rest around the main gesture, or else the slowest fifth.
+RestStats initial_rest(const SpeedSeries& s) {
+    const RestStats r = rest_around_main_body(s);
+    return r.count > 0 ? r : slowest_fifth_rest(s);
 }
 
 // Shortest segment whose end intervals are extrapolated from inside (two inner frames per end,
@@ -194,7 +235,8 @@ int find_gestures_with(const SpeedSeries& s, int32_t offset_q8, int32_t spread_q
             Segment& prev = found[static_cast<std::size_t>(m - 1)];
             const Segment& cur = found[static_cast<std::size_t>(i)];
             const int gap = cur.ts - prev.te;
-            if (gap * 3 <= prev.frames() + cur.frames()) {
+            const int shorter = prev.frames() < cur.frames() ? prev.frames() : cur.frames();
+            if (gap * 3 <= prev.frames() + cur.frames() && gap <= shorter) {
                 prev.te = cur.te;
                 continue;
             }
@@ -237,10 +279,11 @@ Status estimate_rest_offset(const SpeedSeries& s, int32_t& offset_q8) {
 }
 
 int find_gestures(const SpeedSeries& s, int32_t offset_q8, std::span<Segment> out) {
-    // Rest spread measured around the given offset.
-    const RestStats r = rest_stats(s, [&](int t) {
-        return measured_q8(s, t) <= offset_q8 + offset_q8 / 2 + 26;
-    });
+    // The rest spread: that of the rest around the main gesture; without one, that of the frames
+    // near the given offset (a tremor's bursts above them are then missed).
+    RestStats r = rest_around_main_body(s);
+    if (r.count == 0)
+        r = rest_stats(s, [&](int t) { return measured_q8(s, t) <= offset_q8 + offset_q8 / 2 + 26; });
     return find_gestures_with(s, offset_q8, r.spread_q8, out);
 }
 

@@ -326,3 +326,34 @@ TEST(SpeedAccuracy, ShadowCrossingTheMovingHandKeepsTheHandsSpeed) {
         check_targets(r);
     }
 }
+
+// A hand that trembles at rest (0.3 px rms per axis; the tremor fades out before the move and in
+// after it). At rest the window's speed rises and falls in bursts of up to a quarter of the
+// move's peak. The automatic segment is the move, not the move with the tremor around it: the
+// rest estimate taken from the slowest fifth of the take held only the tremor's stillest
+// moments, and both segments swallowed the rest (they started 18 and 26 frames early; r with
+// the automatic segment 0.02 and -0.12).
+TEST(SpeedAccuracy, TremorAtRestIsNotPartOfTheAutomaticSegment) {
+    std::printf("\n");
+    synth::GestureSpec diagonal;  // 30 fps, diagonal ease-in-out, sensor noise, uneven light change
+    diagonal.dx = -43;
+    diagonal.dy = -43;
+    diagonal.noise_sigma = 2;
+    diagonal.light.gain_change_per_frame = 0.05;
+    diagonal.seed = 1033;
+    synth::GestureSpec slow = diagonal;  // 60 fps, the other diagonal, flicker
+    slow.fps = 60;
+    slow.rest_before = slow.rest_after = 40;
+    slow.move_frames = 50;
+    slow.dx = 43;
+    slow.noise_sigma = 0;
+    slow.light.gain_change_per_frame = 0;
+    slow.light.flicker = 0.05;
+    slow.seed = 1007;
+    for (synth::GestureSpec* spec : {&diagonal, &slow}) {
+        spec->rest_jitter = 0.3;
+        const GestureResult r = run_gesture(*spec);
+        print_result(r, "tremor at rest, %.0f fps ease-in-out (%+.0f, %+.0f) px", spec->fps, spec->dx, spec->dy);
+        check_targets(r);
+    }
+}

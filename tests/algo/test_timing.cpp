@@ -134,6 +134,33 @@ TEST(Timing, OneAndTwoFrameBurstsAreLightNotMotion) {
     CHECK_EQUAL(1, find_gestures(noisy.view(), 26, found));
 }
 
+// A hand that trembles at rest: the speed there rises and falls in bursts of a few frames up to
+// a quarter of the gesture's peak (a smoothstep move of 60 px over 45 frames, peak 2 px/frame,
+// as the stencil reports it), and falls to the sensor's floor only now and then. The rest
+// offset is the tremor's typical speed, and the gesture is the move alone, not the move and
+// the tremor around it.
+TEST(Timing, TremorAtRestIsRestNotGesture) {
+    const int ts = 20, te = 65, n = 85;
+    const double travel = 60;
+    auto smoothstep = [](double x) { return x <= 0 ? 0.0 : x >= 1 ? 1.0 : x * x * (3 - 2 * x); };
+    auto d = [&](int i) {  // displacement between frames i and i+1
+        return travel * (smoothstep((i + 1.0 - ts) / (te - ts)) - smoothstep((i - double(ts)) / (te - ts)));
+    };
+    Series s;
+    for (int t = 0; t < n; ++t) {
+        const bool at_rest = t < ts - 4 || t > te + 4;
+        const double tremor = at_rest ? 0.25 + 0.25 * std::sin(2 * M_PI * t / 6.3 + 0.7 * std::sin(1.3 * t)) : 0.0;
+        s.add(0.03 + tremor + (28 * d(t - 2) + 100 * d(t - 1) + 100 * d(t) + 28 * d(t + 1)) / 256);
+    }
+    int32_t v0 = 0;
+    CHECK(estimate_rest_offset(s.view(), v0).is_ok());
+    CHECK(v0 >= static_cast<int32_t>(0.15 * kOneQ8) && v0 <= static_cast<int32_t>(0.40 * kOneQ8));
+    Segment g;
+    CHECK(find_main_gesture(s.view(), v0, g).is_ok());
+    CHECK(std::abs(g.ts - ts) <= 2);
+    CHECK(std::abs(g.te - te) <= 2);
+}
+
 TEST(Timing, RestOffsetIsTheSpeedAtRest) {
     const Series s = bell(25, 40, 3.0, 0.35);
     int32_t v0 = 0;
