@@ -11,6 +11,7 @@ namespace {
 // far; late enough that the box sits on the hand, not on noise).
 constexpr int32_t kMinLocateScoreQ8 = 38;  // 0.15 px/frame: below this nothing moved
 constexpr int kMaxStrayFrames = 2;          // frames the walk back steps over off the mover
+constexpr int kMinPauseFrames = 3;          // frames of pause the walk back always crosses
 
 struct Placement {
     bool found = false;
@@ -51,19 +52,36 @@ Status locate_pass(SpeedEngine& engine, FrameSource& source, const EngineConfig&
         const int32_t dx = a.x_q8 - b.x_q8, dy = a.y_q8 - b.y_q8;
         return (dx < 0 ? -dx : dx) <= (win_w << kQ8) / 2 && (dy < 0 ? -dy : dy) <= (win_h << kQ8) / 2;
     };
-    int t = best_t;
-    int strays = 0;
-    for (int u = best_t - 1; u >= 0 && out.speed_q8[static_cast<std::size_t>(u)] >= best / 4; --u) {
-        if (same_mover(out.marker[static_cast<std::size_t>(u)], out.marker[static_cast<std::size_t>(t)])) {
-            t = u;
-            strays = 0;
-        } else if (++strays > kMaxStrayFrames) {
-            break;
+    // The walk also crosses a pause (frames under a quarter of the peak) up to twice as long as
+    // the stretch placed so far (at least kMinPauseFrames), into an earlier stage of the same
+    // mover: a two-stage move whose second stage is the faster one has its best box there, and a
+    // marker placed where that stage starts misses the first (it is placed from frame 0 on). An
+    // earlier stage moves the placement only if it reaches half the peak somewhere; tremor at
+    // rest before the move does not.
+    int t = best_t;       // the last frame followed
+    int placed = best_t;  // the earliest frame followed in a stage that reached half the peak
+    bool strong = true;   // the stage being followed reached half the peak
+    int strays = 0, paused = 0;
+    for (int u = best_t - 1; u >= 0; --u) {
+        const int32_t score = out.speed_q8[static_cast<std::size_t>(u)];
+        if (score < best / 4) {
+            const int allowed = 2 * (best_t - placed);
+            if (++paused > (allowed > kMinPauseFrames ? allowed : kMinPauseFrames)) break;
+            continue;
         }
+        if (!same_mover(out.marker[static_cast<std::size_t>(u)], out.marker[static_cast<std::size_t>(t)])) {
+            if (++strays > kMaxStrayFrames) break;
+            continue;
+        }
+        if (paused > 0) strong = false;  // going back, an earlier stage starts here
+        if (score >= best / 2) strong = true;
+        t = u;
+        strays = paused = 0;
+        if (strong) placed = t;
     }
     where.found = true;
-    where.frame = t - kStackFrames / 2;  // scores were stored at push index; centre frame is 2 behind
-    where.position = out.marker[static_cast<std::size_t>(t)];
+    where.frame = placed - kStackFrames / 2;  // scores were stored at push index; centre frame is 2 behind
+    where.position = out.marker[static_cast<std::size_t>(placed)];
     return Status::ok();
 }
 

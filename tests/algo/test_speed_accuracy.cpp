@@ -61,10 +61,10 @@ struct GestureResult {
     double speed_error = NAN;
 };
 
-GestureResult run_gesture(const synth::GestureSpec& spec) {
+// The whole take analysis on a rendered take, scored with the paper's alignment `align`.
+GestureResult run_rendered(const synth::Gesture& g, synth::Align align) {
     auto engine = std::make_unique<SpeedEngine>();
     auto analysis = std::make_unique<TakeAnalysis>();
-    const synth::Gesture g = synth::render_gesture(spec);
     media::MemoryFrameSource source(g.width, g.height);
     for (const auto& f : g.frames) source.add(f);
     AnalysisConfig config;
@@ -77,7 +77,6 @@ GestureResult run_gesture(const synth::GestureSpec& spec) {
         return p;
     };
     CHECK(analyse_take(*engine, source, config, *analysis).is_ok());
-    const synth::Align align = synth::paper_alignment(spec.ease);
     if (analysis->segment_found) r.r_auto = synth::timing_r(timing(*analysis), g.timing_abs, align);
     std::vector<double> errors;
     for (int t = 0; t < analysis->frames; ++t)
@@ -90,6 +89,26 @@ GestureResult run_gesture(const synth::GestureSpec& spec) {
     CHECK(analyse_timing(config, *analysis).is_ok());
     r.r_given = synth::timing_r(timing(*analysis), g.timing_abs, align);
     return r;
+}
+
+GestureResult run_gesture(const synth::GestureSpec& spec) {
+    return run_rendered(synth::render_gesture(spec), synth::paper_alignment(spec.ease));
+}
+
+// The take played backwards: the hand makes the reverse move (a two-stage move whose first
+// stage is the shorter one, an ease-in for an ease-out); the truth is reversed with it.
+synth::Gesture reversed(synth::Gesture g) {
+    const int n = static_cast<int>(g.frames.size());
+    std::reverse(g.frames.begin(), g.frames.end());
+    std::reverse(g.x.begin(), g.x.end());
+    std::reverse(g.y.begin(), g.y.end());
+    std::reverse(g.speed.begin(), g.speed.end());
+    std::reverse(g.timing.begin(), g.timing.end());
+    std::reverse(g.timing_abs.begin(), g.timing_abs.end());
+    const int ts = n - 1 - g.te, te = n - 1 - g.ts;
+    g.ts = ts;
+    g.te = te;
+    return g;
 }
 
 // A short take: 10 frames of rest around the move, sensor noise 1 grey level.
@@ -355,5 +374,36 @@ TEST(SpeedAccuracy, TremorAtRestIsNotPartOfTheAutomaticSegment) {
         const GestureResult r = run_gesture(*spec);
         print_result(r, "tremor at rest, %.0f fps ease-in-out (%+.0f, %+.0f) px", spec->fps, spec->dx, spec->dy);
         check_targets(r);
+    }
+}
+
+// A two-stage move whose second stage is the longer and faster one (the renderer's two-stage
+// move played backwards: 40 % of the travel, a pause, 60 %). The locator's best box is in the
+// second stage; the marker, placed from frame 0 on, must be where the first stage starts, so
+// the walk back from the best box crosses the pause. Placed where the second stage starts, it
+// missed the first (r with the true segment 0.952 and 0.900, with the automatic one 0.31 and
+// 0.61). The automatic segment starts a frame early here (the forward take's end is a frame
+// late), which costs r about 0.06 under the paper's alignment at the start.
+TEST(SpeedAccuracy, TwoStageMoveWithTheLongerSecondStageIsFollowedFromItsStart) {
+    std::printf("\n");
+    synth::GestureSpec large;  // 320x240, 160 px
+    large.width = 320;
+    large.height = 240;
+    large.ease = synth::Ease::kTwoStage;
+    large.move_frames = 35;
+    large.dx = 160;
+    large.noise_sigma = 1;
+    large.seed = 5;
+    synth::GestureSpec small = large;  // 160x120, 80 px
+    small.width = 160;
+    small.height = 120;
+    small.dx = 80;
+    small.seed = 6;
+    for (const synth::GestureSpec* spec : {&large, &small}) {
+        const GestureResult r = run_rendered(reversed(synth::render_gesture(*spec)), synth::Align::kStart);
+        print_result(r, "%dx%d two-stage %.0f px, second stage longer", spec->width, spec->height, spec->dx);
+        CHECK(r.r_given >= 0.98);
+        CHECK(r.r_auto >= 0.90);
+        CHECK(r.speed_error <= 0.05);
     }
 }
