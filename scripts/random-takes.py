@@ -87,7 +87,8 @@ def timing_r(measured, truth, at_end):
 
 def run_take(take, easecam, synth, work):
     name, direction, size, ease, args = take
-    key = "_".join(a.lstrip("-") for a in args).replace(",", "-")
+    # Option names lose their "--"; values keep their sign (dx 43 and dx -43 are different takes).
+    key = "_".join(a[2:] if a.startswith("--") else a for a in args).replace(",", "-")
     y4m, truth_path = os.path.join(work, key + ".y4m"), os.path.join(work, key + ".json")
     if not (os.path.exists(y4m) and os.path.exists(truth_path)):
         subprocess.run([synth, "-o", y4m + ".part", "--truth", truth_path] + args, check=True, capture_output=True)

@@ -123,8 +123,10 @@ RestStats slowest_fifth_rest(const SpeedSeries& s) {
 // threshold and the gesture swallows the rest.
 RestStats rest_around_main_body(const SpeedSeries& s) {
     int32_t peak = 0;
-    for (int t = 0; t < s.size(); ++t)
-        if (s.defined(t) && measured_q8(s, t) > peak) peak = measured_q8(s, t);
+    for (int t = 0; t < s.size(); ++t) {
+        const int32_t v = s.defined(t) ? measured_q8(s, t) : 0;
+        if (v > peak) peak = v;
+    }
     const int64_t quarter = peak / 4;
     int64_t best = 0, run = 0;
     int body_a = -1, body_b = -1, run_a = 0;

@@ -30,6 +30,17 @@ Series bell(int rest, int frames, double peak, double rest_level) {
     return s;
 }
 
+// The speed the 5-frame stencil reports at frame t for a smoothstep move of `travel` px from
+// frame ts to te: each frame sees the interval displacements around it with weights 28, 100,
+// 100, 28 /256.
+double smoothstep_seen(int ts, int te, double travel, int t) {
+    auto smoothstep = [](double x) { return x <= 0 ? 0.0 : x >= 1 ? 1.0 : x * x * (3 - 2 * x); };
+    auto d = [&](int i) {  // displacement between frames i and i+1
+        return travel * (smoothstep((i + 1.0 - ts) / (te - ts)) - smoothstep((i - double(ts)) / (te - ts)));
+    };
+    return (28 * d(t - 2) + 100 * d(t - 1) + 100 * d(t) + 28 * d(t + 1)) / 256;
+}
+
 }  // namespace
 
 TEST_GROUP(Timing){};
@@ -96,14 +107,10 @@ TEST(Timing, EndIntervalsOfRestAndOfASmoothStart) {
 TEST(Timing, SmoothEndsAreFoundOnTheirFrame) {
     for (double travel : {20.0, 60.0, 120.0}) {
         const int ts = 20, te = 60, n = 80;
-        auto smoothstep = [](double x) { return x <= 0 ? 0.0 : x >= 1 ? 1.0 : x * x * (3 - 2 * x); };
-        auto d = [&](int i) {  // displacement between frames i and i+1
-            return travel * (smoothstep((i + 1.0 - ts) / (te - ts)) - smoothstep((i - double(ts)) / (te - ts)));
-        };
         Series s;
         for (int t = 0; t < n; ++t) {
             const double tremor = (t < ts - 6 || t > te + 6) ? 0.04 * ((t * 7) % 5 - 2) : 0.0;
-            s.add(0.05 + std::fabs(tremor) + (28 * d(t - 2) + 100 * d(t - 1) + 100 * d(t) + 28 * d(t + 1)) / 256);
+            s.add(0.05 + std::fabs(tremor) + smoothstep_seen(ts, te, travel, t));
         }
         int32_t v0 = 0;
         CHECK(estimate_rest_offset(s.view(), v0).is_ok());
@@ -141,16 +148,11 @@ TEST(Timing, OneAndTwoFrameBurstsAreLightNotMotion) {
 // the tremor around it.
 TEST(Timing, TremorAtRestIsRestNotGesture) {
     const int ts = 20, te = 65, n = 85;
-    const double travel = 60;
-    auto smoothstep = [](double x) { return x <= 0 ? 0.0 : x >= 1 ? 1.0 : x * x * (3 - 2 * x); };
-    auto d = [&](int i) {  // displacement between frames i and i+1
-        return travel * (smoothstep((i + 1.0 - ts) / (te - ts)) - smoothstep((i - double(ts)) / (te - ts)));
-    };
     Series s;
     for (int t = 0; t < n; ++t) {
         const bool at_rest = t < ts - 4 || t > te + 4;
         const double tremor = at_rest ? 0.25 + 0.25 * std::sin(2 * M_PI * t / 6.3 + 0.7 * std::sin(1.3 * t)) : 0.0;
-        s.add(0.03 + tremor + (28 * d(t - 2) + 100 * d(t - 1) + 100 * d(t) + 28 * d(t + 1)) / 256);
+        s.add(0.03 + tremor + smoothstep_seen(ts, te, 60, t));
     }
     int32_t v0 = 0;
     CHECK(estimate_rest_offset(s.view(), v0).is_ok());
