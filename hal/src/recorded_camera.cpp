@@ -54,8 +54,10 @@ Expected<std::vector<RecordedCameraOptions::Stall>> parse_stall_list(const std::
             return make_error("bad stall '" + std::string(item) + "' (want FRAME:MS) in '" + text + "'");
         out.push_back(st);
     }
-    std::sort(out.begin(), out.end(),
-              [](const auto& a, const auto& b) { return a.before_frame < b.before_frame; });
+    // Stable: stalls before the same frame add up in any order, but the list prints back as given
+    // (config_to_json), and a re-read must give the same configuration.
+    std::stable_sort(out.begin(), out.end(),
+                     [](const auto& a, const auto& b) { return a.before_frame < b.before_frame; });
     return out;
 }
 
