@@ -1,5 +1,6 @@
 // easecam_bench: what one frame of the per-frame pipeline costs at 160x120, 320x240 and 640x480
-// (SpeedEngine::push in window mode with a given marker, and in full-frame mode), the engine's
+// (SpeedEngine::push in window mode with a given marker, in full-frame mode, and at the method's
+// floor: window mode with every setting at its cheapest, see floor_config), the engine's
 // static footprint, and, when OpenCV is present, its dense flows (DIS ULTRAFAST/FAST/MEDIUM,
 // Farneback; one thread) on the same frames in the same run, with each method's speed error on
 // the same synthetic gesture. A program, not a test: scripts/bench.sh builds and runs it.
@@ -67,6 +68,20 @@ synth::Gesture bench_gesture(Size s) {
     return synth::render_gesture(spec);
 }
 
+// The method's floor: window mode with every knob at its cheapest (one warping pass a level,
+// a 3x3 neighbourhood over 3 frames, no illumination term, a 16 px window). Not a usable
+// setting, since it fails the light-change and shadow tests and the window is smaller than a
+// hand. It is what the dense per-pixel solve costs with its structure alone (pyramid, the
+// coarsest level's starts, margins), against issue 2's target of DIS ULTRAFAST's time.
+algo::EngineConfig floor_config(algo::EngineConfig c) {
+    c.flow.iterations_coarsest = 1;
+    c.flow.iterations = 1;
+    c.flow.nbhd_l = c.flow.nbhd_m = c.flow.nbhd_n = 3;
+    c.flow.illumination = algo::Illumination::kNone;
+    c.tracker.window_w = c.tracker.window_h = 16;
+    return c;
+}
+
 void print_size(Size s, int reps, bool with_peers) {
     const synth::Gesture g = bench_gesture(s);
     auto engine = std::make_unique<algo::SpeedEngine>();
@@ -79,6 +94,7 @@ void print_size(Size s, int reps, bool with_peers) {
                                  static_cast<int32_t>(std::lround(g.y[0] * 256))};
     algo::EngineConfig full_cfg = window_cfg;
     full_cfg.tracker.mode = algo::RegionMode::kFullFrame;
+    const algo::EngineConfig floor_cfg = floor_config(window_cfg);
     int window_w = 0, window_h = 0;
     algo::resolve_window_size(window_cfg, window_w, window_h);
     const int cell = algo::resolve_speed_cell(window_cfg);
@@ -86,6 +102,8 @@ void print_size(Size s, int reps, bool with_peers) {
     std::vector<MethodResult> results;
     results.push_back({"easecam window", {}, NAN, 0});
     results.push_back({"easecam full frame", {}, NAN, 0});
+    results.push_back({"easecam floor", {}, NAN, 0});
+    constexpr std::size_t kEngineRows = 3;  // the rows above: easecam's own v(t) against the exact speed
     std::vector<std::unique_ptr<eval::PeerFlow>> peers;
     if (with_peers)
         for (eval::Peer p : eval::all_peers()) {
@@ -106,11 +124,12 @@ void print_size(Size s, int reps, bool with_peers) {
         std::vector<eval::SpeedRun> runs;
         runs.push_back(eval::engine_speeds(*engine, window_cfg, source));
         runs.push_back(eval::engine_speeds(*engine, full_cfg, source));
+        runs.push_back(eval::engine_speeds(*engine, floor_cfg, source));
         for (auto& peer : peers) runs.push_back(eval::peer_speeds(*peer, source, g.width, g.height, true_window, cell));
         if (rep < 0) continue;
         for (std::size_t i = 0; i < results.size(); ++i) {
             results[i].ms_per_frame.push_back(runs[i].ms_per_frame);
-            results[i].speed_error = eval::median_relative_error(runs[i].speed, i < 2 ? g.speed : step_truth, 0.5,
+            results[i].speed_error = eval::median_relative_error(runs[i].speed, i < kEngineRows ? g.speed : step_truth, 0.5,
                                                                  &results[i].error_frames);
         }
     }
@@ -130,6 +149,13 @@ void print_size(Size s, int reps, bool with_peers) {
         std::printf("| %s | %.3f | %.1f | %.3f | %.3f | %.2f %% (%d frames) |\n", r.name.c_str(), ms, mpix / (ms / 1000),
                     eval::median(ratio_window), eval::median(ratio_full), 100 * r.speed_error, r.error_frames);
     }
+    for (std::size_t i = kEngineRows; i < results.size(); ++i)
+        if (results[i].name == "DIS ULTRAFAST") {
+            std::vector<double> ratio;
+            for (std::size_t k = 0; k < results[i].ms_per_frame.size(); ++k)
+                ratio.push_back(results[2].ms_per_frame[k] / results[i].ms_per_frame[k]);
+            std::printf("\neasecam floor / DIS ULTRAFAST: %.3f (same run)\n", eval::median(ratio));
+        }
 }
 
 }  // namespace
@@ -165,6 +191,9 @@ int main(int argc, char** argv) {
         std::fflush(stdout);
     }
     std::printf("\nms/frame: median over repetitions of the mean time of one push() with a full ring (easecam) or "
-                "one two-frame calc() (peers). Ratios < 1: easecam is faster. Mpixel/s counts the input frame.\n");
+                "one two-frame calc() (peers). Ratios < 1: easecam is faster. Mpixel/s counts the input frame. "
+                "easecam floor: window mode with every setting at its cheapest (1 warping iteration a level, "
+                "3x3x3 neighbourhood, no illumination term, 16x16 window; not a usable setting), the cost of the "
+                "method's structure alone.\n");
     return 0;
 }
