@@ -220,8 +220,16 @@ int find_gestures_with(const SpeedSeries& s, int32_t offset_q8, int32_t spread_q
             const int32_t vm = offset_free(s, moving, offset_q8);
             return vm > 2 * lo && offset_free(s, rest, offset_q8) * 4 <= vm;
         };
-        while (a > 0 && offset_free(s, a, offset_q8) > lo && !echo(a - 1, a)) --a;
-        while (b < n - 1 && offset_free(s, b, offset_q8) > lo && !echo(b + 1, b)) ++b;
+        // A knee: below the core threshold, the next frame out clearly faster (by more than the
+        // rest spread) than the one inside it. A move's ease falls into rest without rising
+        // again, so what rises there is other motion next to the move (a shadow's edge crossing
+        // the window before the hand leaves): it belongs to the rest, not to the move.
+        auto knee = [&](int outer, int inner) {
+            const int32_t vi = offset_free(s, inner, offset_q8);
+            return vi <= hi && offset_free(s, outer, offset_q8) > vi + spread_q8;
+        };
+        while (a > 0 && offset_free(s, a, offset_q8) > lo && !echo(a - 1, a) && !knee(a - 1, a)) --a;
+        while (b < n - 1 && offset_free(s, b, offset_q8) > lo && !echo(b + 1, b) && !knee(b + 1, b)) ++b;
         Segment g{a, b};
         if (count > 0 && g.ts <= found[static_cast<std::size_t>(count - 1)].te) {
             found[static_cast<std::size_t>(count - 1)].te = g.te;  // overlapping: one gesture

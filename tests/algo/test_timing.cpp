@@ -163,6 +163,36 @@ TEST(Timing, TremorAtRestIsRestNotGesture) {
     CHECK(std::abs(g.te - te) <= 2);
 }
 
+// v(t) measured on a rendered two-stage move at 60 fps under a moving shadow (random take t65 of
+// scripts/random-takes.py --seed 23; the hand leaves rest at speed at frame 40, the second stage
+// ends at 70). Before the move the shadow's edge crosses the window: 0.1-0.3 px/frame, rising and
+// falling. Widening the move down to the rest threshold ran through that activity to frame 34
+// (r -0.26 with the automatic segment). An ease never rises again on its way into rest, so the
+// widening stops at the knee, frame 39.
+TEST(Timing, MotionThatRisesAgainBeforeTheMoveIsNotItsEase) {
+    const double measured[] = {
+        0.02, 0.02, 0.02, 0.01, 0.02, 0.02, 0.02, 0.02, 0.03, 0.02, 0.01, 0.01, 0.02, 0.02, 0.02,  // 2..16
+        0.02, 0.02, 0.02, 0.02, 0.03, 0.05, 0.05, 0.11, 0.10, 0.08, 0.09, 0.18, 0.17, 0.20, 0.16,  // 17..31
+        0.09, 0.11, 0.14, 0.13, 0.20, 0.30, 0.26, 0.21, 0.43, 1.04, 1.84, 2.40, 2.87, 3.23, 3.53,  // 32..46
+        3.55, 3.44, 3.19, 2.66, 2.10, 1.36, 0.63, 0.21, 0.12, 0.17, 0.41, 0.91, 1.41, 1.75, 2.07,  // 47..61
+        2.23, 2.30, 2.29, 2.19, 1.98, 1.61, 1.19, 0.71, 0.40, 0.18, 0.12, 0.16, 0.16, 0.20, 0.19,  // 62..76
+        0.10, 0.06, 0.10, 0.12, 0.09, 0.07, 0.05, 0.05, 0.04, 0.04, 0.03, 0.02, 0.04, 0.02, 0.02,  // 77..91
+        0.02, 0.02, 0.02, 0.02, 0.03, 0.02, 0.02, 0.03, 0.02, 0.04, 0.04, 0.03, 0.03, 0.02, 0.03,  // 92..106
+        0.02};                                                                                      // 107
+    Series s;
+    s.speed = {0, 0};
+    s.valid = {0, 0};  // frames 0 and 1 have no speed (the stencil needs t-2)
+    for (const double v : measured) s.add(v);
+    s.speed.insert(s.speed.end(), {0, 0});
+    s.valid.insert(s.valid.end(), {0, 0});
+    int32_t v0 = 0;
+    CHECK(estimate_rest_offset(s.view(), v0).is_ok());
+    Segment g;
+    CHECK(find_main_gesture(s.view(), v0, g).is_ok());
+    CHECK(g.ts >= 38 && g.ts <= 40);
+    CHECK(g.te >= 70 && g.te <= 72);
+}
+
 TEST(Timing, RestOffsetIsTheSpeedAtRest) {
     const Series s = bell(25, 40, 3.0, 0.35);
     int32_t v0 = 0;
