@@ -124,7 +124,7 @@ RestStats slowest_fifth_rest(const SpeedSeries& s) {
 RestStats rest_around_main_body(const SpeedSeries& s) {
     int32_t peak = 0;
     for (int t = 0; t < s.size(); ++t) {
-        const int32_t v = s.defined(t) ? measured_q8(s, t) : 0;
+        const int32_t v = offset_free(s, t, 0);
         if (v > peak) peak = v;
     }
     const int64_t quarter = peak / 4;
@@ -135,7 +135,7 @@ RestStats rest_around_main_body(const SpeedSeries& s) {
             run = 0;
             run_a = t;
         }
-        run += (s.defined(t) ? measured_q8(s, t) : 0) - quarter;
+        run += offset_free(s, t, 0) - quarter;
         if (run > best) {
             best = run;
             body_a = run_a;

@@ -82,6 +82,13 @@ algo::EngineConfig floor_config(algo::EngineConfig c) {
     return c;
 }
 
+// The median over repetitions of a's time over b's (same-run ratios: a busy machine slows both).
+double median_ratio(const MethodResult& a, const MethodResult& b) {
+    std::vector<double> ratio;
+    for (std::size_t k = 0; k < a.ms_per_frame.size(); ++k) ratio.push_back(a.ms_per_frame[k] / b.ms_per_frame[k]);
+    return eval::median(ratio);
+}
+
 void print_size(Size s, int reps, bool with_peers) {
     const synth::Gesture g = bench_gesture(s);
     auto engine = std::make_unique<algo::SpeedEngine>();
@@ -103,6 +110,7 @@ void print_size(Size s, int reps, bool with_peers) {
     results.push_back({"easecam window", {}, NAN, 0});
     results.push_back({"easecam full frame", {}, NAN, 0});
     results.push_back({"easecam floor", {}, NAN, 0});
+    constexpr std::size_t kFloorRow = 2;
     constexpr std::size_t kEngineRows = 3;  // the rows above: easecam's own v(t) against the exact speed
     std::vector<std::unique_ptr<eval::PeerFlow>> peers;
     if (with_peers)
@@ -141,21 +149,12 @@ void print_size(Size s, int reps, bool with_peers) {
     std::printf("|---|---:|---:|---:|---:|---:|\n");
     for (const MethodResult& r : results) {
         const double ms = eval::median(r.ms_per_frame);
-        std::vector<double> ratio_window, ratio_full;
-        for (std::size_t k = 0; k < r.ms_per_frame.size(); ++k) {
-            ratio_window.push_back(results[0].ms_per_frame[k] / r.ms_per_frame[k]);
-            ratio_full.push_back(results[1].ms_per_frame[k] / r.ms_per_frame[k]);
-        }
         std::printf("| %s | %.3f | %.1f | %.3f | %.3f | %.2f %% (%d frames) |\n", r.name.c_str(), ms, mpix / (ms / 1000),
-                    eval::median(ratio_window), eval::median(ratio_full), 100 * r.speed_error, r.error_frames);
+                    median_ratio(results[0], r), median_ratio(results[1], r), 100 * r.speed_error, r.error_frames);
     }
     for (std::size_t i = kEngineRows; i < results.size(); ++i)
-        if (results[i].name == "DIS ULTRAFAST") {
-            std::vector<double> ratio;
-            for (std::size_t k = 0; k < results[i].ms_per_frame.size(); ++k)
-                ratio.push_back(results[2].ms_per_frame[k] / results[i].ms_per_frame[k]);
-            std::printf("\neasecam floor / DIS ULTRAFAST: %.3f (same run)\n", eval::median(ratio));
-        }
+        if (results[i].name == "DIS ULTRAFAST")
+            std::printf("\neasecam floor / DIS ULTRAFAST: %.3f (same run)\n", median_ratio(results[kFloorRow], results[i]));
 }
 
 }  // namespace
