@@ -180,6 +180,19 @@ if(TARGET easecam)
   target_compile_definitions(sim_tests PRIVATE EASECAMD="$<TARGET_FILE:easecamd>" EASECAM="$<TARGET_FILE:easecam>")
   add_dependencies(sim_tests easecamd easecam)
 endif()
+# Hostile tests (label hostile, in the default suite): the real programs as a careless or
+# hostile user drives them, one case per defect found that way (tests/hostile/).
+if(TARGET easecam)
+  easecam_add_test(hostile_tests
+    SOURCES hostile/test_hostile_library.cpp protocol/process.cpp
+    LIBS easecam_common easecam_test_support nlohmann_json::nlohmann_json
+    LABELS hostile)
+  target_compile_definitions(hostile_tests PRIVATE
+    EASECAM_HOST_TOOL="$<TARGET_FILE:easecam>" EASECAM_DAEMON="$<TARGET_FILE:easecamd>"
+    EASECAM_SYNTH_TOOL="$<TARGET_FILE:easecam_synth>")
+  add_dependencies(hostile_tests easecam easecamd easecam_synth)
+endif()
+
 # --- hardening (issue 7): fuzz regressions, faults, soak ---
 # The fuzz targets of tests/fuzz/ replayed over their seed corpora and every past finding
 # (tests/fuzz/regressions/<target>/), here with GCC and, in the asan preset, its sanitizers.

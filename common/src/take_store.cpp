@@ -583,6 +583,36 @@ Expected<StoredTake> read_take_dir(const std::string& dir, Verify verify) {
 
 // ---- the store ------------------------------------------------------------------------------
 
+namespace {
+
+// What creating a store writes before its STORE marker: a folder holding nothing else is one
+// whose creation was interrupted, and may be completed.
+bool is_creation_leftover(const std::string& root, const std::string& name) {
+    struct stat st {};
+    if (::lstat(join(root, name).c_str(), &st) != 0) return true;  // gone meanwhile
+    if (name == kLockFile) return S_ISREG(st.st_mode);
+    if (name == kTakesDir || name == kTmpDir || name == kTrashDir)
+        return S_ISDIR(st.st_mode) && dir_names(join(root, name)).empty();
+    return false;
+}
+
+Status check_new_store_root(const std::string& root) {
+    struct stat st {};
+    if (::stat(root.c_str(), &st) != 0) return errno_error("cannot open", root);
+    if (!S_ISDIR(st.st_mode)) return make_error("'" + root + "' is not a folder");
+    std::vector<std::string> foreign;
+    for (const std::string& n : dir_names(root))
+        if (!is_creation_leftover(root, n)) foreign.push_back(n);
+    if (foreign.empty()) return {};
+    std::string shown;
+    for (std::size_t i = 0; i < foreign.size() && i < 3; ++i) shown += (i ? ", " : "") + foreign[i];
+    if (foreign.size() > 3) shown += ", ... (" + std::to_string(foreign.size()) + " entries)";
+    return make_error("'" + root + "' is not an easecam take store (no STORE file) and is not empty (it holds " +
+                      shown + "); nothing was changed in it. Give a new or empty folder, or an existing store");
+}
+
+}  // namespace
+
 Expected<TakeStore> TakeStore::open(const std::string& root, const StoreOptions& options) {
     TakeStore store;
     store.root_ = root;
@@ -598,6 +628,10 @@ Expected<TakeStore> TakeStore::open(const std::string& root, const StoreOptions&
             fs::create_directories(root, ec);
             if (ec) return make_error("cannot create take store '" + root + "': " + ec.message());
         }
+        // A folder is made a store only when it is empty (or holds what an interrupted creation
+        // left): the repair below deletes in tmp/ and trash/, and a user's folder is not ours.
+        if (!path_exists(marker))
+            if (Status s = check_new_store_root(root); !s) return s.error();
         const std::string lock_path = join(root, kLockFile);
         store.lock_.reset(::open(lock_path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644));
         if (!store.lock_) return errno_error("cannot open", lock_path);
@@ -653,11 +687,15 @@ Status TakeStore::repair() {
     for (const std::string& n : dir_names(trash))
         if (auto id = parse_take_dir_name(n)) highest = std::max<uint64_t>(highest, *id);
 
+    // Only what the store itself puts there is removed (take-N.partial/ in tmp/, take-N/ in
+    // trash/); anything else was put there by someone else and is left alone.
     for (const std::string& n : dir_names(tmp)) {
+        if (!parse_partial_name(n)) continue;
         if (Status s = remove_tree(join(tmp, n)); !s) return s;
         recovery_log_.push_back("removed uncommitted " + n + " from tmp/");
     }
     for (const std::string& n : dir_names(trash)) {
+        if (!parse_take_dir_name(n)) continue;
         if (Status s = remove_tree(join(trash, n)); !s) return s;
         recovery_log_.push_back("finished removing " + n);
     }

@@ -67,6 +67,9 @@ public:
     }
 
     void on_bytes(std::span<const uint8_t> bytes) override {
+        // The store may have opened after this handler was made (the daemon opens the link
+        // first): a request is always answered from the store in force now.
+        open_catalog();
         const uint64_t now = now_ms();
         server_.on_bytes(bytes, now);
         server_.poll(now);

@@ -31,7 +31,7 @@ Expected<TakeLibrary> TakeLibrary::open(const std::string& dir) {
     fs::create_directories(dir, ec);
     if (ec) return make_error("cannot create the library '" + dir + "': " + ec.message());
     auto s = store::TakeStore::open(dir, {});
-    if (!s) return make_error("library '" + dir + "': " + s.error().message);
+    if (!s) return make_error("library: " + s.error().message);  // the store's messages name the folder
     return TakeLibrary(dir, std::move(s.value()));
 }
 
