@@ -42,6 +42,10 @@ Status SpeedEngine::configure(const EngineConfig& config) {
     speed_cell_ = resolve_speed_cell(config_);
     if (levels_ < 2) return {StatusCode::kInvalidArgument, "the engine needs at least 2 pyramid levels"};
     flow_.shape(config_.width, config_.height, levels_);
+    // Patches serve cells of kMinPatch..kMaxPatch px that fit the window; other cells (1 = the
+    // paper's per-pixel rule) need the per-pixel evaluation.
+    patch_mode_ = config_.flow.evaluation == FlowEvaluation::kPatch && speed_cell_ >= kMinPatch &&
+                  speed_cell_ <= kMaxPatch && speed_cell_ % 2 == 0 && speed_cell_ < window_w_ && speed_cell_ < window_h_;
     locator_.configure(kLocatorLevel, window_w_, window_h_,
                        reliability_limit_q8(config_.flow, kLocatorLevel));
     reset();
@@ -51,6 +55,7 @@ Status SpeedEngine::configure(const EngineConfig& config) {
 void SpeedEngine::reset() {
     ring_.reset();
     flow_.clear();
+    patches_.clear();
     pushed_ = 0;
     marker_placed_ = config_.tracker.marker_given;
     hand_flow_ = {};
@@ -110,7 +115,28 @@ int32_t SpeedEngine::window_speed(const Rect& win, FlowQ8& marker_flow, int32_t&
                along_x_hs <= (3 * hs + kOneQ8) * hs;
     };
     const int32_t limit = reliability_limit_q8(config_.flow, 0);
+    auto offer = [&](const Cell& c) {
+        all.offer(c);
+        if (gate && consistent_with_hand(c.u_q8, c.v_q8)) gated.offer(c);
+    };
     int reliable = 0;
+    int area = win.w * win.h;
+    if (patch_mode_) {
+        // The cells are the level-0 patches inside the window; one without a reliable solution
+        // holds only filled-in flow and is no speed sample (as a cell without a reliable pixel).
+        const PatchGrid& g = patches_.current(0);
+        area = 0;
+        for (int j = 0; j < g.rows; ++j)
+            for (int i = 0; i < g.cols; ++i) {
+                const int x0 = g.x0 + i * g.step, y0 = g.y0 + j * g.step;
+                if (x0 < win.x || y0 < win.y || x0 + g.size > win.x + win.w || y0 + g.size > win.y + win.h) continue;
+                ++area;
+                const int k = g.index(i, j);
+                if (g.unc_q8[k] > limit) continue;
+                ++reliable;
+                offer({hypot_q(g.u_q8[k], g.v_q8[k]), g.u_q8[k], g.v_q8[k], x0 + g.size / 2, y0 + g.size / 2});
+            }
+    } else {
     for (int y = win.y; y < win.y + win.h; ++y)
         for (int x = win.x; x < win.x + win.w; ++x)
             if (f.uncertainty_q8.at(x, y) <= limit) ++reliable;
@@ -136,14 +162,12 @@ int32_t SpeedEngine::window_speed(const Rect& win, FlowQ8& marker_flow, int32_t&
                 }
             if (reliable_in_cell == 0) continue;
             const int32_t u = static_cast<int32_t>(su / sw), v = static_cast<int32_t>(sv / sw);
-            const Cell c{hypot_q(u, v), u, v, x0 + cell / 2, y0 + cell / 2};
-            all.offer(c);
-            if (gate && consistent_with_hand(u, v)) gated.offer(c);
+            offer({hypot_q(u, v), u, v, x0 + cell / 2, y0 + cell / 2});
         }
+    }
     const TopCells& chosen = gate && gated.count >= kGateMinCells ? gated : all;
     const Cell* top = chosen.top;
     const int count = chosen.count;
-    const int area = win.w * win.h;
     reliable_permille = area > 0 ? static_cast<int32_t>((reliable * 1000LL) / area) : 0;
     const int32_t speed = count == 0 ? 0 : top[count / 2].speed_q8;
 
@@ -179,6 +203,14 @@ int32_t SpeedEngine::window_speed(const Rect& win, FlowQ8& marker_flow, int32_t&
     return speed;
 }
 
+void SpeedEngine::flow_to(int stop_level, Rect region, Rect window) {
+    if (patch_mode_)
+        estimate_patch_flow(ring_, config_.flow, levels_, stop_level, region, speed_cell_, window.x, window.y, patches_,
+                            flow_);
+    else
+        estimate_flow(ring_, config_.flow, levels_, stop_level, region, flow_, work_);
+}
+
 Status SpeedEngine::push_locate(const GrayFrame& frame, int32_t& score_q8, PointQ8& position) {
     if (frame.width != config_.width || frame.height != config_.height || frame.data == nullptr)
         return {StatusCode::kInvalidArgument, "frame size differs from the configured size"};
@@ -188,7 +220,7 @@ Status SpeedEngine::push_locate(const GrayFrame& frame, int32_t& score_q8, Point
     position = marker_;
     if (!ring_.full()) return Status::ok();
     region_ = {0, 0, config_.width, config_.height};
-    estimate_flow(ring_, config_.flow, levels_, locator_.level(), region_, flow_, work_);
+    flow_to(locator_.level(), region_, region_);
     const LocatorResult r = locator_.evaluate(flow_.level(locator_.level()));
     score_q8 = r.score_q8;
     position = r.position;
@@ -210,7 +242,7 @@ Status SpeedEngine::push(const GrayFrame& frame, FrameOutput& out) {
     const Rect full{0, 0, config_.width, config_.height};
     if (!marker_placed_) {
         region_ = full;
-        estimate_flow(ring_, config_.flow, levels_, locator_.level(), full, flow_, work_);
+        flow_to(locator_.level(), full, full);
         const LocatorResult r = locator_.evaluate(flow_.level(locator_.level()));
         if (r.score_q8 >= kPlaceScoreQ8) place_marker(r.position);
         out.marker = marker_;
@@ -220,7 +252,7 @@ Status SpeedEngine::push(const GrayFrame& frame, FrameOutput& out) {
     }
     const Rect win = window_at(marker_);
     region_ = config_.tracker.mode == RegionMode::kFullFrame ? full : win;
-    estimate_flow(ring_, config_.flow, levels_, 0, region_, flow_, work_);
+    flow_to(0, region_, win);
     out.has_speed = true;
     out.marker = marker_;
     out.window = win;

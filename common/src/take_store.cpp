@@ -590,7 +590,8 @@ namespace {
 bool is_creation_leftover(const std::string& root, const std::string& name) {
     struct stat st {};
     if (::lstat(join(root, name).c_str(), &st) != 0) return true;  // gone meanwhile
-    if (name == kLockFile) return S_ISREG(st.st_mode);
+    // STORE.tmp: the marker's atomic write was cut short (write_file_atomic's temp name)
+    if (name == kLockFile || name == std::string(kStoreFile) + ".tmp") return S_ISREG(st.st_mode);
     if (name == kTakesDir || name == kTmpDir || name == kTrashDir)
         return S_ISDIR(st.st_mode) && dir_names(join(root, name)).empty();
     return false;

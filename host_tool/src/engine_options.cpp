@@ -51,6 +51,10 @@ void add_engine_options(CLI::App& cmd, EngineOptions& o) {
     cmd.add_option("--illumination", o.illumination,
                    "Brightness model: none, uniform (the paper's w) or affine (w varying across the neighbourhood)");
     cmd.add_flag("--no-illumination", o.no_illumination, "Same as --illumination none (for comparison)");
+    cmd.add_option("--flow", o.flow,
+                   "Where the flow estimator is solved: patch (once per speed cell and coarse patch) or dense "
+                   "(at every pixel, the reference)")
+        ->capture_default_str();
 }
 
 Expected<algo::AnalysisConfig> make_analysis_config(const EngineOptions& o, int width, int height) {
@@ -62,6 +66,9 @@ Expected<algo::AnalysisConfig> make_analysis_config(const EngineOptions& o, int 
     else if (o.illumination == "uniform") c.engine.flow.illumination = algo::Illumination::kUniform;
     else if (o.illumination == "affine") c.engine.flow.illumination = algo::Illumination::kAffine;
     else return make_error("--illumination must be none, uniform or affine, not '" + o.illumination + "'");
+    if (o.flow == "patch") c.engine.flow.evaluation = algo::FlowEvaluation::kPatch;
+    else if (o.flow == "dense") c.engine.flow.evaluation = algo::FlowEvaluation::kDense;
+    else return make_error("--flow must be patch or dense, not '" + o.flow + "'");
     c.engine.tracker.mode = o.full_frame ? algo::RegionMode::kFullFrame : algo::RegionMode::kWindow;
     c.engine.tracker.speed_cell = o.speed_cell;
     if (o.ts.has_value() != o.te.has_value()) return make_error("--ts and --te go together");

@@ -116,6 +116,7 @@ TEST(HostileFolders, AnEmptyFolderOrAnInterruptedCreationBecomesAStore) {
     fs::create_directories(half + "/takes");
     fs::create_directories(half + "/tmp");
     spit(half + "/LOCK", "");
+    spit(half + "/STORE.tmp", "easecam-take-st");  // killed while writing the marker
     auto s = store::TakeStore::open(half, {});
     CHECK_TRUE_TEXT(s.ok(), s.ok() ? "" : s.error().message.c_str());
 

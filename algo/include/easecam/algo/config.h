@@ -15,7 +15,14 @@ enum class Illumination : uint8_t {
     kAffine,   // w = w0 + wx*dx + wy*dy over the neighbourhood: shadow edges, spotlights
 };
 
+// Where the estimator is evaluated (docs/algorithm.md, step 4).
+enum class FlowEvaluation : uint8_t {
+    kPatch,  // once per patch on a grid: the patch's pixels are the L x M neighbourhood
+    kDense,  // at every pixel of every level, with an L x M neighbourhood (the reference)
+};
+
 struct FlowConfig {
+    FlowEvaluation evaluation = FlowEvaluation::kDense;
     int levels = 0;        // pyramid levels incl. full resolution; 0 = automatic (coarsest >= 16x12)
     int nbhd_l = 5;        // neighbourhood width L (odd, 1..kMaxNeighbourhood)
     int nbhd_m = 5;        // neighbourhood height M (odd, 1..kMaxNeighbourhood)

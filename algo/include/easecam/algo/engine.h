@@ -15,6 +15,7 @@
 #include "easecam/algo/flow.h"
 #include "easecam/algo/image.h"
 #include "easecam/algo/locator.h"
+#include "easecam/algo/patch_flow.h"
 #include "easecam/algo/pyramid.h"
 #include "easecam/algo/status.h"
 
@@ -68,12 +69,16 @@ public:
 private:
     int32_t window_speed(const Rect& window, FlowQ8& marker_flow, int32_t& reliable_permille);
     Rect window_at(PointQ8 marker) const;
+    // The flow from the coarsest level down to stop_level over `region`, per patch or per
+    // pixel (FlowConfig::evaluation); level-0 patches are the cells of `window`.
+    void flow_to(int stop_level, Rect region, Rect window);
 
     EngineConfig config_{};
     int window_w_ = 0;
     int window_h_ = 0;
     int levels_ = 1;
     int speed_cell_ = 1;
+    bool patch_mode_ = false;  // FlowEvaluation::kPatch in force (see configure)
     int32_t pushed_ = 0;
     bool marker_placed_ = false;
     PointQ8 marker_{};
@@ -83,6 +88,7 @@ private:
     PyramidRing ring_;
     FlowPyramid flow_;
     FlowWorkspace work_;
+    PatchPyramid patches_;
     Locator locator_;
 };
 

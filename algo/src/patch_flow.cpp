@@ -1,0 +1,426 @@
+// The flow estimator per patch (see patch_flow.h). Per level, coarse to fine, per patch:
+//  1. starts: twice the coarser level's flow at the patch centre, and this level's flow of the
+//     previous frame there; at the coarsest level zero, the previous frame's flow and an integer
+//     block search instead;
+//  2. per start and warping iteration: the patch's five frames warped by k x its flow (one
+//     displacement for the whole patch, so the cubic weights are the same for all its pixels),
+//     the matched 5-tap derivatives of flow.cpp, the sums of the normal equations over the
+//     patch's pixels and the same exact solve (detail::solve_normal_equations);
+//  3. each patch keeps the start whose result is the more reliable (ties to the later start, as
+//     in flow.cpp); an unreliable patch then takes the mean of its reliable neighbours.
+#include "easecam/algo/patch_flow.h"
+
+#include "easecam/algo/fixed_point.h"
+#include "flow_kernels.h"
+
+namespace easecam::algo {
+
+using namespace kernels;
+
+namespace {
+
+constexpr int kMaxRegion = kMaxPatch + 4;  // a patch and the 2-px margin of the spatial filters
+
+// Bilinear weights of a Q8 grid coordinate, clamped to [0, n-1].
+struct GridPos {
+    int i0, i1;
+    int32_t f;  // Q8 fraction towards i1
+};
+GridPos grid_pos(int32_t coord_q8, int n) {
+    const int32_t max_q8 = (n - 1) << kQ8;
+    coord_q8 = clamp_i32(coord_q8, 0, max_q8);
+    GridPos p;
+    p.i0 = coord_q8 >> kQ8;
+    p.f = coord_q8 & 0xff;
+    p.i1 = p.i0 + 1 < n ? p.i0 + 1 : p.i0;
+    return p;
+}
+
+// Grid coordinate (x 256) of a level position (x 256) along one axis.
+int32_t grid_coord_q8(int32_t pos_q8, int origin, int size, int step) {
+    const int32_t first_centre = (origin << kQ8) + ((size - 1) << 7);
+    const int64_t d = static_cast<int64_t>(pos_q8) - first_centre;
+    // floor division keeps positions left of the first centre below 0 (then clamped)
+    const int64_t q = d >= 0 ? d / step : -((-d + step - 1) / step);
+    return static_cast<int32_t>(q < -(int64_t{1} << 30) ? -(int64_t{1} << 30) : (q > (int64_t{1} << 30) ? (int64_t{1} << 30) : q));
+}
+
+int32_t bilinear(const int32_t* plane, int cols, const GridPos& x, const GridPos& y) {
+    const int64_t a = plane[y.i0 * cols + x.i0], b = plane[y.i0 * cols + x.i1];
+    const int64_t c = plane[y.i1 * cols + x.i0], d = plane[y.i1 * cols + x.i1];
+    const int64_t top = a * (kOneQ8 - x.f) + b * x.f;
+    const int64_t bottom = c * (kOneQ8 - x.f) + d * x.f;
+    return static_cast<int32_t>(round_shift_sym64(top * (kOneQ8 - y.f) + bottom * y.f, 2 * kQ8));
+}
+
+}  // namespace
+
+FlowQ8 PatchGrid::sample(int32_t x_q8, int32_t y_q8) const {
+    const GridPos gx = grid_pos(grid_coord_q8(x_q8, x0, size, step), cols);
+    const GridPos gy = grid_pos(grid_coord_q8(y_q8, y0, size, step), rows);
+    return {bilinear(u_q8, cols, gx, gy), bilinear(v_q8, cols, gx, gy)};
+}
+
+int32_t PatchGrid::sample_uncertainty(int32_t x_q8, int32_t y_q8) const {
+    const GridPos gx = grid_pos(grid_coord_q8(x_q8, x0, size, step), cols);
+    const GridPos gy = grid_pos(grid_coord_q8(y_q8, y0, size, step), rows);
+    // The nearest patch's index: reliability does not interpolate (one unreliable neighbour
+    // would make every pixel between look unreliable, or the other way round).
+    const int i = gx.f < 128 ? gx.i0 : gx.i1, j = gy.f < 128 ? gy.i0 : gy.i1;
+    return unc_q8[j * cols + i];
+}
+
+void PatchPyramid::bind() {
+    std::size_t off = 0;
+    for (int g = 0; g < 2; ++g)
+        for (int l = 0; l < kMaxLevels; ++l) {
+            PatchGrid& p = grids_[g][l];
+            p.capacity = patch_capacity(l);
+            p.u_q8 = data_.data() + off;
+            p.v_q8 = p.u_q8 + p.capacity;
+            p.unc_q8 = p.v_q8 + p.capacity;
+            off += 3 * p.capacity;
+        }
+    bound_ = true;
+}
+
+void PatchPyramid::clear() {
+    if (!bound_) bind();
+    for (auto& frame : grids_)
+        for (PatchGrid& g : frame) g.cols = g.rows = 0;
+}
+
+void PatchPyramid::next_frame() {
+    if (!bound_) bind();
+    cur_ = 1 - cur_;
+    for (PatchGrid& g : grids_[cur_]) g.cols = g.rows = 0;
+}
+
+namespace {
+
+struct LevelImages {
+    ImageView<const int16_t> frame[5];  // t-2 .. t+2
+};
+
+// out[Y][X] = the level image at (rx + X, ry + Y) + (dx, dy) (Q8), Catmull-Rom, edges replicated.
+void warp_region(ImageView<const int16_t> img, int rx, int ry, int n, int32_t dx_q8, int32_t dy_q8,
+                 int32_t (*out)[kMaxRegion]) {
+    const int ox = dx_q8 >> kQ8, oy = dy_q8 >> kQ8;  // floor
+    const int16_t* wx = kCubic.w[dx_q8 & 0xff];
+    const int16_t* wy = kCubic.w[dy_q8 & 0xff];
+    const int32_t wx0 = wx[0], wx1 = wx[1], wx2 = wx[2], wx3 = wx[3];
+    const int w = img.width, h = img.height;
+    int32_t tmp[kMaxRegion + 3][kMaxRegion];
+    const int c0 = rx + ox - 1;  // leftmost source column of output column 0
+    const bool inside_x = c0 >= 0 && c0 + n + 2 <= w - 1;
+    for (int r = 0; r < n + 3; ++r) {
+        const int16_t* row = img.row(clampi(ry + oy - 1 + r, 0, h - 1));
+        int32_t* t = tmp[r];
+        if (inside_x) {
+            const int16_t* q = row + c0;
+            for (int X = 0; X < n; ++X)
+                t[X] = (q[X] * wx0 + q[X + 1] * wx1 + q[X + 2] * wx2 + q[X + 3] * wx3 + 512) >> 10;
+        } else {
+            for (int X = 0; X < n; ++X) {
+                const int c = c0 + X;
+                t[X] = (row[clampi(c, 0, w - 1)] * wx0 + row[clampi(c + 1, 0, w - 1)] * wx1 +
+                        row[clampi(c + 2, 0, w - 1)] * wx2 + row[clampi(c + 3, 0, w - 1)] * wx3 + 512) >>
+                       10;
+            }
+        }
+    }
+    const int32_t wy0 = wy[0], wy1 = wy[1], wy2 = wy[2], wy3 = wy[3];
+    for (int Y = 0; Y < n; ++Y)
+        for (int X = 0; X < n; ++X)
+            out[Y][X] = (tmp[Y][X] * wy0 + tmp[Y + 1][X] * wy1 + tmp[Y + 2][X] * wy2 + tmp[Y + 3][X] * wy3 + 512) >> 10;
+}
+
+void copy_region(ImageView<const int16_t> img, int rx, int ry, int n, int32_t (*out)[kMaxRegion]) {
+    for (int Y = 0; Y < n; ++Y) {
+        const int16_t* row = img.row(clampi(ry + Y, 0, img.height - 1));
+        for (int X = 0; X < n; ++X) out[Y][X] = row[clampi(rx + X, 0, img.width - 1)];
+    }
+}
+
+// The sums of the normal equations (detail::Term order) of the patch at (px, py), size p, its
+// frames warped by k x (u, v); positions are x' = 2x - (p - 1), y' likewise, so the centre is 0.
+void patch_sums(const LevelImages& im, const Taps& taps_t, int px, int py, int p, int32_t u_q8, int32_t v_q8,
+                int64_t* sums) {
+    const int n = p + 4;
+    const int rx = px - 2, ry = py - 2;
+    static_assert(kMaxRegion * kMaxRegion * 4 * 5 < 16384, "the patch buffers fit a small stack");
+    int32_t fr[5][kMaxRegion][kMaxRegion];
+    copy_region(im.frame[2], rx, ry, n, fr[2]);
+    for (int k = -taps_t.half; k <= taps_t.half; ++k)
+        if (k != 0) warp_region(im.frame[k + 2], rx, ry, n, k * u_q8, k * v_q8, fr[k + 2]);
+    int32_t s[kMaxRegion][kMaxRegion], t[kMaxRegion][kMaxRegion];
+    for (int Y = 0; Y < n; ++Y)
+        for (int X = 0; X < n; ++X) {
+            int32_t sa, ta;
+            if (taps_t.half == 2) {
+                sa = 9 * (fr[0][Y][X] + fr[4][Y][X]) + 64 * (fr[1][Y][X] + fr[3][Y][X]) + 110 * fr[2][Y][X];
+                ta = 28 * (fr[4][Y][X] - fr[0][Y][X]) + 72 * (fr[3][Y][X] - fr[1][Y][X]);
+            } else {
+                sa = 64 * (fr[1][Y][X] + fr[3][Y][X]) + 128 * fr[2][Y][X];
+                ta = 128 * (fr[3][Y][X] - fr[1][Y][X]);
+            }
+            s[Y][X] = (sa + 128) >> 8;
+            t[Y][X] = round_shift_sym32(ta, 8);
+        }
+    auto pre5 = [](int32_t a0, int32_t a1, int32_t a2, int32_t a3, int32_t a4) {
+        return round_shift_sym32(9 * (a0 + a4) + 64 * (a1 + a3) + 110 * a2, 8);
+    };
+    auto der5 = [](int32_t a0, int32_t a1, int32_t a3, int32_t a4) {
+        return round_shift_sym32(28 * (a4 - a0) + 72 * (a3 - a1), 8);
+    };
+    // Horizontal pass: n rows, the p inner columns.
+    int32_t hs[kMaxRegion][kMaxPatch], hds[kMaxRegion][kMaxPatch], ht[kMaxRegion][kMaxPatch];
+    for (int Y = 0; Y < n; ++Y)
+        for (int x = 0; x < p; ++x) {
+            const int32_t* a = s[Y] + x;
+            const int32_t* b = t[Y] + x;
+            hs[Y][x] = pre5(a[0], a[1], a[2], a[3], a[4]);
+            hds[Y][x] = der5(a[0], a[1], a[3], a[4]);
+            ht[Y][x] = pre5(b[0], b[1], b[2], b[3], b[4]);
+        }
+    for (int k = 0; k < detail::kTermCount; ++k) sums[k] = 0;
+    using namespace detail;
+    for (int y = 0; y < p; ++y) {
+        const int64_t yy = 2 * y - (p - 1);
+        for (int x = 0; x < p; ++x) {
+            const int64_t g = pre5(hs[y][x], hs[y + 1][x], hs[y + 2][x], hs[y + 3][x], hs[y + 4][x]);
+            const int64_t a = pre5(hds[y][x], hds[y + 1][x], hds[y + 2][x], hds[y + 3][x], hds[y + 4][x]);
+            const int64_t b = der5(hs[y][x], hs[y + 1][x], hs[y + 3][x], hs[y + 4][x]);
+            const int64_t tt = pre5(ht[y][x], ht[y + 1][x], ht[y + 2][x], ht[y + 3][x], ht[y + 4][x]);
+            const int64_t xx = 2 * x - (p - 1);
+            const int64_t xf = a * g, yf = b * g, ff = g * g, ftf = g * tt;
+            sums[kXX] += a * a;
+            sums[kXY] += a * b;
+            sums[kYY] += b * b;
+            sums[kXF] += xf;
+            sums[kYF] += yf;
+            sums[kFF] += ff;
+            sums[kXT] += a * tt;
+            sums[kYT] += b * tt;
+            sums[kFT] += ftf;
+            sums[kTT] += tt * tt;
+            sums[kXFx] += xf * xx;
+            sums[kXFy] += xf * yy;
+            sums[kYFx] += yf * xx;
+            sums[kYFy] += yf * yy;
+            sums[kFFx] += ff * xx;
+            sums[kFFy] += ff * yy;
+            sums[kFTx] += ftf * xx;
+            sums[kFTy] += ftf * yy;
+            sums[kFFxx] += ff * xx * xx;
+            sums[kFFxy] += ff * xx * yy;
+            sums[kFFyy] += ff * yy * yy;
+        }
+    }
+}
+
+struct PatchFit {
+    int32_t u_q8 = 0, v_q8 = 0, unc_q8 = kUnreliable;
+};
+
+struct LevelFit {
+    const LevelImages* im;
+    const FlowConfig* cfg;
+    const Taps* taps_t;
+    int iterations;
+    bool coarsest;
+    int32_t max_step_q8;
+    int32_t limit_q8;
+};
+
+// Warping iterations of one patch from a start; stops when an increment is unreliable.
+PatchFit fit_patch(const LevelFit& c, int px, int py, int p, int32_t u_q8, int32_t v_q8) {
+    PatchFit r{u_q8, v_q8, kUnreliable};
+    int64_t sums[detail::kTermCount];
+    for (int it = 0; it < c.iterations; ++it) {
+        // As in flow.cpp: the coarsest level's first pass uses frames t-1..t+1 only.
+        const Taps& taps = c.coarsest && it == 0 && c.taps_t->half == 2 ? kTaps3 : *c.taps_t;
+        patch_sums(*c.im, taps, px, py, p, r.u_q8, r.v_q8, sums);
+        const detail::NormalSolution s = detail::solve_normal_equations(sums, p * p, 0, 0, *c.cfg, c.max_step_q8);
+        r.unc_q8 = s.unc_q8;
+        if (s.unc_q8 > c.limit_q8) break;
+        r.u_q8 += s.du_q8;
+        r.v_q8 += s.dv_q8;
+    }
+    return r;
+}
+
+// The integer velocity in [-2, 2]^2 px/frame whose patches of frames t-1 at x - d and t+1 at
+// x + d differ least, after removing their mean difference (flow.cpp's block search, per patch).
+FlowQ8 search_patch(const LevelImages& im, int px, int py, int p) {
+    const ImageView<const int16_t> prev = im.frame[1], next = im.frame[3];
+    const int w = prev.width, h = prev.height;
+    int32_t best = INT32_MAX;
+    FlowQ8 found{};
+    for (int dv = -2; dv <= 2; ++dv)
+        for (int du = -2; du <= 2; ++du) {
+            int32_t diff[kMaxPatch * kMaxPatch];
+            int32_t sum = 0;
+            for (int y = 0; y < p; ++y) {
+                const int16_t* pr = prev.row(clampi(py + y - dv, 0, h - 1));
+                const int16_t* nr = next.row(clampi(py + y + dv, 0, h - 1));
+                for (int x = 0; x < p; ++x) {
+                    const int32_t d = static_cast<int32_t>(nr[clampi(px + x + du, 0, w - 1)]) - pr[clampi(px + x - du, 0, w - 1)];
+                    diff[y * p + x] = d;
+                    sum += d;
+                }
+            }
+            const int32_t mean = sum / (p * p);
+            int32_t cost = 0;
+            for (int i = 0; i < p * p; ++i) cost += diff[i] > mean ? diff[i] - mean : mean - diff[i];
+            // |diff - mean| < 2^17, at most 256 of them: below 2^25, times 16 below 2^29
+            cost = cost * 16 + du * du + dv * dv;  // ties go to the smaller motion
+            if (cost < best) {
+                best = cost;
+                found = {du * kOneQ8, dv * kOneQ8};
+            }
+        }
+    return found;
+}
+
+// Lays out a grid of patches of `size` spaced size/2 over `box`, one starting at (ax, ay).
+void layout(PatchGrid& g, const Box& box, int size, int ax, int ay) {
+    g.size = size;
+    g.step = size / 2;
+    auto first = [&](int anchor, int lo) {  // the largest anchor - k*step <= lo
+        const int back = anchor > lo ? (anchor - lo + g.step - 1) / g.step : -((lo - anchor) / g.step);
+        return anchor - back * g.step;
+    };
+    g.x0 = first(ax, box.x0);
+    g.y0 = first(ay, box.y0);
+    auto count = [&](int origin, int hi) {  // patches until one reaches hi
+        const int span = hi - origin - size;
+        return span <= 0 ? 1 : (span + g.step - 1) / g.step + 1;
+    };
+    g.cols = count(g.x0, box.x1);
+    g.rows = count(g.y0, box.y1);
+    // The capacity holds a whole level at the smallest spacing; a grid never needs more.
+    while (static_cast<std::size_t>(g.cols) * g.rows > g.capacity) {
+        if (g.cols > 1) --g.cols;
+        if (g.rows > 1) --g.rows;
+    }
+}
+
+Box region_box(Rect region, int level, int margin, int lw, int lh) {
+    const int s = 1 << level;
+    Box b;
+    b.x0 = clampi((region.x >> level) - margin, 0, lw);
+    b.y0 = clampi((region.y >> level) - margin, 0, lh);
+    b.x1 = clampi(((region.x + region.w + s - 1) >> level) + margin, 0, lw);
+    b.y1 = clampi(((region.y + region.h + s - 1) >> level) + margin, 0, lh);
+    if (b.x1 <= b.x0) b.x1 = b.x0 + 1 <= lw ? b.x0 + 1 : lw;
+    if (b.y1 <= b.y0) b.y1 = b.y0 + 1 <= lh ? b.y0 + 1 : lh;
+    return b;
+}
+
+// Unreliable patches take the rounded mean of their reliable neighbours (3 x 3 in the grid);
+// with none they keep their own estimate. Reads the grid as it was before the pass.
+void correct_grid(PatchGrid& g, int32_t limit_q8, int32_t* scratch_u, int32_t* scratch_v) {
+    const int n = g.count();
+    for (int i = 0; i < n; ++i) {
+        scratch_u[i] = g.u_q8[i];
+        scratch_v[i] = g.v_q8[i];
+    }
+    for (int j = 0; j < g.rows; ++j)
+        for (int i = 0; i < g.cols; ++i) {
+            const int k = g.index(i, j);
+            if (g.unc_q8[k] <= limit_q8) continue;
+            int64_t su = 0, sv = 0;
+            int count = 0;
+            for (int jj = j - 1; jj <= j + 1; ++jj)
+                for (int ii = i - 1; ii <= i + 1; ++ii) {
+                    if (ii < 0 || jj < 0 || ii >= g.cols || jj >= g.rows) continue;
+                    const int q = g.index(ii, jj);
+                    if (g.unc_q8[q] > limit_q8) continue;
+                    su += scratch_u[q];
+                    sv += scratch_v[q];
+                    ++count;
+                }
+            if (count > 0) {
+                g.u_q8[k] = static_cast<int32_t>(round_div_sym(su, count));
+                g.v_q8[k] = static_cast<int32_t>(round_div_sym(sv, count));
+            }
+        }
+}
+
+}  // namespace
+
+void estimate_patch_flow(const PyramidRing& ring, const FlowConfig& config, int levels, int stop_level, Rect region,
+                         int level0_patch, int anchor_x, int anchor_y, PatchPyramid& patches, FlowPyramid& flow) {
+    patches.next_frame();
+    const Taps& taps_t = config.nbhd_n == 3 ? kTaps3 : kTaps5;
+    const int coarsest = levels - 1;
+    const bool first_flow = !flow.has_previous();
+    for (int l = coarsest; l >= stop_level; --l) {
+        LevelImages im;
+        for (int k = -2; k <= 2; ++k) im.frame[k + 2] = ring.at(k).level(l);
+        const int lw = im.frame[2].width, lh = im.frame[2].height;
+        const int size = l == 0 ? level0_patch : kCoarsePatch;
+        // Coarser levels reach one patch beyond the region, so the finer patches at its edge
+        // have a coarser neighbour on either side to start from.
+        const Box box = region_box(region, l, l == stop_level ? 0 : size, lw, lh);
+        PatchGrid& g = patches.current(l);
+        if (l == 0)
+            layout(g, box, size, anchor_x, anchor_y);
+        else
+            layout(g, box, size, box.x0, box.y0);
+        const PatchGrid& coarser = patches.current(l + 1 < levels ? l + 1 : l);
+        const PatchGrid& before = patches.previous(l);
+        const bool have_before = !first_flow && before.count() > 0 && l >= 1;
+        LevelFit c{&im,
+                   &config,
+                   &taps_t,
+                   l == coarsest ? config.iterations_coarsest : config.iterations,
+                   l == coarsest,
+                   l == coarsest ? 2 * kOneQ8 : kOneQ8,
+                   reliability_limit_q8(config, l)};
+        for (int j = 0; j < g.rows; ++j)
+            for (int i = 0; i < g.cols; ++i) {
+                const int px = g.x0 + i * g.step, py = g.y0 + j * g.step;
+                const int32_t cx = g.centre_x_q8(i), cy = g.centre_y_q8(j);
+                PatchFit best;
+                bool any = false;
+                auto offer = [&](FlowQ8 start) {
+                    const PatchFit f = fit_patch(c, px, py, size, start.u_q8, start.v_q8);
+                    if (!any || f.unc_q8 <= best.unc_q8) best = f;  // ties to the later start
+                    any = true;
+                };
+                if (l == coarsest) {
+                    offer({0, 0});
+                    if (have_before) offer(before.sample(cx, cy));
+                    offer(search_patch(im, px, py, size));
+                } else {
+                    if (have_before) offer(before.sample(cx, cy));
+                    const FlowQ8 up = coarser.sample(cx / 2, cy / 2);
+                    offer({2 * up.u_q8, 2 * up.v_q8});
+                }
+                const int k = g.index(i, j);
+                g.u_q8[k] = best.u_q8;
+                g.v_q8[k] = best.v_q8;
+                g.unc_q8[k] = best.unc_q8;
+            }
+        correct_grid(g, c.limit_q8, patches.scratch_u(), patches.scratch_v());
+    }
+    // Spread stop_level's grid over its plane inside the region, for per-pixel readers.
+    {
+        const int l = stop_level;
+        const PatchGrid& g = patches.current(l);
+        ImageView<int32_t> u = flow.u(l), v = flow.v(l), unc = flow.uncertainty(l);
+        const Box box = region_box(region, l, 0, u.width, u.height);
+        for (int y = box.y0; y < box.y1; ++y)
+            for (int x = box.x0; x < box.x1; ++x) {
+                const FlowQ8 f = g.sample(x << kQ8, y << kQ8);
+                u.at(x, y) = f.u_q8;
+                v.at(x, y) = f.v_q8;
+                unc.at(x, y) = g.sample_uncertainty(x << kQ8, y << kQ8);
+            }
+    }
+    flow.mark_computed();
+}
+
+}  // namespace easecam::algo
