@@ -53,6 +53,7 @@ easecam_target_warnings(easecam_test_support)
 
 easecam_add_test(algo_unit_tests
   SOURCES unit/test_fixed_point.cpp unit/test_config.cpp algo/test_solver_reference.cpp algo/test_timing.cpp
+          algo/test_patch_flow.cpp
   LIBS easecam_algo easecam_test_support Eigen3::Eigen
   LABELS unit algo)
 

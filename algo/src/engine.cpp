@@ -32,6 +32,13 @@ constexpr int kGateMinCells = 3;
 // level 1 the affine illumination term explains most of it (the --shadow synthetic gestures).
 constexpr int kLocatorLevel = 1;
 
+// A flow vector's weight in a cell's mean: its inverse predicted variance (well-textured
+// vectors decide, flat or corrected ones barely count), bounded at both ends.
+int64_t reliability_weight(int32_t unc_q8) {
+    const int64_t unc = unc_q8 > 4096 ? 4096 : unc_q8;
+    return (int64_t{1} << 30) / (unc * unc + 64);
+}
+
 }  // namespace
 
 Status SpeedEngine::configure(const EngineConfig& config) {
@@ -42,10 +49,11 @@ Status SpeedEngine::configure(const EngineConfig& config) {
     speed_cell_ = resolve_speed_cell(config_);
     if (levels_ < 2) return {StatusCode::kInvalidArgument, "the engine needs at least 2 pyramid levels"};
     flow_.shape(config_.width, config_.height, levels_);
-    // Patches serve cells of kMinPatch..kMaxPatch px that fit the window; other cells (1 = the
-    // paper's per-pixel rule) need the per-pixel evaluation.
-    patch_mode_ = config_.flow.evaluation == FlowEvaluation::kPatch && speed_cell_ >= kMinPatch &&
-                  speed_cell_ <= kMaxPatch && speed_cell_ % 2 == 0 && speed_cell_ < window_w_ && speed_cell_ < window_h_;
+    // Patches serve even cells of 2 x kMinPatch..2 x kMaxPatch px that fit the window; other
+    // cells (1 = the paper's per-pixel rule) need the per-pixel evaluation.
+    patch_mode_ = config_.flow.evaluation == FlowEvaluation::kPatch && speed_cell_ >= 2 * kMinPatch &&
+                  speed_cell_ <= 2 * kMaxPatch && speed_cell_ % 2 == 0 && speed_cell_ < window_w_ &&
+                  speed_cell_ < window_h_;
     locator_.configure(kLocatorLevel, window_w_, window_h_,
                        reliability_limit_q8(config_.flow, kLocatorLevel));
     reset();
@@ -88,7 +96,7 @@ int32_t SpeedEngine::window_speed(const Rect& win, FlowQ8& marker_flow, int32_t&
         int32_t speed_q8, u_q8, v_q8, cx, cy;
     };
     struct TopCells {
-        Cell top[kTopSpeeds];
+        Cell top[kTopSpeeds]{};
         int count = 0;
         void offer(const Cell& c) {
             if (count == kTopSpeeds && c.speed_q8 <= top[kTopSpeeds - 1].speed_q8) return;
@@ -122,19 +130,36 @@ int32_t SpeedEngine::window_speed(const Rect& win, FlowQ8& marker_flow, int32_t&
     int reliable = 0;
     int area = win.w * win.h;
     if (patch_mode_) {
-        // The cells are the level-0 patches inside the window; one without a reliable solution
-        // holds only filled-in flow and is no speed sample (as a cell without a reliable pixel).
+        // A cell is 2 x 2 level-0 patches; its flow is their mean weighted as the per-pixel rule
+        // weighs pixels, and a cell without a reliable patch is no speed sample.
         const PatchGrid& g = patches_.current(0);
+        const int cell = 2 * g.size;
         area = 0;
+        for (int j = 0; j + 1 < g.rows; ++j)
+            for (int i = 0; i + 1 < g.cols; ++i) {
+                const int x0 = g.x0 + i * g.step, y0 = g.y0 + j * g.step;
+                if (x0 < win.x || y0 < win.y || x0 + cell > win.x + win.w || y0 + cell > win.y + win.h) continue;
+                int64_t su = 0, sv = 0, sw = 0;
+                int reliable_in_cell = 0;
+                for (int q = 0; q < 4; ++q) {
+                    const int k = g.index(i + (q & 1), j + (q >> 1));
+                    reliable_in_cell += g.unc_q8[k] <= limit;
+                    const int64_t w = reliability_weight(g.unc_q8[k]);
+                    su += w * g.u_q8[k];
+                    sv += w * g.v_q8[k];
+                    sw += w;
+                }
+                if (reliable_in_cell == 0) continue;
+                const int32_t u = static_cast<int32_t>(su / sw), v = static_cast<int32_t>(sv / sw);
+                offer({hypot_q(u, v), u, v, x0 + cell / 2, y0 + cell / 2});
+            }
+        // Reliable share over the window's patches.
         for (int j = 0; j < g.rows; ++j)
             for (int i = 0; i < g.cols; ++i) {
                 const int x0 = g.x0 + i * g.step, y0 = g.y0 + j * g.step;
                 if (x0 < win.x || y0 < win.y || x0 + g.size > win.x + win.w || y0 + g.size > win.y + win.h) continue;
                 ++area;
-                const int k = g.index(i, j);
-                if (g.unc_q8[k] > limit) continue;
-                ++reliable;
-                offer({hypot_q(g.u_q8[k], g.v_q8[k]), g.u_q8[k], g.v_q8[k], x0 + g.size / 2, y0 + g.size / 2});
+                reliable += g.unc_q8[g.index(i, j)] <= limit;
             }
     } else {
     for (int y = win.y; y < win.y + win.h; ++y)
@@ -154,8 +179,7 @@ int32_t SpeedEngine::window_speed(const Rect& win, FlowQ8& marker_flow, int32_t&
                 for (int x = x0; x < x0 + cell; ++x) {
                     const int32_t unc_q8 = f.uncertainty_q8.at(x, y);
                     if (unc_q8 <= limit) ++reliable_in_cell;
-                    const int64_t unc = unc_q8 > 4096 ? 4096 : unc_q8;
-                    const int64_t w = (int64_t{1} << 30) / (unc * unc + 64);
+                    const int64_t w = reliability_weight(unc_q8);
                     su += w * f.u_q8.at(x, y);
                     sv += w * f.v_q8.at(x, y);
                     sw += w;
@@ -205,7 +229,7 @@ int32_t SpeedEngine::window_speed(const Rect& win, FlowQ8& marker_flow, int32_t&
 
 void SpeedEngine::flow_to(int stop_level, Rect region, Rect window) {
     if (patch_mode_)
-        estimate_patch_flow(ring_, config_.flow, levels_, stop_level, region, speed_cell_, window.x, window.y, patches_,
+        estimate_patch_flow(ring_, config_.flow, levels_, stop_level, region, speed_cell_ / 2, window.x, window.y, patches_,
                             flow_);
     else
         estimate_flow(ring_, config_.flow, levels_, stop_level, region, flow_, work_);

@@ -12,6 +12,7 @@
 
 #include "easecam/algo/fixed_point.h"
 #include "flow_kernels.h"
+#include "simd_i16.h"
 
 namespace easecam::algo {
 
@@ -19,7 +20,19 @@ using namespace kernels;
 
 namespace {
 
-constexpr int kMaxRegion = kMaxPatch + 4;  // a patch and the 2-px margin of the spatial filters
+// Two starts closer than this (px/frame x 256 at the level, each component) are one start.
+constexpr int32_t kSameStartQ8 = 16;
+
+inline int32_t abs_i32(int32_t v) { return v < 0 ? -v : v; }
+
+// An increment this small (px/frame x 256 at the level, each component) ends a patch's
+// warping iterations: the next one would change its flow by less.
+constexpr int32_t kConvergedQ8 = 4;
+
+constexpr int kMaxSide = kMaxPatch > kCoarsePatch ? kMaxPatch : kCoarsePatch;
+constexpr int kMaxRegion = kMaxSide + 4;  // a patch and the 2-px margin of the spatial filters
+constexpr int kRowStride = 16;             // a warped region's row: two blocks of 8 lanes
+static_assert(kMaxRegion <= kRowStride, "a region row fits two vector blocks");
 
 // Bilinear weights of a Q8 grid coordinate, clamped to [0, n-1].
 struct GridPos {
@@ -103,12 +116,14 @@ struct LevelImages {
 };
 
 // out[Y][X] = the level image at (rx + X, ry + Y) + (dx, dy) (Q8), Catmull-Rom, edges replicated.
-void warp_region(ImageView<const int16_t> img, int rx, int ry, int n, int32_t dx_q8, int32_t dy_q8,
-                 int32_t (*out)[kMaxRegion]) {
+template <int n>
+void warp_region(ImageView<const int16_t> img, int rx, int ry, int32_t dx_q8, int32_t dy_q8,
+                 int32_t (*out)[kRowStride]) {
     const int ox = dx_q8 >> kQ8, oy = dy_q8 >> kQ8;  // floor
     const int16_t* wx = kCubic.w[dx_q8 & 0xff];
     const int16_t* wy = kCubic.w[dy_q8 & 0xff];
-    const int32_t wx0 = wx[0], wx1 = wx[1], wx2 = wx[2], wx3 = wx[3];
+    // int16 weights times int16 pixels: the widening multiply the vector units have
+    const int16_t wx0 = wx[0], wx1 = wx[1], wx2 = wx[2], wx3 = wx[3];
     const int w = img.width, h = img.height;
     int32_t tmp[kMaxRegion + 3][kMaxRegion];
     const int c0 = rx + ox - 1;  // leftmost source column of output column 0
@@ -135,7 +150,51 @@ void warp_region(ImageView<const int16_t> img, int rx, int ry, int n, int32_t dx
             out[Y][X] = (tmp[Y][X] * wy0 + tmp[Y + 1][X] * wy1 + tmp[Y + 2][X] * wy2 + tmp[Y + 3][X] * wy3 + 512) >> 10;
 }
 
-void copy_region(ImageView<const int16_t> img, int rx, int ry, int n, int32_t (*out)[kMaxRegion]) {
+// warp_region with the vector unit (simd_i16.h), the same values bit for bit: both passes are
+// sums of int16 x int16 pairs. The horizontal pass's rows are stored less 16384 so that they fit
+// int16 exactly (pixel_q7 is 0..32640 and the cubic's lobes overshoot by under 1/8), and since
+// the weights sum to 1024, adding 16384 after the vertical pass's shift restores the value.
+// False (nothing written) where a row's reads would leave the image: warp_region clamps there.
+template <int n>
+bool warp_region_vec(ImageView<const int16_t> img, int rx, int ry, int32_t dx_q8, int32_t dy_q8,
+                     int32_t (*out)[kRowStride]) {
+    using namespace simd;
+    constexpr int kBlocks = (n + 7) / 8;
+    static_assert(kBlocks * 8 <= kRowStride, "blocks fit a row");
+    const int ox = dx_q8 >> kQ8, oy = dy_q8 >> kQ8;  // floor
+    const int c0 = rx + ox - 1;
+    if (c0 < 0 || c0 + kBlocks * 8 + 3 > img.width) return false;
+    const int16_t* wx = kCubic.w[dx_q8 & 0xff];
+    const int16_t* wy = kCubic.w[dy_q8 & 0xff];
+    static_assert(kCubic.w[0][1] == 1024, "the weights sum to 1024 (make_cubic_weights)");
+    constexpr int32_t kBias = 16384;
+    int16_t tmp[n + 3][kBlocks * 8];
+    const I16x8 w01 = pairs(wx[0], wx[1]), w23 = pairs(wx[2], wx[3]);
+    const I32x4 half = splat(512), less_bias = splat(-kBias), bias = splat(kBias);
+    for (int r = 0; r < n + 3; ++r) {
+        const int16_t* row = img.row(clampi(ry + oy - 1 + r, 0, img.height - 1)) + c0;
+        for (int b = 0; b < kBlocks; ++b) {
+            const int16_t* q = row + 8 * b;
+            const I32x4 even = shift_right<10>(add(add(madd_pairs(load(q), w01), madd_pairs(load(q + 2), w23)), half));
+            const I32x4 odd = shift_right<10>(add(add(madd_pairs(load(q + 1), w01), madd_pairs(load(q + 3), w23)), half));
+            store(tmp[r] + 8 * b, narrow(add(zip_lo(even, odd), less_bias), add(zip_hi(even, odd), less_bias)));
+        }
+    }
+    const I16x8 v01 = pairs(wy[0], wy[1]), v23 = pairs(wy[2], wy[3]);
+    for (int Y = 0; Y < n; ++Y)
+        for (int b = 0; b < kBlocks; ++b) {
+            const I16x8 a0 = load(tmp[Y] + 8 * b), a1 = load(tmp[Y + 1] + 8 * b);
+            const I16x8 a2 = load(tmp[Y + 2] + 8 * b), a3 = load(tmp[Y + 3] + 8 * b);
+            const I32x4 lo = add(madd_pairs(zip_lo(a0, a1), v01), madd_pairs(zip_lo(a2, a3), v23));
+            const I32x4 hi = add(madd_pairs(zip_hi(a0, a1), v01), madd_pairs(zip_hi(a2, a3), v23));
+            store(out[Y] + 8 * b, add(shift_right<10>(add(lo, half)), bias));
+            store(out[Y] + 8 * b + 4, add(shift_right<10>(add(hi, half)), bias));
+        }
+    return true;
+}
+
+template <int n>
+void copy_region(ImageView<const int16_t> img, int rx, int ry, int32_t (*out)[kRowStride]) {
     for (int Y = 0; Y < n; ++Y) {
         const int16_t* row = img.row(clampi(ry + Y, 0, img.height - 1));
         for (int X = 0; X < n; ++X) out[Y][X] = row[clampi(rx + X, 0, img.width - 1)];
@@ -144,20 +203,23 @@ void copy_region(ImageView<const int16_t> img, int rx, int ry, int n, int32_t (*
 
 // The sums of the normal equations (detail::Term order) of the patch at (px, py), size p, its
 // frames warped by k x (u, v); positions are x' = 2x - (p - 1), y' likewise, so the centre is 0.
-void patch_sums(const LevelImages& im, const Taps& taps_t, int px, int py, int p, int32_t u_q8, int32_t v_q8,
-                int64_t* sums) {
-    const int n = p + 4;
+// Written for a patch size and temporal half-width known at compile time, so the loops over
+// the patch's few columns unroll and vectorise without remainders.
+template <int p, int kHalf>
+void patch_sums_t(const LevelImages& im, int px, int py, int32_t u_q8, int32_t v_q8, int64_t* sums) {
+    constexpr int n = p + 4;
     const int rx = px - 2, ry = py - 2;
     static_assert(kMaxRegion * kMaxRegion * 4 * 5 < 16384, "the patch buffers fit a small stack");
-    int32_t fr[5][kMaxRegion][kMaxRegion];
-    copy_region(im.frame[2], rx, ry, n, fr[2]);
-    for (int k = -taps_t.half; k <= taps_t.half; ++k)
-        if (k != 0) warp_region(im.frame[k + 2], rx, ry, n, k * u_q8, k * v_q8, fr[k + 2]);
+    int32_t fr[5][kMaxRegion][kRowStride];
+    copy_region<n>(im.frame[2], rx, ry, fr[2]);
+    for (int k = -kHalf; k <= kHalf; ++k)
+        if (k != 0 && !warp_region_vec<n>(im.frame[k + 2], rx, ry, k * u_q8, k * v_q8, fr[k + 2]))
+            warp_region<n>(im.frame[k + 2], rx, ry, k * u_q8, k * v_q8, fr[k + 2]);
     int32_t s[kMaxRegion][kMaxRegion], t[kMaxRegion][kMaxRegion];
     for (int Y = 0; Y < n; ++Y)
         for (int X = 0; X < n; ++X) {
             int32_t sa, ta;
-            if (taps_t.half == 2) {
+            if constexpr (kHalf == 2) {
                 sa = 9 * (fr[0][Y][X] + fr[4][Y][X]) + 64 * (fr[1][Y][X] + fr[3][Y][X]) + 110 * fr[2][Y][X];
                 ta = 28 * (fr[4][Y][X] - fr[0][Y][X]) + 72 * (fr[3][Y][X] - fr[1][Y][X]);
             } else {
@@ -174,7 +236,7 @@ void patch_sums(const LevelImages& im, const Taps& taps_t, int px, int py, int p
         return round_shift_sym32(28 * (a4 - a0) + 72 * (a3 - a1), 8);
     };
     // Horizontal pass: n rows, the p inner columns.
-    int32_t hs[kMaxRegion][kMaxPatch], hds[kMaxRegion][kMaxPatch], ht[kMaxRegion][kMaxPatch];
+    int32_t hs[kMaxRegion][kMaxSide], hds[kMaxRegion][kMaxSide], ht[kMaxRegion][kMaxSide];
     for (int Y = 0; Y < n; ++Y)
         for (int x = 0; x < p; ++x) {
             const int32_t* a = s[Y] + x;
@@ -219,6 +281,23 @@ void patch_sums(const LevelImages& im, const Taps& taps_t, int px, int py, int p
     }
 }
 
+void patch_sums(const LevelImages& im, const Taps& taps_t, int px, int py, int p, int32_t u_q8, int32_t v_q8,
+                int64_t* sums) {
+    static_assert(kMinPatch == 4 && kMaxPatch == 8, "the sizes dispatched below: 4..8");
+    const bool five = taps_t.half == 2;
+#define EASECAM_PATCH_SIZE(P) \
+    case P: return five ? patch_sums_t<P, 2>(im, px, py, u_q8, v_q8, sums) : patch_sums_t<P, 1>(im, px, py, u_q8, v_q8, sums)
+    switch (p) {
+        EASECAM_PATCH_SIZE(4);
+        EASECAM_PATCH_SIZE(5);
+        EASECAM_PATCH_SIZE(6);
+        EASECAM_PATCH_SIZE(7);
+        default: break;
+    }
+#undef EASECAM_PATCH_SIZE
+    return five ? patch_sums_t<8, 2>(im, px, py, u_q8, v_q8, sums) : patch_sums_t<8, 1>(im, px, py, u_q8, v_q8, sums);
+}
+
 struct PatchFit {
     int32_t u_q8 = 0, v_q8 = 0, unc_q8 = kUnreliable;
 };
@@ -246,6 +325,8 @@ PatchFit fit_patch(const LevelFit& c, int px, int py, int p, int32_t u_q8, int32
         if (s.unc_q8 > c.limit_q8) break;
         r.u_q8 += s.du_q8;
         r.v_q8 += s.dv_q8;
+        // Converged: another pass would move the flow by less than kConvergedQ8.
+        if (abs_i32(s.du_q8) <= kConvergedQ8 && abs_i32(s.dv_q8) <= kConvergedQ8) break;
     }
     return r;
 }
@@ -259,7 +340,7 @@ FlowQ8 search_patch(const LevelImages& im, int px, int py, int p) {
     FlowQ8 found{};
     for (int dv = -2; dv <= 2; ++dv)
         for (int du = -2; du <= 2; ++du) {
-            int32_t diff[kMaxPatch * kMaxPatch];
+            int32_t diff[kMaxSide * kMaxSide];
             int32_t sum = 0;
             for (int y = 0; y < p; ++y) {
                 const int16_t* pr = prev.row(clampi(py + y - dv, 0, h - 1));
@@ -273,7 +354,7 @@ FlowQ8 search_patch(const LevelImages& im, int px, int py, int p) {
             const int32_t mean = sum / (p * p);
             int32_t cost = 0;
             for (int i = 0; i < p * p; ++i) cost += diff[i] > mean ? diff[i] - mean : mean - diff[i];
-            // |diff - mean| < 2^17, at most 256 of them: below 2^25, times 16 below 2^29
+            // |diff - mean| < 2^17, at most 144 of them: below 2^25, times 16 below 2^29
             cost = cost * 16 + du * du + dv * dv;  // ties go to the smaller motion
             if (cost < best) {
                 best = cost;
@@ -283,10 +364,10 @@ FlowQ8 search_patch(const LevelImages& im, int px, int py, int p) {
     return found;
 }
 
-// Lays out a grid of patches of `size` spaced size/2 over `box`, one starting at (ax, ay).
-void layout(PatchGrid& g, const Box& box, int size, int ax, int ay) {
+// Lays out a grid of patches of `size` spaced `step` over `box`, one starting at (ax, ay).
+void layout(PatchGrid& g, const Box& box, int size, int step, int ax, int ay) {
     g.size = size;
-    g.step = size / 2;
+    g.step = step;
     auto first = [&](int anchor, int lo) {  // the largest anchor - k*step <= lo
         const int back = anchor > lo ? (anchor - lo + g.step - 1) / g.step : -((lo - anchor) / g.step);
         return anchor - back * g.step;
@@ -361,14 +442,15 @@ void estimate_patch_flow(const PyramidRing& ring, const FlowConfig& config, int 
         for (int k = -2; k <= 2; ++k) im.frame[k + 2] = ring.at(k).level(l);
         const int lw = im.frame[2].width, lh = im.frame[2].height;
         const int size = l == 0 ? level0_patch : kCoarsePatch;
-        // Coarser levels reach one patch beyond the region, so the finer patches at its edge
-        // have a coarser neighbour on either side to start from.
-        const Box box = region_box(region, l, l == stop_level ? 0 : size, lw, lh);
+        const int step = l == 0 ? level0_patch : coarse_patch_step(l);
+        // Coarser levels reach a step beyond the region, so the finer patches at its edge have
+        // a coarser patch centre beyond theirs to start from.
+        const Box box = region_box(region, l, l == stop_level ? 0 : step, lw, lh);
         PatchGrid& g = patches.current(l);
         if (l == 0)
-            layout(g, box, size, anchor_x, anchor_y);
+            layout(g, box, size, step, anchor_x, anchor_y);
         else
-            layout(g, box, size, box.x0, box.y0);
+            layout(g, box, size, step, box.x0, box.y0);
         const PatchGrid& coarser = patches.current(l + 1 < levels ? l + 1 : l);
         const PatchGrid& before = patches.previous(l);
         const bool have_before = !first_flow && before.count() > 0 && l >= 1;
@@ -385,7 +467,15 @@ void estimate_patch_flow(const PyramidRing& ring, const FlowConfig& config, int 
                 const int32_t cx = g.centre_x_q8(i), cy = g.centre_y_q8(j);
                 PatchFit best;
                 bool any = false;
+                FlowQ8 tried[3];
+                int tried_count = 0;
                 auto offer = [&](FlowQ8 start) {
+                    // Starts this close iterate to the same result: the first one stands for both.
+                    for (int q = 0; q < tried_count; ++q)
+                        if (abs_i32(start.u_q8 - tried[q].u_q8) <= kSameStartQ8 &&
+                            abs_i32(start.v_q8 - tried[q].v_q8) <= kSameStartQ8)
+                            return;
+                    tried[tried_count++] = start;
                     const PatchFit f = fit_patch(c, px, py, size, start.u_q8, start.v_q8);
                     if (!any || f.unc_q8 <= best.unc_q8) best = f;  // ties to the later start
                     any = true;
@@ -422,5 +512,22 @@ void estimate_patch_flow(const PyramidRing& ring, const FlowConfig& config, int 
     }
     flow.mark_computed();
 }
+
+namespace detail {
+
+const char* patch_simd_backend() { return simd::kBackend; }
+
+bool warp_patch_region(ImageView<const int16_t> img, int rx, int ry, int n, int32_t dx_q8, int32_t dy_q8,
+                       int32_t* out, bool vector) {
+    auto* rows = reinterpret_cast<int32_t(*)[kRowStride]>(out);
+    switch (n) {
+        case 8: return vector ? warp_region_vec<8>(img, rx, ry, dx_q8, dy_q8, rows) : (warp_region<8>(img, rx, ry, dx_q8, dy_q8, rows), true);
+        case 10: return vector ? warp_region_vec<10>(img, rx, ry, dx_q8, dy_q8, rows) : (warp_region<10>(img, rx, ry, dx_q8, dy_q8, rows), true);
+        case 12: return vector ? warp_region_vec<12>(img, rx, ry, dx_q8, dy_q8, rows) : (warp_region<12>(img, rx, ry, dx_q8, dy_q8, rows), true);
+        default: return false;
+    }
+}
+
+}  // namespace detail
 
 }  // namespace easecam::algo

@@ -24,7 +24,7 @@ struct EngineOptions {
     bool full_frame = false;
     bool no_illumination = false;
     std::string illumination = "affine";
-    std::string flow = "dense";  // where the estimator is evaluated: patch or dense
+    std::string flow = "patch";  // where the estimator is evaluated: patch or dense
 };
 
 // Adds --ts, --te, --offset, --marker, --window, --nbhd, --levels, --speed-cell, --full-frame,

@@ -1,6 +1,7 @@
 // easecam_bench: what one frame of the per-frame pipeline costs at 160x120, 320x240 and 640x480
-// (SpeedEngine::push in window mode with a given marker, in full-frame mode, and at the method's
-// floor: window mode with every setting at its cheapest, see floor_config), the engine's
+// (SpeedEngine::push in window mode with a given marker, per patch (the default) and per pixel
+// (the dense reference), in full-frame mode, at the dense method's floor (floor_config), and
+// the whole take's analysis as `easecam extract` runs it), the engine's
 // static footprint, and, when OpenCV is present, its dense flows (DIS ULTRAFAST/FAST/MEDIUM,
 // Farneback; one thread) on the same frames in the same run, with each method's speed error on
 // the same synthetic gesture. A program, not a test: scripts/bench.sh builds and runs it.
@@ -74,6 +75,7 @@ synth::Gesture bench_gesture(Size s) {
 // hand. It is what the dense per-pixel solve costs with its structure alone (pyramid, the
 // coarsest level's starts, margins), against issue 2's target of DIS ULTRAFAST's time.
 algo::EngineConfig floor_config(algo::EngineConfig c) {
+    c.flow.evaluation = algo::FlowEvaluation::kDense;
     c.flow.iterations_coarsest = 1;
     c.flow.iterations = 1;
     c.flow.nbhd_l = c.flow.nbhd_m = c.flow.nbhd_n = 3;
@@ -102,6 +104,8 @@ void print_size(Size s, int reps, bool with_peers) {
     algo::EngineConfig full_cfg = window_cfg;
     full_cfg.tracker.mode = algo::RegionMode::kFullFrame;
     const algo::EngineConfig floor_cfg = floor_config(window_cfg);
+    algo::EngineConfig dense_cfg = window_cfg;  // the reference: the estimator at every pixel
+    dense_cfg.flow.evaluation = algo::FlowEvaluation::kDense;
     int window_w = 0, window_h = 0;
     algo::resolve_window_size(window_cfg, window_w, window_h);
     const int cell = algo::resolve_speed_cell(window_cfg);
@@ -110,8 +114,11 @@ void print_size(Size s, int reps, bool with_peers) {
     results.push_back({"easecam window", {}, NAN, 0});
     results.push_back({"easecam full frame", {}, NAN, 0});
     results.push_back({"easecam floor", {}, NAN, 0});
+    results.push_back({"easecam window, dense", {}, NAN, 0});
+    results.push_back({"easecam extract (whole take)", {}, NAN, 0});
     constexpr std::size_t kFloorRow = 2;
-    constexpr std::size_t kEngineRows = 3;  // the rows above: easecam's own v(t) against the exact speed
+    constexpr std::size_t kTakeRow = 4;
+    constexpr std::size_t kEngineRows = 5;  // the rows above: easecam's own v(t) against the exact speed
     std::vector<std::unique_ptr<eval::PeerFlow>> peers;
     if (with_peers)
         for (eval::Peer p : eval::all_peers()) {
@@ -133,6 +140,8 @@ void print_size(Size s, int reps, bool with_peers) {
         runs.push_back(eval::engine_speeds(*engine, window_cfg, source));
         runs.push_back(eval::engine_speeds(*engine, full_cfg, source));
         runs.push_back(eval::engine_speeds(*engine, floor_cfg, source));
+        runs.push_back(eval::engine_speeds(*engine, dense_cfg, source));
+        runs.push_back(eval::take_speeds(*engine, window_cfg, source));
         for (auto& peer : peers) runs.push_back(eval::peer_speeds(*peer, source, g.width, g.height, true_window, cell));
         if (rep < 0) continue;
         for (std::size_t i = 0; i < results.size(); ++i) {
@@ -154,7 +163,11 @@ void print_size(Size s, int reps, bool with_peers) {
     }
     for (std::size_t i = kEngineRows; i < results.size(); ++i)
         if (results[i].name == "DIS ULTRAFAST")
+        {
             std::printf("\neasecam floor / DIS ULTRAFAST: %.3f (same run)\n", median_ratio(results[kFloorRow], results[i]));
+            std::printf("easecam extract (whole take) / DIS ULTRAFAST: %.3f (same run)\n",
+                        median_ratio(results[kTakeRow], results[i]));
+        }
 }
 
 }  // namespace
@@ -191,8 +204,11 @@ int main(int argc, char** argv) {
     }
     std::printf("\nms/frame: median over repetitions of the mean time of one push() with a full ring (easecam) or "
                 "one two-frame calc() (peers). Ratios < 1: easecam is faster. Mpixel/s counts the input frame. "
-                "easecam floor: window mode with every setting at its cheapest (1 warping iteration a level, "
-                "3x3x3 neighbourhood, no illumination term, 16x16 window; not a usable setting), the cost of the "
-                "method's structure alone.\n");
+                "easecam window and full frame: the default (the estimator solved per patch); easecam window, "
+                "dense: the reference (solved at every pixel). easecam floor: the dense reference with every "
+                "setting at its cheapest (1 warping iteration a level, 3x3x3 neighbourhood, no illumination term, "
+                "16x16 window; not a usable setting). easecam extract (whole take): analyse_take() as `easecam "
+                "extract` runs it (automatic marker: the search pass and the tracking pass), its time over the "
+                "take's frames.\n");
     return 0;
 }

@@ -1,3 +1,7 @@
+#include <memory>
+
+#include "easecam/algo/analysis.h"
+
 #include "eval/speed_runs.h"
 
 #include <chrono>
@@ -55,6 +59,26 @@ SpeedRun engine_speeds(algo::SpeedEngine& engine, const algo::EngineConfig& conf
         if (out.has_speed) run.speed[static_cast<std::size_t>(out.frame)] = out.speed_q8 / 256.0;
     }
     run.ms_per_frame = timed > 0 ? total / timed : kNaN;
+    return run;
+}
+
+SpeedRun take_speeds(algo::SpeedEngine& engine, const algo::EngineConfig& config, algo::FrameSource& source) {
+    SpeedRun run;
+    const int n = source.frame_count();
+    run.speed.assign(static_cast<std::size_t>(n), kNaN);
+    run.window.assign(static_cast<std::size_t>(n), algo::Rect{});
+    algo::AnalysisConfig analysis;
+    analysis.engine = config;
+    analysis.engine.tracker.marker_given = false;
+    auto out = std::make_unique<algo::TakeAnalysis>();
+    const auto t0 = Clock::now();
+    const algo::Status st = algo::analyse_take(engine, source, analysis, *out);
+    const auto t1 = Clock::now();
+    if (!st || n <= 0) return run;
+    for (int t = 0; t < out->frames; ++t)
+        if (out->speed_valid[static_cast<std::size_t>(t)])
+            run.speed[static_cast<std::size_t>(t)] = out->speed_q8[static_cast<std::size_t>(t)] / 256.0;
+    run.ms_per_frame = ms_between(t0, t1) / n;
     return run;
 }
 

@@ -30,6 +30,11 @@ struct SpeedRun {
 // ring is full.
 SpeedRun engine_speeds(algo::SpeedEngine& engine, const algo::EngineConfig& config, algo::FrameSource& source);
 
+// The whole take as `easecam extract` analyses it (algo::analyse_take: the marker search pass,
+// the tracking pass and the timing curve) with the automatic marker. ms_per_frame: the whole
+// analysis's time over the take's frames.
+SpeedRun take_speeds(algo::SpeedEngine& engine, const algo::EngineConfig& config, algo::FrameSource& source);
+
 // A peer's two-frame flow t -> t+1 over the whole frame, reduced by the engine's cell rule in
 // window_at(t). ms_per_frame: mean calc() time.
 SpeedRun peer_speeds(PeerFlow& peer, algo::FrameSource& source, int width, int height,

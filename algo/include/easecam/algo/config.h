@@ -22,7 +22,7 @@ enum class FlowEvaluation : uint8_t {
 };
 
 struct FlowConfig {
-    FlowEvaluation evaluation = FlowEvaluation::kDense;
+    FlowEvaluation evaluation = FlowEvaluation::kPatch;
     int levels = 0;        // pyramid levels incl. full resolution; 0 = automatic (coarsest >= 16x12)
     int nbhd_l = 5;        // neighbourhood width L (odd, 1..kMaxNeighbourhood)
     int nbhd_m = 5;        // neighbourhood height M (odd, 1..kMaxNeighbourhood)

@@ -1,8 +1,8 @@
 // The flow estimator evaluated per patch (FlowEvaluation::kPatch): the least squares of
 // fx*u + fy*v + ft - f*w over a patch's P x P pixels x N frames, solved once per patch on a grid
-// of spacing P/2, coarse to fine, each patch's stack warped by the patch's own flow. At level 0
-// the patches are the speed cells of the window (docs/algorithm.md, step 4), so v(t) reads the
-// estimator's solution for each cell directly instead of a mean of per-pixel solutions.
+// coarse to fine, each patch's stack warped by the patch's own flow. At level 0 the patches tile
+// the speed cells of the window (docs/algorithm.md, step 4), so a cell's flow is the
+// reliability-weighted mean of four patch solutions instead of C x C per-pixel solutions.
 #pragma once
 
 #include <array>
@@ -17,19 +17,31 @@
 
 namespace easecam::algo {
 
-inline constexpr int kMinPatch = 8;     // smallest patch, px (even): grids are spaced >= 4 px
-inline constexpr int kMaxPatch = 16;    // largest patch, px (even)
-inline constexpr int kCoarsePatch = 8;  // patch size at the levels above 0
+// Level 0's patches tile each speed cell 2 x 2 (a cell of C px holds four C/2 patches, and the
+// half-overlapping cells share them); above level 0 patches are kCoarsePatch px, spaced
+// coarse_patch_step(). Patch sizes stay near the dense L x M (5 x 5): over a much larger patch
+// the affine illumination term no longer absorbs a soft shadow's edge, and the edge reads as
+// motion. The small levels are sampled densely: a patch there spans the whole hand, and only
+// some positions sit on it.
+inline constexpr int kMinPatch = 4;      // smallest level-0 patch, px (a speed cell of 8)
+inline constexpr int kMaxPatch = 8;      // largest level-0 patch, px (a speed cell of 16)
+inline constexpr int kCoarsePatch = 6;   // patch size above level 0, px
+constexpr int coarse_patch_step(int level) { return level == 1 ? 4 : 2; }
 
-// Patches a grid of one level can hold: spacing >= kMinPatch / 2 over the level's capacity,
-// plus the patches that overhang its edges.
+// Patches a grid of one level can hold: its smallest spacing over the level's capacity, plus
+// the patches that overhang its edges.
 constexpr std::size_t patch_capacity(int l) {
-    constexpr int kMinStep = kMinPatch / 2;
-    return static_cast<std::size_t>(level_capacity_w(l) / kMinStep + 3) * (level_capacity_h(l) / kMinStep + 3);
+    const int step = l == 0 ? kMinPatch : coarse_patch_step(l);
+    return static_cast<std::size_t>(level_capacity_w(l) / step + 3) * (level_capacity_h(l) / step + 3);
 }
 constexpr std::size_t patch_pool_capacity() {
     std::size_t n = 0;
     for (int l = 0; l < kMaxLevels; ++l) n += patch_capacity(l);
+    return n;
+}
+constexpr std::size_t max_patch_capacity() {
+    std::size_t n = 0;
+    for (int l = 0; l < kMaxLevels; ++l) n = patch_capacity(l) > n ? patch_capacity(l) : n;
     return n;
 }
 
@@ -71,7 +83,7 @@ public:
     PatchGrid& current(int level) { return grids_[cur_][level]; }
     const PatchGrid& current(int level) const { return grids_[cur_][level]; }
     const PatchGrid& previous(int level) const { return grids_[1 - cur_][level]; }
-    // Room for one grid's u and v while it is corrected (a level-0 grid is the largest).
+    // Room for one grid's u and v while it is corrected.
     int32_t* scratch_u() { return scratch_u_.data(); }
     int32_t* scratch_v() { return scratch_v_.data(); }
 
@@ -79,8 +91,8 @@ private:
     void bind();
     static constexpr std::size_t kPool = patch_pool_capacity();
     std::array<int32_t, 2 * 3 * kPool> data_{};
-    std::array<int32_t, patch_capacity(0)> scratch_u_{};
-    std::array<int32_t, patch_capacity(0)> scratch_v_{};
+    std::array<int32_t, max_patch_capacity()> scratch_u_{};
+    std::array<int32_t, max_patch_capacity()> scratch_v_{};
     PatchGrid grids_[2][kMaxLevels]{};
     int cur_ = 0;
     bool bound_ = false;
@@ -88,10 +100,21 @@ private:
 
 // Computes the flow at the centre frame of `ring` on levels levels-1 down to stop_level, per
 // patch, covering `region` (full-resolution coordinates). Level 0's patches are
-// `level0_patch` px (kMinPatch..kMaxPatch, even), aligned so that one starts at (anchor_x,
-// anchor_y) (the speed window's corner). The grid of stop_level is also spread over `flow`'s plane of that
+// `level0_patch` px (kMinPatch..kMaxPatch) and as far apart, aligned so that one starts at
+// (anchor_x, anchor_y) (the speed window's corner). The grid of stop_level is also spread over `flow`'s plane of that
 // level inside the region (bilinear), for the readers of a per-pixel field.
 void estimate_patch_flow(const PyramidRing& ring, const FlowConfig& config, int levels, int stop_level, Rect region,
                          int level0_patch, int anchor_x, int anchor_y, PatchPyramid& patches, FlowPyramid& flow);
+
+namespace detail {
+
+// For the tests: the patch warp of an n x n region (n = 8, 10 or 12; out has rows of 16) with
+// the vector backend or the scalar reference; false where the vector path does not apply (it
+// would read outside the image: the scalar path clamps there). And the backend's name.
+bool warp_patch_region(ImageView<const int16_t> img, int rx, int ry, int n, int32_t dx_q8, int32_t dy_q8,
+                       int32_t* out, bool vector);
+const char* patch_simd_backend();
+
+}  // namespace detail
 
 }  // namespace easecam::algo

@@ -1,0 +1,142 @@
+// The few integer vector operations the patch warp needs, for SSE2 (every x86-64), NEON
+// (aarch64) and plain C++ (anything else, and the reference the tests hold the others to).
+// Eight int16 lanes or four int32 lanes of 128 bits; every result is exact (no saturation is
+// ever reached by the values the callers pass), so each backend gives the same bits.
+//
+// Why not Highway: Debian 12's Highway (1.0.3) has no SSE2 target, so its static dispatch on
+// baseline x86-64 is its scalar emulation, and its dynamic dispatch needs its run-time library.
+// Internal to algo/src.
+#pragma once
+
+#include <cstdint>
+
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#define EASECAM_SIMD_SSE2 1
+#elif defined(__ARM_NEON) && defined(__aarch64__)
+#include <arm_neon.h>
+#define EASECAM_SIMD_NEON 1
+#endif
+
+namespace easecam::algo::simd {
+
+#if defined(EASECAM_SIMD_SSE2)
+inline constexpr const char* kBackend = "sse2";
+struct I16x8 {
+    __m128i v;
+};
+struct I32x4 {
+    __m128i v;
+};
+inline I16x8 load(const int16_t* p) { return {_mm_loadu_si128(reinterpret_cast<const __m128i*>(p))}; }
+inline void store(int16_t* p, I16x8 a) { _mm_storeu_si128(reinterpret_cast<__m128i*>(p), a.v); }
+inline void store(int32_t* p, I32x4 a) { _mm_storeu_si128(reinterpret_cast<__m128i*>(p), a.v); }
+// (a, b, a, b, ...)
+inline I16x8 pairs(int16_t a, int16_t b) {
+    return {_mm_set1_epi32(static_cast<int32_t>(static_cast<uint16_t>(a) | (static_cast<uint32_t>(static_cast<uint16_t>(b)) << 16)))};
+}
+inline I32x4 splat(int32_t a) { return {_mm_set1_epi32(a)}; }
+// lane i = a[2i] * b[2i] + a[2i+1] * b[2i+1]
+inline I32x4 madd_pairs(I16x8 a, I16x8 b) { return {_mm_madd_epi16(a.v, b.v)}; }
+inline I32x4 add(I32x4 a, I32x4 b) { return {_mm_add_epi32(a.v, b.v)}; }
+template <int kBits>
+inline I32x4 shift_right(I32x4 a) { return {_mm_srai_epi32(a.v, kBits)}; }
+// (a0, b0, a1, b1, a2, b2, a3, b3) and (a4, b4, ..., a7, b7)
+inline I16x8 zip_lo(I16x8 a, I16x8 b) { return {_mm_unpacklo_epi16(a.v, b.v)}; }
+inline I16x8 zip_hi(I16x8 a, I16x8 b) { return {_mm_unpackhi_epi16(a.v, b.v)}; }
+// (a0, b0, a1, b1) and (a2, b2, a3, b3)
+inline I32x4 zip_lo(I32x4 a, I32x4 b) { return {_mm_unpacklo_epi32(a.v, b.v)}; }
+inline I32x4 zip_hi(I32x4 a, I32x4 b) { return {_mm_unpackhi_epi32(a.v, b.v)}; }
+// (a0..a3, b0..b3) as int16; every lane must fit
+inline I16x8 narrow(I32x4 a, I32x4 b) { return {_mm_packs_epi32(a.v, b.v)}; }
+#elif defined(EASECAM_SIMD_NEON)
+inline constexpr const char* kBackend = "neon";
+struct I16x8 {
+    int16x8_t v;
+};
+struct I32x4 {
+    int32x4_t v;
+};
+inline I16x8 load(const int16_t* p) { return {vld1q_s16(p)}; }
+inline void store(int16_t* p, I16x8 a) { vst1q_s16(p, a.v); }
+inline void store(int32_t* p, I32x4 a) { vst1q_s32(p, a.v); }
+inline I16x8 pairs(int16_t a, int16_t b) {
+    const int16_t ab[8] = {a, b, a, b, a, b, a, b};
+    return {vld1q_s16(ab)};
+}
+inline I32x4 splat(int32_t a) { return {vdupq_n_s32(a)}; }
+inline I32x4 madd_pairs(I16x8 a, I16x8 b) {
+    return {vpaddq_s32(vmull_s16(vget_low_s16(a.v), vget_low_s16(b.v)), vmull_high_s16(a.v, b.v))};
+}
+inline I32x4 add(I32x4 a, I32x4 b) { return {vaddq_s32(a.v, b.v)}; }
+template <int kBits>
+inline I32x4 shift_right(I32x4 a) { return {vshrq_n_s32(a.v, kBits)}; }
+inline I16x8 zip_lo(I16x8 a, I16x8 b) { return {vzip1q_s16(a.v, b.v)}; }
+inline I16x8 zip_hi(I16x8 a, I16x8 b) { return {vzip2q_s16(a.v, b.v)}; }
+inline I32x4 zip_lo(I32x4 a, I32x4 b) { return {vzip1q_s32(a.v, b.v)}; }
+inline I32x4 zip_hi(I32x4 a, I32x4 b) { return {vzip2q_s32(a.v, b.v)}; }
+inline I16x8 narrow(I32x4 a, I32x4 b) { return {vcombine_s16(vqmovn_s32(a.v), vqmovn_s32(b.v))}; }
+#else
+inline constexpr const char* kBackend = "scalar";
+struct I16x8 {
+    int16_t v[8];
+};
+struct I32x4 {
+    int32_t v[4];
+};
+inline I16x8 load(const int16_t* p) {
+    I16x8 r;
+    for (int i = 0; i < 8; ++i) r.v[i] = p[i];
+    return r;
+}
+inline void store(int16_t* p, I16x8 a) {
+    for (int i = 0; i < 8; ++i) p[i] = a.v[i];
+}
+inline void store(int32_t* p, I32x4 a) {
+    for (int i = 0; i < 4; ++i) p[i] = a.v[i];
+}
+inline I16x8 pairs(int16_t a, int16_t b) { return {{a, b, a, b, a, b, a, b}}; }
+inline I32x4 splat(int32_t a) { return {{a, a, a, a}}; }
+inline I32x4 madd_pairs(I16x8 a, I16x8 b) {
+    I32x4 r;
+    for (int i = 0; i < 4; ++i) r.v[i] = a.v[2 * i] * b.v[2 * i] + a.v[2 * i + 1] * b.v[2 * i + 1];
+    return r;
+}
+inline I32x4 add(I32x4 a, I32x4 b) {
+    for (int i = 0; i < 4; ++i) a.v[i] += b.v[i];
+    return a;
+}
+template <int kBits>
+inline I32x4 shift_right(I32x4 a) {
+    for (int i = 0; i < 4; ++i) a.v[i] >>= kBits;
+    return a;
+}
+inline I16x8 zip_lo(I16x8 a, I16x8 b) {
+    I16x8 r;
+    for (int i = 0; i < 4; ++i) {
+        r.v[2 * i] = a.v[i];
+        r.v[2 * i + 1] = b.v[i];
+    }
+    return r;
+}
+inline I16x8 zip_hi(I16x8 a, I16x8 b) {
+    I16x8 r;
+    for (int i = 0; i < 4; ++i) {
+        r.v[2 * i] = a.v[4 + i];
+        r.v[2 * i + 1] = b.v[4 + i];
+    }
+    return r;
+}
+inline I32x4 zip_lo(I32x4 a, I32x4 b) { return {{a.v[0], b.v[0], a.v[1], b.v[1]}}; }
+inline I32x4 zip_hi(I32x4 a, I32x4 b) { return {{a.v[2], b.v[2], a.v[3], b.v[3]}}; }
+inline I16x8 narrow(I32x4 a, I32x4 b) {
+    I16x8 r;
+    for (int i = 0; i < 4; ++i) {
+        r.v[i] = static_cast<int16_t>(a.v[i]);
+        r.v[4 + i] = static_cast<int16_t>(b.v[i]);
+    }
+    return r;
+}
+#endif
+
+}  // namespace easecam::algo::simd
