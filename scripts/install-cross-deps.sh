@@ -9,7 +9,8 @@ set -euo pipefail
 
 host=(g++-aarch64-linux-gnu binutils-aarch64-linux-gnu qemu-user
       libeigen3-dev nlohmann-json3-dev libcli11-dev)        # arch-independent headers serve both
-arm64=(libcpputest-dev libfmt-dev libgpiod-dev libcamera-dev libsystemd-dev libinih-dev zlib1g-dev)
+arm64=(libcpputest-dev libfmt-dev libgpiod-dev libcamera-dev libsystemd-dev libinih-dev zlib1g-dev
+       libhwy-dev)  # Highway: headers are shared, but its dispatch library is per architecture
 
 SUDO=""
 [ "$(id -u)" -eq 0 ] || SUDO="sudo"

@@ -3,14 +3,16 @@
 # Usage: scripts/install-deps.sh [--with-interop] [--with-opencv] [--with-eval] [--with-cross]
 #        [--with-board] [--with-kernel] [--with-fuzz]
 #   default:        compiler, CMake, CppUTest, Eigen, CLI11, nlohmann-json, fmt, tinygltf, cairo,
-#                   aarch64 g++, zlib, libserialport (host tool), and the firmware's hardware
-#                   libraries (libinih, libgpiod, libcamera, libsystemd)
+#                   aarch64 g++, zlib, libserialport (host tool), the firmware's hardware
+#                   libraries (libinih, libgpiod, libcamera, libsystemd), Google Highway (the
+#                   SIMD layer; the purity test compiles samples with it) and valgrind
+#                   (callgrind counts instructions: scripts/count-instructions.sh)
 #   --with-opencv:  Debian's OpenCV (the benchmark's and evaluation's peer)
 #   --with-eval:    ffmpeg (decodes the evaluation's videos and images; its ctest subset needs it)
 #   --with-interop: readers that check exported files (Blender + numpy for its glTF importer,
 #                   assimp, Node + the npm gltf-validator under ~/.cache/easecam/npm)
 #   --with-cross:   the aarch64 cross-build: arm64 -dev packages (multiarch) and qemu-user
-#                   (scripts/install-cross-deps.sh)
+#                   (scripts/install-cross-deps.sh; qemu-user also counts aarch64 instructions)
 #   --with-board:   the board files' checks (systemd-analyze, udevadm, shellcheck, dpkg-shlibdeps)
 #   --with-kernel:  the kernel-in-the-loop tier (qemu-system-x86, busybox-static, kmod, cpio)
 #   --with-fuzz:    clang and libFuzzer with its sanitizer runtimes (scripts/fuzz.sh)
@@ -22,7 +24,8 @@ base=(build-essential cmake ninja-build pkg-config git
       libcpputest-dev libeigen3-dev libcli11-dev nlohmann-json3-dev libfmt-dev libserialport-dev
       libtinygltf-dev libcairo2-dev fonts-dejavu-core
       g++-aarch64-linux-gnu binutils-aarch64-linux-gnu
-      zlib1g-dev libinih-dev libgpiod-dev libcamera-dev libsystemd-dev)
+      zlib1g-dev libinih-dev libgpiod-dev libcamera-dev libsystemd-dev
+      libhwy-dev valgrind)
 opencv=(libopencv-dev)
 eval_tools=(ffmpeg)
 interop=(blender python3-numpy assimp-utils nodejs npm)
@@ -42,7 +45,7 @@ for arg in "$@"; do
     --with-board) want+=("${board[@]}") ;;
     --with-kernel) want+=("${kernel[@]}") ;;
     --with-fuzz) want+=("${fuzz[@]}") ;;
-    -h|--help) sed -n '2,18p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,20p' "$0"; exit 0 ;;
     *) echo "install-deps: unknown option '$arg' (see --help)" >&2; exit 2 ;;
   esac
 done

@@ -67,6 +67,19 @@ easecam_add_test(algo_heap_tests
   LIBS easecam_algo easecam_common easecam_test_support
   LABELS unit algo)
 
+# scripts/check-algo-purity.sh held to its word (label purity): it passes on algo/ as it is and
+# fails on a float planted in SpeedEngine::push; integer NEON and Highway pass, float SIMD fails.
+# Native, unsanitized builds only: the script checks the sources (compiled for aarch64 by
+# itself) and this build's libeasecam_algo.a, whose symbols a sanitizer would add to.
+if(NOT CMAKE_CROSSCOMPILING AND NOT EASECAM_SANITIZE)
+  easecam_add_test(purity_check_tests
+    SOURCES purity/test_purity_check.cpp
+    LIBS easecam_algo easecam_test_support
+    LABELS purity)
+  target_compile_definitions(purity_check_tests PRIVATE EASECAM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  set_tests_properties(purity_check_tests PROPERTIES TIMEOUT 600)
+endif()
+
 # easecam_synth: renders a synthetic gesture to Y4M + truth JSON (tests/tools/).
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json REQUIRED)
