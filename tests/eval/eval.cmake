@@ -30,6 +30,15 @@ add_executable(easecam_bench ${CMAKE_CURRENT_SOURCE_DIR}/bench/easecam_bench.cpp
 target_link_libraries(easecam_bench PRIVATE easecam_eval_support easecam_test_support CLI11::CLI11)
 easecam_target_warnings(easecam_bench)
 
+# easecam_count: the bench's per-frame work with its steady-state frames marked for callgrind or
+# the qemu plugin (scripts/count-instructions.sh). A program; its ctest only checks that it runs.
+add_executable(easecam_count ${CMAKE_CURRENT_SOURCE_DIR}/bench/easecam_count.cpp)
+target_link_libraries(easecam_count PRIVATE easecam_eval_support easecam_test_support CLI11::CLI11)
+easecam_target_warnings(easecam_count)
+add_test(NAME easecam_count_smoke COMMAND easecam_count --size 160x120 --frames 2)
+set_tests_properties(easecam_count_smoke PROPERTIES LABELS bench
+                     PASS_REGULAR_EXPRESSION "counted: 2 frames, method window, 160x120")
+
 # easecam_eval: regenerates docs/evaluation.md (scripts/evaluate.sh). Its charts go through the
 # host tool's plotting code, so it needs the host library.
 if(TARGET easecam_host)
