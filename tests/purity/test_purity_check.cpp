@@ -170,3 +170,19 @@ TEST(PurityCheck, ConversionsToAndFromFloatFail) {
     CHECK_EQUAL_TEXT(1, r.exit_code, (r.out + r.err).c_str());
     CHECK_TEXT(has(r.err, "scvtf") && has(r.err, "fcvtzs"), r.err.c_str());
 }
+
+TEST(PurityCheck, AnAllocatorCallInTheArchiveFails) {
+    // A stand-in build folder whose libeasecam_algo.a calls malloc: the symbol check (run
+    // first) must name it.
+    ScratchDir dir("purity");
+    std::filesystem::create_directories(dir / "build/algo");
+    spit(dir / "heap.cpp", "#include <cstdlib>\nvoid* grab(unsigned long n) { return std::malloc(n); }\n");
+    const ProcessResult cc = run_process({"/usr/bin/c++", "-O2", "-c", dir / "heap.cpp", "-o", dir / "heap.o"});
+    CHECK_EQUAL_TEXT(0, cc.exit_code, cc.err.c_str());
+    const ProcessResult ar = run_process({"/usr/bin/ar", "rcs", dir / "build/algo/libeasecam_algo.a", dir / "heap.o"});
+    CHECK_EQUAL_TEXT(0, ar.exit_code, ar.err.c_str());
+
+    const ProcessResult r = check({dir / "build"});
+    CHECK_EQUAL_TEXT(1, r.exit_code, (r.out + r.err).c_str());
+    CHECK_TEXT(has(r.err, "malloc"), r.err.c_str());
+}
