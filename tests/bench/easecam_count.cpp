@@ -8,7 +8,8 @@
 // Natively it just runs them (the ctest smoke test). scripts/count-instructions.sh drives it.
 //
 // Methods (the rows of easecam_bench):
-//  - window: SpeedEngine::push() in window mode with a given marker, as the bench sets it up;
+//  - window: SpeedEngine::push() in window mode with a given marker, as the bench sets it up,
+//    with the flow evaluated per patch or densely (--flow; default: the engine's default);
 //    counted from the first push with a full ring (frame kStackFrames - 1), as the bench times.
 //  - dis: OpenCV's DIS ULTRAFAST on two-frame pairs t -> t+1 through eval::PeerFlow::compute()
 //    (one thread, the bench's call, its copy of the flow included); the first pair is a
@@ -70,9 +71,11 @@ Span counted_span(int first, int n, int limit) {
     return {first, limit > 0 ? std::min(n, first + limit) : n};
 }
 
-int count_window(const synth::Gesture& g, int limit) {
+int count_window(const synth::Gesture& g, int limit, const std::string& flow) {
     auto engine = std::make_unique<algo::SpeedEngine>();
     algo::EngineConfig cfg;
+    if (flow == "patch") cfg.flow.evaluation = algo::FlowEvaluation::kPatch;
+    if (flow == "dense") cfg.flow.evaluation = algo::FlowEvaluation::kDense;
     cfg.width = g.width;
     cfg.height = g.height;
     cfg.tracker.marker_given = true;
@@ -126,12 +129,15 @@ int count_dis(const synth::Gesture& g, int limit) {
 int main(int argc, char** argv) {
     CLI::App app{"easecam_count: the benchmark's per-frame work with its steady-state frames marked for an "
                  "instruction counter (scripts/count-instructions.sh)"};
-    std::string size = "160x120", method = "window";
+    std::string size = "160x120", method = "window", flow = "default";
     int frames = 0;
     app.add_option("--size", size, "Frame size WxH")->capture_default_str();
     app.add_option("--method", method, "window (SpeedEngine::push, window mode) or dis (OpenCV DIS ULTRAFAST)")
         ->capture_default_str()
         ->check(CLI::IsMember({"window", "dis"}));
+    app.add_option("--flow", flow, "Window mode's flow evaluation: patch, dense or the engine's default")
+        ->capture_default_str()
+        ->check(CLI::IsMember({"default", "patch", "dense"}));
     app.add_option("--frames", frames, "Count at most this many steady-state frames (0: all of the gesture's)")
         ->capture_default_str()
         ->check(CLI::Range(0, 1000));
@@ -144,10 +150,11 @@ int main(int argc, char** argv) {
         return 2;
     }
     const synth::Gesture g = synth::render_gesture(bench::bench_gesture_spec(width, height));
-    const int counted = method == "window" ? count_window(g, frames) : count_dis(g, frames);
+    const int counted = method == "window" ? count_window(g, frames, flow) : count_dis(g, frames);
     if (counted <= 0) return 1;
     // scripts/count-instructions.sh reads this line.
-    std::printf("counted: %d frames, method %s, %dx%d, %zu frames rendered, callgrind requests %s\n", counted,
-                method.c_str(), width, height, g.frames.size(), EASECAM_HAVE_CALLGRIND ? "built in" : "absent");
+    std::printf("counted: %d frames, method %s, flow %s, %dx%d, %zu frames rendered, callgrind requests %s\n",
+                counted, method.c_str(), method == "window" ? flow.c_str() : "-", width, height, g.frames.size(),
+                EASECAM_HAVE_CALLGRIND ? "built in" : "absent");
     return 0;
 }

@@ -37,7 +37,7 @@ target_link_libraries(easecam_count PRIVATE easecam_eval_support easecam_test_su
 easecam_target_warnings(easecam_count)
 add_test(NAME easecam_count_smoke COMMAND easecam_count --size 160x120 --frames 2)
 set_tests_properties(easecam_count_smoke PROPERTIES LABELS bench
-                     PASS_REGULAR_EXPRESSION "counted: 2 frames, method window, 160x120")
+                     PASS_REGULAR_EXPRESSION "counted: 2 frames, method window, flow default, 160x120")
 
 # easecam_eval: regenerates docs/evaluation.md (scripts/evaluate.sh). Its charts go through the
 # host tool's plotting code, so it needs the host library.
