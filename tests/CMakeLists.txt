@@ -184,7 +184,7 @@ endif()
 # hostile user drives them, one case per defect found that way (tests/hostile/).
 if(TARGET easecam)
   easecam_add_test(hostile_tests
-    SOURCES hostile/test_hostile_library.cpp protocol/process.cpp
+    SOURCES hostile/test_hostile_library.cpp hostile/test_hostile_device.cpp protocol/process.cpp
     LIBS easecam_common easecam_test_support nlohmann_json::nlohmann_json
     LABELS hostile)
   target_compile_definitions(hostile_tests PRIVATE

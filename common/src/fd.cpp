@@ -1,9 +1,11 @@
 #include "easecam/common/fd.h"
 
 #include <fcntl.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <cerrno>
+#include <cstdint>
 #include <cstring>
 
 #include "easecam/common/io_fault.h"
@@ -84,6 +86,61 @@ Expected<std::string> read_file(const std::string& path) {
             return errno_error("cannot read", path);
         }
         if (n == 0) break;
+        out.append(buf, static_cast<std::size_t>(n));
+    }
+    return out;
+}
+
+namespace {
+
+const char* kind_of(mode_t mode) {
+    if (S_ISDIR(mode)) return "a directory";
+    if (S_ISFIFO(mode)) return "a FIFO";
+    if (S_ISCHR(mode)) return "a character device";
+    if (S_ISBLK(mode)) return "a block device";
+    if (S_ISSOCK(mode)) return "a socket";
+    return "not a regular file";
+}
+
+std::string size_text(std::size_t bytes) {
+    if (bytes >= (std::size_t{1} << 20) && bytes % (std::size_t{1} << 20) == 0)
+        return std::to_string(bytes >> 20) + " MiB";
+    if (bytes >= 1024 && bytes % 1024 == 0) return std::to_string(bytes >> 10) + " KiB";
+    return std::to_string(bytes) + " bytes";
+}
+
+Error too_large(const std::string& path, std::size_t max_bytes) {
+    return make_error("'" + path + "' is larger than " + size_text(max_bytes) + ", the most it may hold");
+}
+
+}  // namespace
+
+Expected<UniqueFd> open_regular_file(const std::string& path, std::size_t max_bytes) {
+    UniqueFd fd(::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_NOCTTY | O_CLOEXEC));
+    if (!fd) return errno_error("cannot open", path);
+    struct stat st {};
+    if (::fstat(fd.get(), &st) != 0) return errno_error("cannot stat", path);
+    if (!S_ISREG(st.st_mode))
+        return make_error("'" + path + "' is " + kind_of(st.st_mode) + ", not a regular file");
+    if (static_cast<uint64_t>(st.st_size) > max_bytes) return too_large(path, max_bytes);
+    const int flags = ::fcntl(fd.get(), F_GETFL);
+    if (flags < 0 || ::fcntl(fd.get(), F_SETFL, flags & ~O_NONBLOCK) != 0) return errno_error("cannot read", path);
+    return fd;
+}
+
+Expected<std::string> read_regular_file(const std::string& path, std::size_t max_bytes) {
+    auto fd = open_regular_file(path, max_bytes);
+    if (!fd) return fd.error();
+    std::string out;
+    char buf[65536];
+    for (;;) {
+        const ssize_t n = ::read(fd->get(), buf, sizeof buf);
+        if (n < 0) {
+            if (errno == EINTR) continue;
+            return errno_error("cannot read", path);
+        }
+        if (n == 0) break;
+        if (out.size() + static_cast<std::size_t>(n) > max_bytes) return too_large(path, max_bytes);
         out.append(buf, static_cast<std::size_t>(n));
     }
     return out;

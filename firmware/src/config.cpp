@@ -585,6 +585,10 @@ std::string parse_into(std::string_view text, const std::string& name, Config& c
 
 }  // namespace
 
+Expected<std::string> read_config_text(const std::string& path) {
+    return read_regular_file(path, kMaxConfigFileBytes);
+}
+
 Expected<Config> parse_config(std::string_view text, const std::string& name, Config base) {
     std::string errors = parse_into(text, name, base);
     if (!errors.empty()) return make_error(errors);
@@ -593,7 +597,7 @@ Expected<Config> parse_config(std::string_view text, const std::string& name, Co
 }
 
 Config load_config_lenient(const std::string& path, Config base, std::string& errors) {
-    auto text = read_file(path);
+    auto text = read_config_text(path);
     if (!text) {
         errors = text.error().message;
         return base;
@@ -603,7 +607,7 @@ Config load_config_lenient(const std::string& path, Config base, std::string& er
 }
 
 Expected<Config> load_config(const std::string& path, Config base) {
-    auto text = read_file(path);
+    auto text = read_config_text(path);
     if (!text) return text.error();
     return parse_config(text.value(), path, std::move(base));
 }
@@ -713,7 +717,7 @@ Expected<ConfigStack> ConfigStack::assemble(const std::vector<Setting>& presets,
     if (!st.settings_path_.empty()) {
         struct stat info {};
         if (::stat(st.settings_path_.c_str(), &info) == 0) {
-            auto text = read_file(st.settings_path_);
+            auto text = read_config_text(st.settings_path_);
             if (!text) {
                 file_errors = text.error().message;
                 return text.error();

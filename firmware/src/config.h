@@ -82,6 +82,10 @@ Status apply_setting(Config& config, std::string_view key, std::string_view valu
 // one a line.
 Expected<Config> parse_config(std::string_view text, const std::string& name, Config base = {});
 Expected<Config> load_config(const std::string& path, Config base = {});
+// A configuration or settings file is a regular file of at most this size (a few KiB in use;
+// /dev/zero as the file grew easecamd to 3 GB): anything else is refused, naming the limit.
+inline constexpr std::size_t kMaxConfigFileBytes = 64 << 10;
+Expected<std::string> read_config_text(const std::string& path);
 // Reads a file over `base` without the final check (more settings may follow), keeping every
 // key that did parse (so a broken file can still say which LED to blink); `errors` gets the
 // messages, empty when the file is fine.

@@ -171,17 +171,12 @@ Status Daemon::init() {
             break;
         }
         case ButtonBackend::kScript: {
-            std::vector<hal::ScriptEvent> events;
-            std::string name = "fifo";
+            auto sb = std::make_unique<hal::ScriptedButton>(std::vector<hal::ScriptEvent>{}, "fifo");
             if (!config_.button.script.empty()) {
-                auto text = read_file(config_.button.script);
-                if (!text) return text.error();
-                auto ev = hal::parse_button_script(text.value(), config_.button.script);
-                if (!ev) return ev.error();
-                events = std::move(ev.value());
-                name = config_.button.script;
+                auto loaded = hal::ScriptedButton::load(config_.button.script);
+                if (!loaded) return loaded.error();
+                *sb = std::move(loaded.value());
             }
-            auto sb = std::make_unique<hal::ScriptedButton>(std::move(events), name);
             if (!config_.button.fifo.empty())
                 if (Status s = sb->open_fifo(config_.button.fifo); !s) return s;
             script_ = sb.get();

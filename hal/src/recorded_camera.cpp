@@ -6,6 +6,9 @@
 #include <algorithm>
 #include <cerrno>
 #include <charconv>
+#include <limits>
+
+#include "easecam/algo/capacity.h"
 
 namespace easecam::hal {
 
@@ -67,12 +70,20 @@ RecordedCamera::RecordedCamera(RecordedCameraOptions options, const Clock& clock
 }
 
 Expected<StreamFormat> RecordedCamera::open(const CameraRequest&) {
+    // A FIFO or a device given as the recording would block the open (and SIGTERM with it) or
+    // never end: only a regular file is played, of any length.
+    if (auto f = open_regular_file(options_.path, std::numeric_limits<std::size_t>::max()); !f) return f.error();
     auto reader = media::Y4mReader::open(options_.path);
     if (!reader) return reader.error();
+    const media::Y4mInfo& info = reader->info();
+    // Before the frame buffers are allocated: a header-only file claiming 16384x16384 cost 1 GB.
+    if (info.width > algo::kMaxWidth || info.height > algo::kMaxHeight)
+        return make_error("'" + options_.path + "': frames of " + std::to_string(info.width) + "x" +
+                          std::to_string(info.height) + " are larger than this build analyses (" +
+                          std::to_string(algo::kMaxWidth) + "x" + std::to_string(algo::kMaxHeight) + ")");
     auto count = reader->count_frames();
     if (!count) return count.error();
     frame_count_ = count.value();
-    const media::Y4mInfo& info = reader->info();
     format_.width = info.width;
     format_.height = info.height;
     format_.fps_num = info.fps_num;

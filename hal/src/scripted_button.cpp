@@ -117,8 +117,8 @@ ScriptedButton::ScriptedButton(std::vector<ScriptEvent> events, std::string name
 }
 
 Expected<ScriptedButton> ScriptedButton::load(const std::string& path) {
-    auto text = read_file(path);
-    if (!text) return text.error();
+    auto text = read_regular_file(path, kMaxButtonScriptBytes);
+    if (!text) return make_error("button script: " + text.error().message);
     auto events = parse_button_script(text.value(), path);
     if (!events) return events.error();
     return ScriptedButton(std::move(events.value()), path);

@@ -16,6 +16,7 @@
 #include <nlohmann/json.hpp>
 
 #include "easecam/common/take_store.h"
+#include "hostile/hostile_support.h"
 #include "protocol/process.h"
 #include "support/scratch_dir.h"
 
@@ -26,11 +27,6 @@ using namespace easecam::test;
 namespace fs = std::filesystem;
 
 namespace {
-
-std::vector<std::string> host_tool(std::vector<std::string> args) {
-    args.insert(args.begin(), EASECAM_HOST_TOOL);
-    return args;
-}
 
 // A user's folder that happens to have tmp/ and trash/ subfolders, as render folders do.
 void make_users_folder(const std::string& p) {
@@ -49,15 +45,6 @@ void check_users_folder_untouched(const std::string& p, const std::string& what)
     STRCMP_EQUAL("precious\n", slurp(p + "/tmp/render.exr").c_str());
     for (const char* f : {"STORE", "LOCK", "next-id", "takes", "partial"})
         CHECK_FALSE_TEXT(fs::exists(p + "/" + f), (what + ": " + f + " was created in the user's folder").c_str());
-}
-
-bool wait_for(const std::string& path, int timeout_ms) {
-    for (int waited = 0; waited < timeout_ms; waited += 20) {
-        struct stat st {};
-        if (::lstat(path.c_str(), &st) == 0) return true;
-        std::this_thread::sleep_for(std::chrono::milliseconds(20));
-    }
-    return false;
 }
 
 }  // namespace

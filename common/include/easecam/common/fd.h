@@ -2,6 +2,7 @@
 // firmware share (write everything, fsync a file or a directory).
 #pragma once
 
+#include <cstddef>
 #include <string>
 #include <string_view>
 #include <utility>
@@ -54,5 +55,12 @@ Status write_file_atomic(const std::string& path, std::string_view bytes);
 
 // Reads a whole (small) file.
 Expected<std::string> read_file(const std::string& path);
+
+// Opens `path` for reading only if it is a regular file of at most `max_bytes`: a FIFO, a
+// device (/dev/zero), a directory or a socket is refused without blocking (the open is
+// O_NONBLOCK, cleared once the file is known to be regular). Errors name the file and the limit.
+Expected<UniqueFd> open_regular_file(const std::string& path, std::size_t max_bytes);
+// The whole of such a file; also stops at max_bytes if the file grows while being read.
+Expected<std::string> read_regular_file(const std::string& path, std::size_t max_bytes);
 
 }  // namespace easecam

@@ -9,6 +9,7 @@
 // taking effect when read.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <string>
 #include <string_view>
@@ -27,6 +28,9 @@ struct ScriptEvent {
     int line = 0;
 };
 
+// The largest script file read (about 40,000 events): a script is written by hand or a test.
+inline constexpr std::size_t kMaxButtonScriptBytes = std::size_t{1} << 20;
+
 // Parses a script; errors are "NAME:LINE: reason".
 Expected<std::vector<ScriptEvent>> parse_button_script(std::string_view text, const std::string& name);
 
@@ -34,6 +38,8 @@ class ScriptedButton final : public Button {
 public:
     // `events` may be empty (FIFO only). Nothing is due until set_time_base().
     explicit ScriptedButton(std::vector<ScriptEvent> events, std::string name = "script");
+    // A script file: a regular file of at most kMaxButtonScriptBytes (a FIFO or /dev/zero is
+    // refused; the control FIFO is open_fifo's).
     static Expected<ScriptedButton> load(const std::string& path);
 
     // Opens (creating if needed) a control FIFO.

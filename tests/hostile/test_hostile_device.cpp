@@ -1,0 +1,172 @@
+// Hostile tests (label hostile), the appliance's side: easecamd given special files and
+// oversized inputs. Each case failed on 2130295 (issue 16).
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/resource.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdlib>
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "hostile/hostile_support.h"
+#include "protocol/process.h"
+#include "support/scratch_dir.h"
+
+#include <CppUTest/TestHarness.h>
+
+using namespace easecam::test;
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr long kMiB = 1024 * 1024;
+
+bool contains(const std::string& s, const std::string& what) { return s.find(what) != std::string::npos; }
+
+// A run of easecamd measured from outside: its peak memory, and whether SIGTERM stopped it.
+struct Measured {
+    int status = -1;           // exit status, 128 + signal, or -1 when it had to be killed
+    bool hung = false;         // still running at the deadline
+    bool ignored_term = false; // ... and SIGTERM did not stop it within 2 s either
+    long peak_rss_kib = 0;
+    std::string err;
+};
+
+// Runs argv with stdout and stderr to files. Outside the sanitizers the child's address space is
+// capped at 2 GiB, so that the old code's unbounded reads fail instead of filling the machine.
+Measured run_measured(const std::vector<std::string>& argv, const std::string& dir, int timeout_ms) {
+    Measured m;
+    const std::string err_path = dir + "/measured.err";
+    const pid_t pid = ::fork();
+    if (pid == 0) {
+#if !defined(__SANITIZE_ADDRESS__)
+        const rlimit cap{2048L * kMiB, 2048L * kMiB};
+        ::setrlimit(RLIMIT_AS, &cap);
+#endif
+        const int in = ::open("/dev/null", O_RDONLY);
+        const int out = ::open((dir + "/measured.out").c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+        const int err = ::open(err_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+        ::dup2(in, 0);
+        ::dup2(out, 1);
+        ::dup2(err, 2);
+        if (::chdir(dir.c_str()) != 0) ::_exit(126);
+        std::vector<char*> args;
+        for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+        args.push_back(nullptr);
+        ::execv(args[0], args.data());
+        ::_exit(127);
+    }
+    int status = 0;
+    rusage usage{};
+    const auto wait_for = [&](int ms) {
+        for (int waited = 0; waited <= ms; waited += 10) {
+            if (::wait4(pid, &status, WNOHANG, &usage) == pid) return true;
+            std::this_thread::sleep_for(std::chrono::milliseconds(10));
+        }
+        return false;
+    };
+    if (!wait_for(timeout_ms)) {
+        m.hung = true;
+        ::kill(pid, SIGTERM);
+        if (!wait_for(2000)) {
+            m.ignored_term = true;
+            ::kill(pid, SIGKILL);
+            ::wait4(pid, &status, 0, &usage);
+        }
+    } else {
+        m.status = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+    }
+    m.peak_rss_kib = usage.ru_maxrss;
+    m.err = slurp(err_path);
+    return m;
+}
+
+std::string describe(const Measured& m) {
+    return "status " + std::to_string(m.status) + (m.hung ? ", hung" : "") +
+           (m.ignored_term ? ", ignored SIGTERM" : "") + ", peak " + std::to_string(m.peak_rss_kib / 1024) +
+           " MiB; stderr: " + m.err.substr(0, 600);
+}
+
+void render(const std::string& path, const std::string& frames) {
+    const std::string cmd = std::string(EASECAM_SYNTH_TOOL) + " -o " + path + " --frames " + frames + " >/dev/null 2>&1";
+    CHECK_EQUAL(0, std::system(cmd.c_str()));
+}
+
+struct Dir {
+    std::unique_ptr<ScratchDir> dir;
+    std::string operator/(const std::string& name) const { return *dir / name; }
+};
+
+}  // namespace
+
+// ---- defects 7 and 8: special files and oversized inputs --------------------------------------
+
+TEST_GROUP(HostileInputs) {
+    Dir d;
+    void setup() override { d.dir = std::make_unique<ScratchDir>("easecam-hostile-inputs"); }
+    void teardown() override { d.dir.reset(); }
+};
+
+// Defect 7: a header-only Y4M (under 40 bytes) claiming 16384x16384 made easecamd allocate 1.09 GB (the
+// recorded camera's frame buffers) before it refused the size.
+TEST(HostileInputs, AHugeHeaderOnlyRecordingIsRefusedBeforeItsBuffersAreMade) {
+    spit(d / "big.y4m", "YUV4MPEG2 W16384 H16384 F30:1 Cmono\n");
+    auto m = run_measured({EASECAM_DAEMON, "--sim", "--frames", d / "big.y4m", "--store", d / "S"}, d.dir->path(), 20000);
+    CHECK_TRUE_TEXT(m.status == 1, describe(m).c_str());
+    CHECK_TRUE_TEXT(contains(m.err, "16384x16384 are larger than this build analyses"), describe(m).c_str());
+    CHECK_TRUE_TEXT(m.peak_rss_kib < 128 * 1024, describe(m).c_str());
+}
+
+// Defect 8: /dev/zero as the button script grew easecamd to 16.8 GB, a FIFO as --frames or
+// --button hung in open() (SIGTERM was blocked by then), /dev/zero as the configuration file
+// reached 3.1 GB. Each is refused at once, naming the file.
+TEST(HostileInputs, SpecialFilesAsInputsAreRefusedAtOnce) {
+    render(d / "g.y4m", "5,10,5");
+    const std::string fifo = d / "fifo";
+    CHECK_EQUAL(0, ::mkfifo(fifo.c_str(), 0600));
+    struct Case {
+        std::vector<std::string> args;
+        std::string says;
+    };
+    const std::string frames = d / "g.y4m", store = d / "S";
+    const Case cases[] = {
+        {{"--sim", "--frames", frames, "--button", "/dev/zero", "--store", store},
+         "'/dev/zero' is a character device, not a regular file"},
+        {{"--sim", "--frames", frames, "--button", fifo, "--store", store}, "'" + fifo + "' is a FIFO, not a regular file"},
+        {{"--sim", "--frames", fifo, "--store", store}, "'" + fifo + "' is a FIFO, not a regular file"},
+        {{"--sim", "-c", "/dev/zero", "--frames", frames, "--store", store},
+         "'/dev/zero' is a character device, not a regular file"},
+        {{"--sim", "-c", fifo, "--frames", frames, "--store", store}, "'" + fifo + "' is a FIFO, not a regular file"},
+        {{"--sim", "--settings", "/dev/zero", "--frames", frames, "--store", store},
+         "'/dev/zero' is a character device, not a regular file"},
+    };
+    for (const Case& c : cases) {
+        std::vector<std::string> argv{EASECAM_DAEMON};
+        argv.insert(argv.end(), c.args.begin(), c.args.end());
+        std::string line;
+        for (const auto& a : c.args) line += " " + a;
+        auto m = run_measured(argv, d.dir->path(), 10000);
+        const std::string what = "easecamd" + line + ": " + describe(m);
+        CHECK_TRUE_TEXT(!m.hung && m.status != 0, what.c_str());
+        CHECK_TRUE_TEXT(contains(m.err, c.says), what.c_str());
+        CHECK_TRUE_TEXT(m.peak_rss_kib < 256 * 1024, what.c_str());
+    }
+    // A script or configuration past its size limit is refused with the limit named.
+    spit(d / "huge.btn", std::string(1100000, '#'));
+    auto m = run_measured({EASECAM_DAEMON, "--sim", "--frames", frames, "--button", d / "huge.btn", "--store", store},
+                          d.dir->path(), 10000);
+    CHECK_TRUE_TEXT(m.status != 0 && contains(m.err, "is larger than 1 MiB"), describe(m).c_str());
+    spit(d / "huge.conf", std::string(70000, '#'));
+    m = run_measured({EASECAM_DAEMON, "--sim", "-c", d / "huge.conf", "--frames", frames, "--store", store},
+                     d.dir->path(), 10000);
+    CHECK_TRUE_TEXT(m.status == 2 && contains(m.err, "is larger than 64 KiB"), describe(m).c_str());
+}
