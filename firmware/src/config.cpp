@@ -337,9 +337,14 @@ const Entry kEntries[] = {
          }
          const std::size_t comma = v.find(',');
          double x = 0, y = 0;
-         if (comma == std::string_view::npos || !real(v.substr(0, comma), x) || !real(v.substr(comma + 1), y) ||
-             x < 0 || y < 0)
+         if (comma == std::string_view::npos || !real(v.substr(0, comma), x) || !real(v.substr(comma + 1), y))
              return bad("must be auto or X,Y in pixels", v);
+         // Within the largest frame this build analyses: anything further wrapped around in Q8
+         // (16777296,60 became 80,60).
+         if (x < 0 || y < 0 || x > algo::kMaxWidth || y > algo::kMaxHeight)
+             return bad("must be auto or X,Y in pixels with X from 0 to " + std::to_string(algo::kMaxWidth) +
+                            " and Y from 0 to " + std::to_string(algo::kMaxHeight),
+                        v);
          t.marker_given = true;
          t.marker = {static_cast<int32_t>(std::lround(x * algo::kOneQ8)), static_cast<int32_t>(std::lround(y * algo::kOneQ8))};
          return {};
@@ -620,10 +625,22 @@ Status check_config(const Config& c) {
     if (c.button.backend == ButtonBackend::kGpio && c.led.backend == LedBackend::kGpio &&
         c.button.line.chip == c.led.line.chip && c.button.line.offset == c.led.line.offset)
         return make_error("button.line and led.line are the same GPIO line");
+    // A take longer than take.max_seconds stops; one shorter than take.min_frames is dropped.
+    const int32_t max_frames = take_max_frames(c);
+    if (max_frames < c.take.min_frames)
+        return make_error("take.max_seconds = " + std::to_string(c.take.max_seconds) + " stops a take at " +
+                          std::to_string(max_frames) + " frames (camera.fps = " + find_entry("camera.fps")->get(c) +
+                          "), fewer than take.min_frames = " + std::to_string(c.take.min_frames) +
+                          ": every take would be discarded as too short");
     const algo::AnalysisConfig a = analysis_for(c, c.camera.width, c.camera.height);
     if (algo::Status s = algo::validate(a.engine); !s)
         return make_error(std::string("[analysis] does not fit camera.size: ") + s.message());
     return {};
+}
+
+int32_t take_max_frames(const Config& c) {
+    return static_cast<int32_t>(
+        std::min<int64_t>(algo::kMaxTakeFrames, int64_t{c.take.max_seconds} * c.camera.fps_num / c.camera.fps_den));
 }
 
 algo::AnalysisConfig analysis_for(const Config& c, int width, int height) {

@@ -98,6 +98,9 @@ nlohmann::json config_to_json(const Config& config);
 // The keys, in file order (for --help and the docs test).
 std::vector<std::string> config_keys();
 
+// Frames after which a take stops by itself: take.max_seconds at camera.fps, within the engine's capacity.
+int32_t take_max_frames(const Config& config);
+
 // The analysis configuration for frames of a given size (the granted camera format).
 algo::AnalysisConfig analysis_for(const Config& config, int width, int height);
 

@@ -27,8 +27,7 @@ constexpr int64_t kStatsMarginBytes = 1 << 20;  // analysis.json and MANIFEST of
 MachineConfig machine_config(const Config& c) {
     MachineConfig m;
     m.long_press_ns = int64_t{c.take.long_press_ms} * hal::kNsPerMs;
-    m.max_frames = static_cast<int32_t>(
-        std::min<int64_t>(algo::kMaxTakeFrames, int64_t{c.take.max_seconds} * c.camera.fps_num / c.camera.fps_den));
+    m.max_frames = take_max_frames(c);
     m.min_frames = c.take.min_frames;
     return m;
 }

@@ -1,5 +1,6 @@
 // Hostile tests (label hostile), the appliance's side: easecamd given special files and
-// oversized inputs. Each case failed on 2130295 (issue 16).
+// oversized inputs, values that wrap around, settings that discard every take. Each case failed
+// on 2130295 (issue 16).
 #include <fcntl.h>
 #include <signal.h>
 #include <sys/resource.h>
@@ -169,4 +170,46 @@ TEST(HostileInputs, SpecialFilesAsInputsAreRefusedAtOnce) {
     m = run_measured({EASECAM_DAEMON, "--sim", "-c", d / "huge.conf", "--frames", frames, "--store", store},
                      d.dir->path(), 10000);
     CHECK_TRUE_TEXT(m.status == 2 && contains(m.err, "is larger than 64 KiB"), describe(m).c_str());
+}
+
+// ---- defects 9 and 12: values that wrap around, combinations that discard every take ---------
+
+TEST_GROUP(HostileSettings) {
+    Dir d;
+    void setup() override { d.dir = std::make_unique<ScratchDir>("easecam-hostile-settings"); }
+    void teardown() override { d.dir.reset(); }
+};
+
+TEST(HostileSettings, AMarkerOutsideTheFrameIsRefusedNotWrappedAround) {
+    for (const char* marker : {"16777296,60", "1e30,1e30", "80,481", "641,0"}) {
+        auto r = run_command({EASECAM_DAEMON, "--check-config", "--set", std::string("analysis.marker=") + marker},
+                             d.dir->path());
+        CHECK_TRUE_TEXT(r.status == 2, (std::string(marker) + ": " + r.out + r.err).c_str());
+        STRCMP_CONTAINS("analysis.marker must be auto or X,Y in pixels with X from 0 to 640 and Y from 0 to 480",
+                        r.err.c_str());
+    }
+    spit(d / "m.conf", "[analysis]\nmarker = 16777296,60\n");
+    auto f = run_command({EASECAM_DAEMON, "--check-config", "-c", d / "m.conf"}, d.dir->path());
+    CHECK_EQUAL_TEXT(2, f.status, f.out.c_str());
+    STRCMP_CONTAINS((d / "m.conf" + ":2: analysis.marker must be auto or X,Y").c_str(), f.err.c_str());
+    // in the frame (160x120 by default): kept as given
+    auto ok = run_command({EASECAM_DAEMON, "--check-config", "--set", "analysis.marker=150.5,100"}, d.dir->path());
+    CHECK_EQUAL_TEXT(0, ok.status, ok.err.c_str());
+    CHECK_EQUAL(std::string("150.5,100"), nlohmann::json::parse(ok.out)["analysis.marker"].get<std::string>());
+}
+
+TEST(HostileSettings, SettingsThatDiscardEveryTakeAreRefused) {
+    auto r = run_command({EASECAM_DAEMON, "--check-config", "--set", "take.max_seconds=1", "--set", "take.min_frames=31"},
+                         d.dir->path());
+    CHECK_EQUAL_TEXT(2, r.status, r.out.c_str());
+    STRCMP_CONTAINS("take.max_seconds = 1 stops a take at 30 frames (camera.fps = 30), fewer than take.min_frames = 31",
+                    r.err.c_str());
+    spit(d / "t.conf", "[take]\nmax_seconds = 1\nmin_frames = 31\n");
+    auto f = run_command({EASECAM_DAEMON, "--check-config", "-c", d / "t.conf"}, d.dir->path());
+    CHECK_EQUAL_TEXT(2, f.status, f.out.c_str());
+    STRCMP_CONTAINS("every take would be discarded as too short", f.err.c_str());
+    // the longest take still long enough is fine
+    auto ok = run_command({EASECAM_DAEMON, "--check-config", "--set", "take.max_seconds=1", "--set", "take.min_frames=30"},
+                          d.dir->path());
+    CHECK_EQUAL_TEXT(0, ok.status, ok.err.c_str());
 }
