@@ -155,6 +155,11 @@ void StoreCatalog::refresh_space() {
     if (space) space_ = {space->used_bytes, space->available_bytes};
 }
 
+StorageSpace StoreCatalog::space() const {
+    auto space = store_.space();
+    return space ? StorageSpace{space->used_bytes, space->available_bytes} : space_;
+}
+
 uint32_t StoreCatalog::take_count() const { return static_cast<uint32_t>(entries_.size()); }
 
 const CatalogTake* StoreCatalog::take_at(uint32_t index) const {

@@ -43,7 +43,9 @@ public:
     protocol::ErrorCode read_file(uint32_t id, std::string_view name, uint64_t offset, std::span<uint8_t> out,
                                   uint64_t& total, std::size_t& got, ErrorText& why) override;
     protocol::ErrorCode remove(uint32_t id, ErrorText& why) override;
-    StorageSpace space() const override { return space_; }
+    // Asked of the store at each call (cheap: a counter and a statvfs), so INFO never shows the
+    // figures of the last refresh when the disk has filled since; the last ones if that fails.
+    StorageSpace space() const override;
 
 private:
     struct Entry;

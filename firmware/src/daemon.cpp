@@ -409,7 +409,10 @@ Status Daemon::reject_last_take() {
     const store::TakeId id = ids->back();
     if (Status s = store_->set_rejected(id, true); !s) return s;
     EC_INFO("take %u: marked rejected", id);
-    if (handler_) handler_->on_status(status_);
+    if (handler_) {
+        handler_->on_take_changed(id);
+        handler_->on_status(status_);
+    }
     return {};
 }
 

@@ -70,6 +70,8 @@ public:
     virtual void on_live_frame(const algo::FrameOutput& /*out*/) {}
     virtual void on_status(const DeviceStatus& /*status*/) {}
     virtual void on_take_stored(store::TakeId /*id*/) {}
+    // A stored take changed (its rejected flag): what the link serves of it must follow.
+    virtual void on_take_changed(store::TakeId /*id*/) {}
 };
 
 // The protocol's device side; the default one drops what it reads.

@@ -88,14 +88,19 @@ public:
         server_.poll(now_ms());
         flush();
     }
-    void on_take_stored(store::TakeId) override {
+    void on_take_stored(store::TakeId) override { refresh_catalog(); }
+    // A rejected take's analysis.json and MANIFEST were rewritten: the old sizes and CRCs made
+    // every pull of it fail ("file shorter than its manifest") until a restart.
+    void on_take_changed(store::TakeId) override { refresh_catalog(); }
+
+private:
+    uint64_t now_ms() const { return static_cast<uint64_t>(std::max<int64_t>(device_.now_ns(), 0) / 1000000); }
+
+    void refresh_catalog() {
         if (!open_catalog() && catalog_) {
             if (Status s = catalog_->refresh(); !s) EC_WARN("link: cannot list the takes: %s", s.error().message.c_str());
         }
     }
-
-private:
-    uint64_t now_ms() const { return static_cast<uint64_t>(std::max<int64_t>(device_.now_ns(), 0) / 1000000); }
 
     // True when it (re)made the catalog now.
     bool open_catalog() {

@@ -207,7 +207,8 @@ Expected<PullReport> TakeLibrary::pull(Client& client, const PullOptions& option
         }
     } else {
         for (const auto& r : *rows) {
-            if (r.rejected() && !options.include_rejected) {
+            // A take the library already holds is kept in step even once rejected (its flag).
+            if (r.rejected() && !options.include_rejected && !store_.contains(r.id())) {
                 report.skipped_rejected.push_back(r.id());
                 continue;
             }

@@ -1,6 +1,6 @@
 // Hostile tests (label hostile), the appliance's side: easecamd given special files and
-// oversized inputs, values that wrap around, settings that discard every take. Each case failed
-// on 2130295 (issue 16).
+// oversized inputs, values that wrap around, settings that discard every take, a reject the link
+// did not follow, storage figures that went stale. Each case failed on 2130295 (issue 16).
 #include <fcntl.h>
 #include <signal.h>
 #include <sys/resource.h>
@@ -95,6 +95,14 @@ std::string describe(const Measured& m) {
     return "status " + std::to_string(m.status) + (m.hung ? ", hung" : "") +
            (m.ignored_term ? ", ignored SIGTERM" : "") + ", peak " + std::to_string(m.peak_rss_kib / 1024) +
            " MiB; stderr: " + m.err.substr(0, 600);
+}
+
+bool wait_for_text(const std::string& path, const std::string& text, int timeout_ms) {
+    for (int waited = 0; waited < timeout_ms; waited += 50) {
+        if (fs::exists(path) && contains(slurp(path), text)) return true;
+        std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    }
+    return false;
 }
 
 void render(const std::string& path, const std::string& frames) {
@@ -212,4 +220,98 @@ TEST(HostileSettings, SettingsThatDiscardEveryTakeAreRefused) {
     auto ok = run_command({EASECAM_DAEMON, "--check-config", "--set", "take.max_seconds=1", "--set", "take.min_frames=30"},
                           d.dir->path());
     CHECK_EQUAL_TEXT(0, ok.status, ok.err.c_str());
+}
+
+// ---- defects 4 and 11: what the link serves follows the store ---------------------------------
+
+TEST_GROUP(HostileLink) {
+    Dir d;
+    void setup() override { d.dir = std::make_unique<ScratchDir>("easecam-hostile-link"); }
+    void teardown() override { d.dir.reset(); }
+};
+
+// Defect 4: after a long-press reject the link kept serving the take's old analysis.json (size
+// and CRC, or the old bytes through a cached descriptor), and `list` did not show it rejected.
+TEST(HostileLink, ALongPressRejectIsServedAtOnce) {
+    render(d / "g.y4m", "100,55,100");  // 255 frames
+    spit(d / "r.btn", "f2 press\nf3 release\nf80 press\nf81 release\nf100 press\nf160 release\n");
+    const std::string link = d / "p", store = d / "S";
+    Child daemon({EASECAM_DAEMON, "--sim", "--frames", d / "g.y4m", "--button", d / "r.btn", "--link", link, "--store",
+                  store, "--stay"},
+                 d / "daemon.out", d / "daemon.err");
+    CHECK_TRUE_TEXT(wait_for_text(d / "daemon.err", "camera: end of recording", 60000), slurp(d / "daemon.err").c_str());
+    STRCMP_CONTAINS("take 1: marked rejected", slurp(d / "daemon.err").c_str());
+    auto list = run_command(host_tool({"list", "--json", "--port", link, "-o", d / "L"}), d.dir->path());
+    CHECK_EQUAL_TEXT(0, list.status, list.err.c_str());
+    auto rows = nlohmann::json::parse(list.out);
+    CHECK_EQUAL(1u, rows.size());
+    CHECK_TRUE_TEXT(rows[0]["rejected"].get<bool>(), list.out.c_str());
+    auto pull = run_command(host_tool({"pull", "--all", "--port", link, "-o", d / "L"}), d.dir->path());
+    CHECK_EQUAL_TEXT(0, pull.status, pull.err.c_str());
+    STRCMP_CONTAINS("\"rejected\":true", slurp(d / "L/takes/take-000001/analysis.json").c_str());
+}
+
+// ... and a library that held the take before the reject gets the new flag on its next pull.
+TEST(HostileLink, ALibraryCopyFollowsTheReject) {
+    render(d / "g.y4m", "15,40,15");
+    spit(d / "t.btn", "f2 press\nf3 release\nf30 press\nf31 release\n");
+    const std::string link = d / "p", store = d / "S", fifo = d / "button.fifo";
+    auto first = run_command({EASECAM_DAEMON, "--sim", "--frames", d / "g.y4m", "--button", d / "t.btn", "--store", store},
+                             d.dir->path());
+    CHECK_EQUAL_TEXT(0, first.status, first.err.c_str());
+    Child daemon({EASECAM_DAEMON, "--sim", "--frames", d / "g.y4m", "--button-fifo", fifo, "--link", link, "--store",
+                  store, "--stay"},
+                 d / "daemon.out", d / "daemon.err");
+    CHECK_TRUE_TEXT(wait_for_text(d / "daemon.err", "camera: end of recording", 30000), slurp(d / "daemon.err").c_str());
+    auto pull = run_command(host_tool({"pull", "--port", link, "-o", d / "L"}), d.dir->path());
+    CHECK_EQUAL_TEXT(0, pull.status, pull.err.c_str());
+    STRCMP_CONTAINS("\"rejected\":false", slurp(d / "L/takes/take-000001/analysis.json").c_str());
+
+    {  // the designer holds the button: the last take is rejected
+        const int fd = ::open(fifo.c_str(), O_WRONLY | O_NONBLOCK);
+        CHECK(fd >= 0);
+        const char hold[] = "hold 2\n";
+        CHECK_EQUAL(static_cast<ssize_t>(sizeof hold - 1), ::write(fd, hold, sizeof hold - 1));
+        ::close(fd);
+    }
+    CHECK_TRUE_TEXT(wait_for_text(d / "daemon.err", "take 1: marked rejected", 10000), slurp(d / "daemon.err").c_str());
+    auto list = run_command(host_tool({"list", "--json", "--port", link, "-o", d / "L"}), d.dir->path());
+    CHECK_EQUAL_TEXT(0, list.status, list.err.c_str());
+    CHECK_TRUE_TEXT(nlohmann::json::parse(list.out)[0]["rejected"].get<bool>(), list.out.c_str());
+    auto again = run_command(host_tool({"pull", "--port", link, "-o", d / "L"}), d.dir->path());
+    CHECK_EQUAL_TEXT(0, again.status, again.err.c_str());
+    STRCMP_CONTAINS("\"rejected\":true", slurp(d / "L/takes/take-000001/analysis.json").c_str());
+    auto third = run_command(host_tool({"pull", "--port", link, "-o", d / "L"}), d.dir->path());
+    STRCMP_CONTAINS("0 pulled", third.out.c_str());
+}
+
+// Defect 11: `info` showed the free space of the last catalogue refresh (6.3 MB free while the
+// device itself had just refused a take: storage full). Now it is the store's figure at the time.
+TEST(HostileLink, InfoShowsTheStorageAsItIsNow) {
+    render(d / "g.y4m", "5,10,5");
+    const std::string link = d / "p", store = d / "S";
+    Child daemon({EASECAM_DAEMON, "--sim", "--frames", d / "g.y4m", "--link", link, "--store", store, "--stay"},
+                 d / "daemon.out", d / "daemon.err");
+    CHECK_TRUE_TEXT(wait_for(link, 10000), "easecamd made no link");
+    const auto free_bytes = [&] {
+        auto info = run_command(host_tool({"info", "--json", "--port", link}), d.dir->path());
+        CHECK_EQUAL_TEXT(0, info.status, info.err.c_str());
+        return nlohmann::json::parse(info.out)["storage_free_bytes"].get<long long>();
+    };
+    const long long before = free_bytes();
+    if (before < 512 * kMiB) {  // the figure cannot drop by 256 MiB here
+        UT_PRINT(("skipped: only " + std::to_string(before / kMiB) + " MiB free beside the store").c_str());
+        return;
+    }
+    {  // something else fills the store's filesystem by 256 MiB
+        const int fd = ::open((d / "filler").c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+        CHECK(fd >= 0);
+        CHECK_EQUAL(0, ::posix_fallocate(fd, 0, 256 * kMiB));
+        ::fsync(fd);
+        ::close(fd);
+    }
+    const long long after = free_bytes();
+    fs::remove(d / "filler");
+    const std::string figures = std::to_string(before) + " -> " + std::to_string(after);
+    CHECK_TRUE_TEXT(before - after > 192 * kMiB, figures.c_str());
 }
