@@ -713,9 +713,23 @@ std::string format_settings(const std::vector<std::pair<std::string, std::string
 
 }  // namespace
 
+namespace {
+
+// A settings file's text: "" when there is none.
+Expected<std::string> read_settings_text(const std::string& path) {
+    struct stat info {};
+    if (::stat(path.c_str(), &info) != 0) {
+        if (errno == ENOENT) return std::string();
+        return errno_error("cannot read", path);
+    }
+    return read_config_text(path);
+}
+
+}  // namespace
+
 Expected<ConfigStack> ConfigStack::assemble(const std::vector<Setting>& presets, const std::string& file_path,
                                             const std::vector<Setting>& overrides, std::string& file_errors,
-                                            Config& partial) {
+                                            Config& partial, SettingsSource source) {
     ConfigStack st;
     file_errors.clear();
     Config c;
@@ -731,18 +745,24 @@ Expected<ConfigStack> ConfigStack::assemble(const std::vector<Setting>& presets,
     Config probe = c;
     if (Status s = apply_all(probe, overrides); !s) return s.error();
     st.settings_path_ = settings_path_for(probe);
+    st.source_ = source;
     if (!st.settings_path_.empty()) {
-        struct stat info {};
-        if (::stat(st.settings_path_.c_str(), &info) == 0) {
-            auto text = read_config_text(st.settings_path_);
-            if (!text) {
-                file_errors = text.error().message;
-                return text.error();
-            }
-            st.settings_text_ = std::move(text.value());
-        } else if (errno != ENOENT) {
-            file_errors = errno_error("cannot read", st.settings_path_).message;
-            return make_error(file_errors);
+        auto text = read_settings_text(st.settings_path_);
+        if (!text && source == SettingsSource::kSaved) {
+            file_errors = text.error().message;
+            return text.error();
+        }
+        if (text) st.saved_text_ = std::move(text.value());
+        if (source == SettingsSource::kSaved) {
+            st.settings_text_ = st.saved_text_;
+        } else {
+            // No such file: no start has worked yet, so there is nothing to fall back to.
+            const std::string last_path = st.last_working_path();
+            struct stat info {};
+            if (::stat(last_path.c_str(), &info) != 0) return errno_error("no last working settings", last_path);
+            auto last = read_config_text(last_path);
+            if (!last) return last.error();
+            st.settings_text_ = std::move(last.value());
         }
     }
     // The settings file is parsed like the configuration file, then the command line wins.
@@ -823,7 +843,38 @@ ConfigChange ConfigStack::change(std::string_view key, std::string_view value) c
 
 void ConfigStack::accept(const ConfigChange& change) {
     settings_text_ = change.settings_text;
+    saved_text_ = change.settings_text;
+    source_ = SettingsSource::kSaved;  // the file now holds what is in force, plus the change
     config_ = change.config;
+}
+
+std::string ConfigStack::last_working_path() const {
+    return settings_path_.empty() ? std::string() : settings_path_ + ".last-good";
+}
+
+Status ConfigStack::save_last_working() const {
+    const std::string path = last_working_path();
+    if (path.empty() || is_fallback()) return {};
+    struct stat info {};
+    if (::stat(path.c_str(), &info) == 0)
+        if (auto there = read_config_text(path); there && there.value() == settings_text_) return {};
+    // Also when empty: a start without saved settings worked, and is what to fall back to.
+    return write_file_atomic(path, settings_text_);
+}
+
+std::vector<Setting> ConfigStack::saved_but_not_in_force() const {
+    std::vector<Setting> out;
+    if (!is_fallback()) return out;
+    std::vector<std::pair<std::string, std::string>> pairs;
+    Config scratch = after_file_;
+    (void)parse_into(saved_text_, settings_path_, scratch, true, &pairs);
+    for (const auto& [key, value] : pairs) {
+        const Entry* e = find_entry(key);
+        Config probe = config_;
+        if (!e || !apply_setting(probe, key, value)) continue;
+        if (e->get(probe) != e->get(config_)) out.push_back({key, e->get(probe), settings_path_});
+    }
+    return out;
 }
 
 }  // namespace easecam::firmware

@@ -143,13 +143,22 @@ struct ConfigChange {
 // the configuration file, the settings file (what `easecam config set` saved), then
 // `overrides` (--set and the shortcut flags); checked as a whole. The same function builds it
 // at start-up and checks a change, so a change is refused exactly when a start would refuse it.
+//
+// The settings file that last started (SETTINGS.last-good, beside it) is kept too: a saved
+// change that passed every check can still fail at start (the hardware it names is gone), and
+// then easecamd starts with the last working settings instead of not at all (issue 16).
+enum class SettingsSource {
+    kSaved,        // the settings file
+    kLastWorking,  // SETTINGS.last-good (none: no saved settings at all)
+};
+
 class ConfigStack {
 public:
     // `file_errors` gets what is wrong with either file, `partial` what could be read of them
     // (for the LED of the configuration error).
     static Expected<ConfigStack> assemble(const std::vector<Setting>& presets, const std::string& file_path,
                                           const std::vector<Setting>& overrides, std::string& file_errors,
-                                          Config& partial);
+                                          Config& partial, SettingsSource source = SettingsSource::kSaved);
     // A configuration given whole (tests, in-process daemons): it cannot save changes.
     static ConfigStack fixed(const Config& config);
 
@@ -161,6 +170,16 @@ public:
     // Takes the change as saved (after its settings_text was written to settings_path()).
     void accept(const ConfigChange& change);
 
+    // SETTINGS.last-good ("" without a settings file).
+    std::string last_working_path() const;
+    // After a start that worked: these settings become the last working ones (written only
+    // when they differ from what is there).
+    Status save_last_working() const;
+    // Assembled from the last working settings while the saved file holds something else.
+    bool is_fallback() const { return source_ == SettingsSource::kLastWorking && saved_text_ != settings_text_; }
+    // The saved file's keys whose values are not in force here (what a fallback left out).
+    std::vector<Setting> saved_but_not_in_force() const;
+
 private:
     Expected<Config> with_settings(std::string_view settings_text) const;
 
@@ -168,6 +187,8 @@ private:
     std::vector<Setting> overrides_;  // --set and the shortcuts
     std::string settings_path_;       // "" = changes cannot be saved
     std::string settings_text_;
+    std::string saved_text_;  // the settings file as read (differs from settings_text_ in a fallback)
+    SettingsSource source_ = SettingsSource::kSaved;
     Config config_;
 };
 

@@ -32,7 +32,39 @@ MachineConfig machine_config(const Config& c) {
     return m;
 }
 
+hal::RecordedCameraOptions recorded_options(const Config& c) {
+    hal::RecordedCameraOptions o;
+    o.path = c.camera.frames;
+    o.realtime = c.camera.realtime;
+    o.drop_frames = c.camera.drop;
+    o.stalls = c.camera.stall;
+    return o;
+}
+
 }  // namespace
+
+Expected<std::unique_ptr<hal::GpioButton>> Daemon::open_gpio_button(const Config::Button& button) const {
+    hal::GpioSys* gpio = run_.gpio ? run_.gpio : hal::system_gpio();
+    if (!gpio) return make_error("button.backend = gpio, but easecamd was built without libgpiod");
+    return hal::GpioButton::open(button.line, *gpio);
+}
+
+Status Daemon::try_inputs_of(const Config& next) const {
+    const Config::Button& b = next.button;
+    const Config::Button& now = config_.button;
+    // The line this appliance holds already works (and cannot be requested twice).
+    const bool held = now.backend == ButtonBackend::kGpio && now.line.chip == b.line.chip && now.line.offset == b.line.offset;
+    if (b.backend == ButtonBackend::kGpio && !held)
+        if (auto t = open_gpio_button(b); !t) return t.error();
+    if (b.backend == ButtonBackend::kScript && !b.script.empty())
+        if (auto t = hal::ScriptedButton::load(b.script); !t) return t.error();
+    const bool playing = config_.camera.backend == CameraBackend::kRecorded && config_.camera.frames == next.camera.frames;
+    if (next.camera.backend == CameraBackend::kRecorded && !playing) {
+        hal::RecordedCamera camera(recorded_options(next), *clock_);
+        if (auto f = camera.open({}); !f) return f.error();
+    }
+    return {};
+}
 
 Daemon::Daemon(ConfigStack config, const RunOptions& run)
     : stack_(std::move(config)),
@@ -82,6 +114,12 @@ ConfigSetResult Daemon::set_config(std::string_view key, std::string_view value)
         case ConfigRefusal::kBadValue: return refuse(Outcome::kBadValue, change.message);
         case ConfigRefusal::kNotOverLink: return refuse(Outcome::kNotOverLink, change.message);
     }
+    // A restart must be able to open what the change names (`button.backend = gpio` without a
+    // GPIO chip made easecamd exit at every start, so the link never came back to undo it).
+    if (change.apply == ConfigApply::kRestart)
+        if (Status s = try_inputs_of(change.config); !s)
+            return refuse(Outcome::kBadValue, change.key + " = " + change.value + " would stop easecamd from starting: " +
+                                                  s.error().message);
     // What applies before a restart must also suit the camera format granted at start-up.
     Config running = config_;
     if (change.apply != ConfigApply::kRestart) {
@@ -158,31 +196,23 @@ Status Daemon::init() {
     }
     led_driver_ = LedDriver(led_.get());
 
-    switch (config_.button.backend) {
-        case ButtonBackend::kGpio: {
-            hal::GpioSys* gpio = run_.gpio ? run_.gpio : hal::system_gpio();
-            if (!gpio) return make_error("button.backend = gpio, but easecamd was built without libgpiod");
-            auto b = hal::GpioButton::open(config_.button.line, *gpio);
-            if (!b) return b.error();
-            if (b.value()->pressed_at_open())
-                EC_WARN("button: %s reads pressed at start-up (stuck, or wrong active_low?)", b.value()->describe().c_str());
-            button_ = std::move(b.value());
-            break;
+    if (config_.button.backend == ButtonBackend::kGpio) {
+        auto b = open_gpio_button(config_.button);
+        if (!b) return b.error();
+        if (b.value()->pressed_at_open())
+            EC_WARN("button: %s reads pressed at start-up (stuck, or wrong active_low?)", b.value()->describe().c_str());
+        button_ = std::move(b.value());
+    } else if (config_.button.backend == ButtonBackend::kScript) {
+        auto sb = std::make_unique<hal::ScriptedButton>(std::vector<hal::ScriptEvent>{}, "fifo");
+        if (!config_.button.script.empty()) {
+            auto loaded = hal::ScriptedButton::load(config_.button.script);
+            if (!loaded) return loaded.error();
+            *sb = std::move(loaded.value());
         }
-        case ButtonBackend::kScript: {
-            auto sb = std::make_unique<hal::ScriptedButton>(std::vector<hal::ScriptEvent>{}, "fifo");
-            if (!config_.button.script.empty()) {
-                auto loaded = hal::ScriptedButton::load(config_.button.script);
-                if (!loaded) return loaded.error();
-                *sb = std::move(loaded.value());
-            }
-            if (!config_.button.fifo.empty())
-                if (Status s = sb->open_fifo(config_.button.fifo); !s) return s;
-            script_ = sb.get();
-            button_ = std::move(sb);
-            break;
-        }
-        case ButtonBackend::kNone: break;
+        if (!config_.button.fifo.empty())
+            if (Status s = sb->open_fifo(config_.button.fifo); !s) return s;
+        script_ = sb.get();
+        button_ = std::move(sb);
     }
 
     switch (config_.link.backend) {
@@ -223,12 +253,7 @@ Status Daemon::init() {
             if (!camera_) return make_error("camera.backend = libcamera, but easecamd was built without libcamera");
             break;
         case CameraBackend::kRecorded: {
-            hal::RecordedCameraOptions o;
-            o.path = config_.camera.frames;
-            o.realtime = config_.camera.realtime;
-            o.drop_frames = config_.camera.drop;
-            o.stalls = config_.camera.stall;
-            auto rc = std::make_unique<hal::RecordedCamera>(o, *clock_);
+            auto rc = std::make_unique<hal::RecordedCamera>(recorded_options(config_), *clock_);
             recorded_ = rc.get();
             camera_is_recording_ = true;
             camera_ = std::move(rc);
@@ -247,12 +272,21 @@ Status Daemon::init() {
 
     const int64_t now = clock_->now_ns();
     machine_.start(now);
+    if (!run_.settings_fallback.empty()) {
+        std::string keys;
+        for (const Setting& k : stack_.saved_but_not_in_force()) keys += (keys.empty() ? "" : ", ") + k.key + " = " + k.value;
+        EC_WARN("started with the last working settings: the saved ones (%s%s%s) failed: %s", stack_.settings_path().c_str(),
+                keys.empty() ? "" : ": ", keys.c_str(), run_.settings_fallback.c_str());
+        show(LedPattern::kSettingsFallback, now);
+    }
     if (Status s = open_store(); !s) machine_.fail(ErrorKind::kStorage, s.error().message, now);
     if (Status s = open_camera(); !s) {
         const bool config_problem = recorded_ != nullptr;  // a file that cannot be played will not heal
         if (config_problem) return s;
         machine_.fail(ErrorKind::kCamera, s.error().message, now);
     }
+    if (Status s = stack_.save_last_working(); !s)
+        EC_WARN("cannot keep the settings as the last working ones: %s", s.error().message.c_str());
     return {};
 }
 

@@ -48,6 +48,9 @@ struct RunOptions {
     bool sim = false;   // exit once the recording and the button script are done ...
     bool stay = false;  // ... unless told to stay and serve the link
     std::string version = "0";
+    // Not empty: the saved settings failed at start (this says why) and `config` holds the
+    // last working ones; shown on the LED, in the log and in what the link reports.
+    std::string settings_fallback;
     FrameProbe* probe = nullptr;
     hal::GpioSys* gpio = nullptr;  // GPIO lines through this instead of libgpiod (tests)
     // Tests: builds the camera in place of camera.backend (fault injection: drops, stalls, wrong
@@ -74,6 +77,7 @@ public:
     const DeviceStatus& status() const override { return status_; }
     const Config& config() const override { return config_; }
     const Config& saved_config() const override { return stack_.config(); }
+    std::vector<Setting> settings_not_in_force() const override { return stack_.saved_but_not_in_force(); }
     ConfigSetResult set_config(std::string_view key, std::string_view value) override;
     store::TakeStore* store() override { return store_ ? &*store_ : nullptr; }
     Status request_start() override { return machine_.request_start(clock_->now_ns()); }
@@ -96,6 +100,10 @@ private:
     void show(LedPattern pattern, int64_t now_ns) override;
     void state_changed(State state, ErrorKind error, const std::string& detail) override;
 
+    Expected<std::unique_ptr<hal::GpioButton>> open_gpio_button(const Config::Button& button) const;
+    // Opens, and closes again, the button and recording a start with `next` would open that
+    // are not open now: a change over the link that names one that cannot work is refused.
+    Status try_inputs_of(const Config& next) const;
     Status open_camera();
     Status open_store();
     uint64_t take_reserve_bytes() const;

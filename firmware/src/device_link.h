@@ -9,6 +9,7 @@
 #include <span>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "config.h"
 #include "easecam/algo/engine.h"
@@ -45,6 +46,9 @@ public:
     // The configuration in force, and the one a restart would use (with every saved change).
     virtual const Config& config() const = 0;
     virtual const Config& saved_config() const = 0;
+    // Saved settings that are not in force because they failed at start (easecamd then runs
+    // the last working settings); empty normally.
+    virtual std::vector<Setting> settings_not_in_force() const { return {}; }
     // `easecam config set`: checked as the configuration file is, saved (atomically) in the
     // settings file, applied now or from the next take when the key allows it.
     virtual ConfigSetResult set_config(std::string_view key, std::string_view value) = 0;

@@ -7,7 +7,7 @@ namespace {
 struct Phases {
     const int32_t* ms;  // alternating on, off, on, off ... durations
     int count;
-    bool repeat;
+    int cycles;         // times the list is played, 0: for ever
 };
 
 constexpr int32_t kBlinkMs[] = {125, 125};
@@ -19,16 +19,17 @@ constexpr int32_t kConfigMs[] = {50, 50};
 
 Phases phases(LedPattern p) {
     switch (p) {
-        case LedPattern::kBlink: return {kBlinkMs, 2, true};
-        case LedPattern::kStored: return {kStoredMs, 6, false};
-        case LedPattern::kRejected: return {kRejectedMs, 2, false};
-        case LedPattern::kErrorCamera: return {kCameraMs, 4, true};
-        case LedPattern::kErrorStorage: return {kStorageMs, 6, true};
-        case LedPattern::kErrorConfig: return {kConfigMs, 2, true};
+        case LedPattern::kBlink: return {kBlinkMs, 2, 0};
+        case LedPattern::kStored: return {kStoredMs, 6, 1};
+        case LedPattern::kRejected: return {kRejectedMs, 2, 1};
+        case LedPattern::kErrorCamera: return {kCameraMs, 4, 0};
+        case LedPattern::kErrorStorage: return {kStorageMs, 6, 0};
+        case LedPattern::kErrorConfig: return {kConfigMs, 2, 0};
+        case LedPattern::kSettingsFallback: return {kConfigMs, 2, 30};
         case LedPattern::kOff:
         case LedPattern::kOn: break;
     }
-    return {nullptr, 0, false};
+    return {nullptr, 0, 0};
 }
 
 }  // namespace
@@ -43,6 +44,7 @@ const char* led_pattern_name(LedPattern p) {
         case LedPattern::kErrorCamera: return "error-camera";
         case LedPattern::kErrorStorage: return "error-storage";
         case LedPattern::kErrorConfig: return "error-config";
+        case LedPattern::kSettingsFallback: return "settings-fallback";
     }
     return "?";
 }
@@ -55,13 +57,11 @@ bool LedDriver::level_at(LedPattern pattern, int64_t t_ns, int64_t& until_ns) {
     const Phases ph = phases(pattern);
     int64_t cycle = 0;
     for (int i = 0; i < ph.count; ++i) cycle += int64_t{ph.ms[i]} * hal::kNsPerMs;
-    int64_t base = 0;
-    if (ph.repeat) {
-        base = t_ns / cycle * cycle;
-    } else if (t_ns >= cycle) {
+    if (ph.cycles > 0 && t_ns >= cycle * ph.cycles) {
         until_ns = hal::kNever;
         return false;
     }
+    const int64_t base = t_ns / cycle * cycle;
     int64_t at = base;
     for (int i = 0; i < ph.count; ++i) {
         at += int64_t{ph.ms[i]} * hal::kNsPerMs;

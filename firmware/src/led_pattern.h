@@ -19,6 +19,7 @@ enum class LedPattern {
     kErrorCamera,    // two flashes every 2 s
     kErrorStorage,   // three flashes every 2 s
     kErrorConfig,    // fast 10 Hz blink
+    kSettingsFallback,  // started with the last working settings: the 10 Hz blink for 3 s, then off
 };
 
 const char* led_pattern_name(LedPattern p);

@@ -45,7 +45,8 @@ struct CliOptions {
 // (ConfigStack). `file_errors` gets what is wrong with the files themselves, and `partial` what
 // could be read of them (for the LED of the configuration error).
 easecam::Expected<easecam::firmware::ConfigStack> assemble(const CliOptions& o, std::string& file_errors,
-                                                           easecam::firmware::Config& partial) {
+                                                           easecam::firmware::Config& partial,
+                                                           easecam::firmware::SettingsSource source) {
     using namespace easecam;
     using namespace easecam::firmware;
     std::vector<Setting> presets, overrides;
@@ -74,7 +75,7 @@ easecam::Expected<easecam::firmware::ConfigStack> assemble(const CliOptions& o, 
     for (const Flag& f : flags)
         if (!f.value->empty()) overrides.push_back({f.key, *f.value, f.name});
     if (o.realtime) overrides.push_back({"camera.realtime", "true", "--realtime"});
-    return ConfigStack::assemble(presets, o.config_path, overrides, file_errors, partial);
+    return ConfigStack::assemble(presets, o.config_path, overrides, file_errors, partial, source);
 }
 
 bool same_file_state(const struct stat& a, const struct stat& b) {
@@ -130,7 +131,7 @@ int wait_for_fixed_config(const CliOptions& options, const easecam::firmware::Co
         seen = now_st;
         std::string file_errors;
         Config ignored;
-        if (auto c = assemble(options, file_errors, ignored); !c) {
+        if (auto c = assemble(options, file_errors, ignored, SettingsSource::kSaved); !c) {
             EC_ERROR("%s", c.error().message.c_str());
             continue;
         }
@@ -186,25 +187,48 @@ int main(int argc, char** argv) {
 
     std::string file_errors;
     Config partial;
-    auto config = assemble(o, file_errors, partial);
-    if (!config) {
-        if (file_errors.empty() || o.check || o.on_bad_config == "exit") return fail_usage(config.error().message);
-        EC_ERROR("%s", file_errors.c_str());
-        return wait_for_fixed_config(o, partial, argv);
-    }
+    auto config = assemble(o, file_errors, partial, SettingsSource::kSaved);
     if (o.check) {
+        if (!config) return fail_usage(config.error().message);
         std::printf("%s\n", config_to_json(config->config()).dump(2).c_str());
         return 0;
     }
-    log::set_level(config->config().log_level);
     RunOptions run;
     run.sim = o.sim;
     run.stay = o.stay;
     run.version = EASECAM_VERSION;
-    auto daemon = Daemon::create(std::move(config.value()), run);
-    if (!daemon) {
-        EC_ERROR("%s", daemon.error().message.c_str());
-        return kExitFailure;
+    std::string failure;  // why a start with the saved settings did not work
+    std::unique_ptr<Daemon> daemon;
+    if (config) {
+        log::set_level(config->config().log_level);
+        auto d = Daemon::create(std::move(config.value()), run);
+        if (d) daemon = std::move(d.value());
+        else failure = d.error().message;
+    } else {
+        failure = config.error().message;
     }
-    return daemon.value()->run();
+    if (!daemon) {
+        // A saved setting that cannot work (`easecam config set` over the link) must not brick
+        // the appliance: start with the last settings that started, and say so.
+        std::string fallback_errors;
+        Config fallback_partial;
+        auto last = assemble(o, fallback_errors, fallback_partial, SettingsSource::kLastWorking);
+        if (last && last->is_fallback()) {
+            log::set_level(last->config().log_level);
+            EC_ERROR("%s", failure.c_str());
+            run.settings_fallback = failure;
+            if (auto d = Daemon::create(std::move(last.value()), run)) daemon = std::move(d.value());
+            else EC_ERROR("the last working settings fail too: %s", d.error().message.c_str());
+        }
+    }
+    if (!daemon) {
+        if (config) {
+            EC_ERROR("%s", failure.c_str());
+            return kExitFailure;
+        }
+        if (file_errors.empty() || o.on_bad_config == "exit") return fail_usage(failure);
+        EC_ERROR("%s", file_errors.c_str());
+        return wait_for_fixed_config(o, partial, argv);
+    }
+    return daemon->run();
 }

@@ -176,12 +176,16 @@ private:
     void load_config() {
         const nlohmann::json saved = config_to_json(device_.saved_config());
         const nlohmann::json running = config_to_json(device_.config());
+        const std::vector<Setting> left_out_settings = device_.settings_not_in_force();
         const auto text = [](const nlohmann::json& v) { return v.is_string() ? v.get<std::string>() : v.dump(); };
         config_.clear();
         for (auto it = saved.begin(); it != saved.end(); ++it) {
             ConfigText c{it.key(), text(*it), std::string(config_help(it.key()))};
             const std::string now = text(running.at(it.key()));
             if (now != c.value) c.help += " [in force until easecamd restarts: " + now + "]";
+            for (const Setting& left_out : left_out_settings)
+                if (left_out.key == c.key)
+                    c.help += " [saved " + left_out.value + " failed at start: easecamd runs the last working settings]";
             if (c.help.size() > 255) c.help.resize(255);
             config_.push_back(std::move(c));
         }

@@ -1,6 +1,6 @@
 // Hostile tests (label hostile), the appliance's side: easecamd given special files and
-// oversized inputs, values that wrap around, settings that discard every take, a reject the link
-// did not follow, storage figures that went stale. Each case failed on 2130295 (issue 16).
+// oversized inputs, settings that cannot work or that discard every take, a reject the link did
+// not follow, storage figures that went stale. Each case failed on 2130295 (issue 16).
 #include <fcntl.h>
 #include <signal.h>
 #include <sys/resource.h>
@@ -220,6 +220,77 @@ TEST(HostileSettings, SettingsThatDiscardEveryTakeAreRefused) {
     auto ok = run_command({EASECAM_DAEMON, "--check-config", "--set", "take.max_seconds=1", "--set", "take.min_frames=30"},
                           d.dir->path());
     CHECK_EQUAL_TEXT(0, ok.status, ok.err.c_str());
+}
+
+// Over the link: the same refusals (9, 12), and a button backend that cannot be opened is not
+// stored (5: `config set button.backend gpio` made every later start exit 1).
+TEST(HostileSettings, ConfigSetRefusesWhatCannotWork) {
+    render(d / "g.y4m", "5,10,5");
+    const std::string link = d / "p", store = d / "S", settings = d / "easecamd-settings.conf";
+    {
+        Child daemon({EASECAM_DAEMON, "--sim", "--frames", d / "g.y4m", "--link", link, "--store", store, "--stay"},
+                     d / "daemon.out", d / "daemon.err");
+        CHECK_TRUE_TEXT(wait_for(link, 10000), "easecamd made no link");
+        const auto set = [&](const std::string& key, const std::string& value) {
+            return run_command(host_tool({"config", "set", key, value, "--port", link}), d.dir->path());
+        };
+        auto marker = set("analysis.marker", "16777296,60");
+        CHECK_TRUE_TEXT(marker.status != 0, marker.out.c_str());
+        STRCMP_CONTAINS("X from 0 to 640", marker.err.c_str());
+
+        auto min = set("take.min_frames", "31");
+        CHECK_EQUAL_TEXT(0, min.status, min.err.c_str());
+        auto max = set("take.max_seconds", "1");
+        CHECK_TRUE_TEXT(max.status != 0, max.out.c_str());
+        STRCMP_CONTAINS("take.max_seconds = 1", max.err.c_str());
+        STRCMP_CONTAINS("take.min_frames = 31", max.err.c_str());
+
+        auto gpio = set("button.backend", "gpio");
+        if (!fs::exists("/dev/gpiochip0")) {  // no GPIO here: the line cannot be had
+            CHECK_TRUE_TEXT(gpio.status != 0, gpio.out.c_str());
+            STRCMP_CONTAINS("button.backend = gpio would stop easecamd from starting", gpio.err.c_str());
+        }
+        const std::string saved = slurp(settings);
+        CHECK_TRUE_TEXT(!contains(saved, "16777296") && !contains(saved, "max_seconds"), saved.c_str());
+        CHECK_TRUE_TEXT(gpio.status == 0 || !contains(saved, "gpio"), saved.c_str());
+    }
+    // whatever was stored, the next start works
+    auto again = run_command({EASECAM_DAEMON, "--sim", "--frames", d / "g.y4m", "--store", store}, d.dir->path());
+    CHECK_EQUAL_TEXT(0, again.status, again.err.c_str());
+}
+
+// Defect 5, the second half: a stored setting that fails at start (here written by hand, as an
+// older firmware or a vanished GPIO chip leaves it) no longer bricks the appliance: it starts with
+// the last working settings and says so in the log, on the LED and in `info`.
+TEST(HostileSettings, AStoredSettingThatFailsAtStartFallsBackToTheLastWorkingOnes) {
+    render(d / "g.y4m", "15,40,15");
+    spit(d / "t.btn", "f2 press\nf3 release\nf30 press\nf31 release\n");
+    const std::string link = d / "p", store = d / "S", settings = d / "easecamd-settings.conf";
+    spit(settings, "[take]\nmin_frames = 12\n");
+    auto first = run_command({EASECAM_DAEMON, "--sim", "--frames", d / "g.y4m", "--button", d / "t.btn", "--store", store},
+                             d.dir->path());
+    CHECK_EQUAL_TEXT(0, first.status, first.err.c_str());
+    CHECK_TRUE_TEXT(fs::exists(settings + ".last-good"), "no last working settings kept after a good start");
+
+    spit(settings, "[take]\nmin_frames = 12\n\n[button]\nbackend = gpio\nline = 1000\n");
+    auto second = run_command({EASECAM_DAEMON, "--sim", "--frames", d / "g.y4m", "--button", d / "t.btn", "--store",
+                               store, "--log-level", "debug"},
+                              d.dir->path());
+    CHECK_EQUAL_TEXT(0, second.status, second.err.c_str());
+    STRCMP_CONTAINS("started with the last working settings", second.err.c_str());
+    STRCMP_CONTAINS("button.backend = gpio", second.err.c_str());
+    STRCMP_CONTAINS("led: settings-fallback", second.err.c_str());
+    CHECK_TRUE_TEXT(fs::exists(store + "/takes/take-000002/MANIFEST"), second.err.c_str());  // it still records
+    STRCMP_CONTAINS("backend = gpio", slurp(settings).c_str());  // the saved file is left as it was
+
+    Child daemon({EASECAM_DAEMON, "--sim", "--frames", d / "g.y4m", "--link", link, "--store", store, "--stay"},
+                 d / "daemon.out", d / "daemon.err");
+    CHECK_TRUE_TEXT(wait_for(link, 10000), "easecamd made no link (it did not start)");
+    auto info = run_command(host_tool({"info", "--port", link}), d.dir->path());
+    CHECK_EQUAL_TEXT(0, info.status, info.err.c_str());
+    STRCMP_CONTAINS("[saved gpio failed at start: easecamd runs the last working settings]", info.out.c_str());
+    auto get = run_command(host_tool({"config", "get", "take.min_frames", "--port", link}), d.dir->path());
+    STRCMP_EQUAL("12\n", get.out.c_str());  // the last working settings, not the defaults
 }
 
 // ---- defects 4 and 11: what the link serves follows the store ---------------------------------
