@@ -18,6 +18,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "easecam/common/take_store.h"
 #include "hostile/hostile_support.h"
 #include "protocol/process.h"
 #include "support/scratch_dir.h"
@@ -385,4 +386,25 @@ TEST(HostileLink, InfoShowsTheStorageAsItIsNow) {
     fs::remove(d / "filler");
     const std::string figures = std::to_string(before) + " -> " + std::to_string(after);
     CHECK_TRUE_TEXT(before - after > 192 * kMiB, figures.c_str());
+}
+
+// ---- the store's creation, killed ---------------------------------------------------------------
+
+TEST_GROUP(HostileStore) {
+    Dir d;
+    void setup() override { d.dir = std::make_unique<ScratchDir>("easecam-hostile-store"); }
+    void teardown() override { d.dir.reset(); }
+};
+
+// Found by the random SIGKILLs (faults preset): easecamd killed while it created a new store,
+// after the STORE marker's temp file and before its rename, left a folder that the check for a
+// foreign folder (defect 1) refused for ever: "not an easecam take store ... it holds STORE.tmp".
+TEST(HostileStore, AStoreWhoseCreationWasKilledBeforeItsMarkerIsCompleted) {
+    const std::string root = d / "store";
+    for (const char* sub : {"takes", "tmp", "trash"}) fs::create_directories(root + "/" + sub);
+    spit(root + "/LOCK", "");
+    spit(root + "/STORE.tmp", "easecam-take-store 1\n");
+    auto s = easecam::store::TakeStore::open(root, {});
+    CHECK_TRUE_TEXT(s.ok(), s.ok() ? "" : s.error().message.c_str());
+    CHECK(fs::exists(root + "/STORE"));
 }
