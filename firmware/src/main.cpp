@@ -218,7 +218,7 @@ int main(int argc, char** argv) {
             EC_ERROR("%s", failure.c_str());
             run.settings_fallback = failure;
             if (auto d = Daemon::create(std::move(last.value()), run)) daemon = std::move(d.value());
-            else EC_ERROR("the last working settings fail too: %s", d.error().message.c_str());
+            else failure = "the last working settings fail too: " + d.error().message;
         }
     }
     if (!daemon) {
