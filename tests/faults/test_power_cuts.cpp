@@ -10,13 +10,16 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cstdlib>
 #include <filesystem>
 #include <map>
+#include <numeric>
 #include <memory>
 #include <random>
 #include <set>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -26,6 +29,8 @@
 #include "support/subprocess.h"
 
 #include <CppUTest/TestHarness.h>
+// after TestHarness.h, which it needs
+#include <CppUTest/MemoryLeakWarningPlugin.h>
 
 using namespace easecam;
 using namespace easecam::faults;
@@ -243,98 +248,166 @@ TEST(PowerCuts, KilledAtEveryDurableWriteStep) {
 // The real easecamd binary killed at random moments of its life: starting, recording,
 // analysing, storing, and serving its link afterwards (--stay; a host writes to the link). The
 // store is checked after every kill; the next round is the device starting again on it.
-TEST(PowerCuts, RandomKillsOfTheRealDaemon) {
+// 1000 rounds (EASECAM_POWERCUT_ROUNDS), shared by lanes that run side by side
+// (EASECAM_POWERCUT_LANES, default the cores, 2 to 8), each with its own stores and link: a
+// round mostly waits for its kill, so lanes cut the wall time without changing what is cut.
+// Lanes are threads: CppUTest's leak detector (its operator new) is not thread-safe, so this
+// group runs without it.
+TEST_GROUP(PowerCutsAtRandom) {
+    std::unique_ptr<test::ScratchDir> dir;
+    void setup() override {
+        MemoryLeakWarningPlugin::saveAndDisableNewDeleteOverloads();
+        dir = std::make_unique<test::ScratchDir>("easecam-powercut");
+    }
+    void teardown() override {
+        dir.reset();
+        MemoryLeakWarningPlugin::restoreNewDeleteOverloads();
+    }
+};
+
+TEST(PowerCutsAtRandom, RandomKillsOfTheRealDaemon) {
     const std::string y4m = *dir / "g.y4m";
     CHECK_EQUAL(128, write_gestures(y4m, 64, 48, 4));
     test::spit(*dir / "session.btn", kSessionScript);
-    const std::string link = *dir / "link";
-    const auto argv = [&](const std::string& store_dir, bool stay) {
+    const auto argv = [&](const std::string& store_dir, const std::string& link, bool stay) {
         std::vector<std::string> a{EASECAMD, "--sim", "--frames", y4m, "--button", *dir / "session.btn",
                                    "--store", store_dir, "--link", link, "--set", "store.min_free_mb=0",
                                    "--set", "take.min_frames=8", "--log-level", "info"};
         if (stay) a.emplace_back("--stay");
         return a;
     };
-    // An undisturbed run, to spread the kills over all of it (and 30 % more of serving).
-    timespec t0{}, t1{};
-    clock_gettime(CLOCK_MONOTONIC, &t0);
-    auto full = test::run_process(argv(*dir / "warmup", false));
-    clock_gettime(CLOCK_MONOTONIC, &t1);
-    CHECK_EQUAL_TEXT(0, full.exit_code, full.err.c_str());
-    const long run_us = (t1.tv_sec - t0.tv_sec) * 1000000L + (t1.tv_nsec - t0.tv_nsec) / 1000;
+    const int rounds = env_int("EASECAM_POWERCUT_ROUNDS", 1000);
+    const int lanes = std::clamp(env_int("EASECAM_POWERCUT_LANES", static_cast<int>(std::thread::hardware_concurrency())), 2, 8);
+    const auto mono_us = [] {
+        timespec t{};
+        clock_gettime(CLOCK_MONOTONIC, &t);
+        return t.tv_sec * 1000000L + t.tv_nsec / 1000;
+    };
+    // Undisturbed runs, one a lane at once (the load the rounds will see), to spread the kills
+    // over all of a run (and 30 % more of serving).
+    std::vector<long> run_us(static_cast<std::size_t>(lanes));
+    std::vector<int> warm_exit(static_cast<std::size_t>(lanes), -1);
+    {
+        std::vector<std::thread> warm;
+        for (int l = 0; l < lanes; ++l)
+            warm.emplace_back([&, l] {
+                const long t0 = mono_us();
+                const std::string lane = *dir / ("lane-" + std::to_string(l));
+                fs::create_directories(lane);
+                warm_exit[static_cast<std::size_t>(l)] = test::run_process(argv(lane + "/warmup", lane + "/link", false)).exit_code;
+                run_us[static_cast<std::size_t>(l)] = mono_us() - t0;
+            });
+        for (auto& t : warm) t.join();
+    }
+    for (int e : warm_exit) CHECK_EQUAL(0, e);
+    const long mean_run_us = std::accumulate(run_us.begin(), run_us.end(), 0L) / lanes;
 
-    const int rounds = env_int("EASECAM_POWERCUT_ROUNDS", 200);
-    std::mt19937 rng(7);
-    std::map<std::string, int> by_phase;
-    std::string failures;
-    int store_no = 0, takes_verified = 0;
-    std::string store_dir;
-    std::vector<store::TakeId> known;  // takes in the store after the last round
-    for (int round = 0; round < rounds; ++round) {
-        if (round % 25 == 0) {  // a fresh store now and then keeps each check small
-            store_dir = *dir / ("store-" + std::to_string(store_no++));
-            known.clear();
-        }
-        const std::string log = *dir / "round.log";
-        fs::remove(log);
-        const pid_t pid = test::spawn_process(argv(store_dir, true), log);
-        const long at_us = static_cast<long>(rng() % static_cast<unsigned>(run_us * 13 / 10 + 1));
-        long slept = 0;
-        // While it serves, a host writes to the link (bytes the device must read and survive).
-        while (slept < at_us) {
-            const long step = std::min(at_us - slept, 20000L);
-            usleep(static_cast<useconds_t>(step));
-            slept += step;
-            if (slept > run_us) {
-                const int fd = ::open(link.c_str(), O_WRONLY | O_NONBLOCK | O_NOCTTY | O_CLOEXEC);
-                if (fd >= 0) {
-                    const char junk[] = "\x7e\x00garbage\xff\x7e";
-                    (void)!::write(fd, junk, sizeof junk);
-                    ::close(fd);
+    struct Lane {
+        std::map<std::string, int> by_phase;
+        std::string failures;
+        int takes_verified = 0;
+        std::string store_dir;
+    };
+    std::vector<Lane> results(static_cast<std::size_t>(lanes));
+    std::atomic<int> next_round{0};
+    std::atomic<bool> failed{false};
+    const auto run_lane = [&](int l) {
+        Lane& out = results[static_cast<std::size_t>(l)];
+        const std::string lane = *dir / ("lane-" + std::to_string(l));
+        const std::string link = lane + "/link";
+        std::mt19937 rng(static_cast<unsigned>(7 + l));
+        int store_no = 0, mine = 0;
+        std::vector<store::TakeId> known;  // takes in the store after the lane's last round
+        for (;;) {
+            const int round = failed ? rounds : next_round++;
+            if (round >= rounds) break;
+            if (mine++ % 25 == 0) {  // a fresh store now and then keeps each check small
+                out.store_dir = lane + "/store-" + std::to_string(store_no++);
+                known.clear();
+            }
+            const std::string log = lane + "/round.log";
+            fs::remove(log);
+            const pid_t pid = test::spawn_process(argv(out.store_dir, link, true), log);
+            const long at_us = static_cast<long>(rng() % static_cast<unsigned>(mean_run_us * 13 / 10 + 1));
+            long slept = 0;
+            // While it serves, a host writes to the link (bytes the device must read and survive).
+            while (slept < at_us) {
+                const long step = std::min(at_us - slept, 20000L);
+                usleep(static_cast<useconds_t>(step));
+                slept += step;
+                if (slept > mean_run_us) {
+                    const int fd = ::open(link.c_str(), O_WRONLY | O_NONBLOCK | O_NOCTTY | O_CLOEXEC);
+                    if (fd >= 0) {
+                        const char junk[] = "\x7e\x00garbage\xff\x7e";
+                        (void)!::write(fd, junk, sizeof junk);
+                        ::close(fd);
+                    }
                 }
             }
-        }
-        // Where it was: what the device last said, and what the store held at that moment.
-        std::string phase = "starting";
-        kill(pid, SIGKILL);
-        int status = 0;
-        waitpid(pid, &status, 0);
-        const std::string said = test::slurp(log);
-        const std::size_t st = said.rfind("state: ");
-        if (st != std::string::npos) {
-            const std::string state = said.substr(st + 7, said.find(' ', st + 7) - st - 7);
-            phase = state == "idle" && contains(said, "camera: end of recording") ? "serving" : state;
-        }
-        std::error_code ec;
-        for (fs::directory_iterator it(store_dir + "/tmp", ec), end; !ec && it != end; it.increment(ec))
-            if (fs::exists(it->path() / "analysis.json", ec)) phase = "storing";
-        if (!WIFSIGNALED(status)) phase = "exited";
-        ++by_phase[phase];
+            // Where it was: what the device last said, and what the store held at that moment.
+            std::string phase = "starting";
+            kill(pid, SIGKILL);
+            int status = 0;
+            waitpid(pid, &status, 0);
+            const std::string said = test::slurp(log);
+            const std::size_t st = said.rfind("state: ");
+            if (st != std::string::npos) {
+                const std::string state = said.substr(st + 7, said.find(' ', st + 7) - st - 7);
+                phase = state == "idle" && contains(said, "camera: end of recording") ? "serving" : state;
+            }
+            std::error_code ec;
+            for (fs::directory_iterator it(out.store_dir + "/tmp", ec), end; !ec && it != end; it.increment(ec))
+                if (fs::exists(it->path() / "analysis.json", ec)) phase = "storing";
+            if (!WIFSIGNALED(status)) phase = "exited";
+            ++out.by_phase[phase];
 
-        const StoreCheck after = check_store(store_dir);
-        const std::string where = "round " + std::to_string(round) + " (" + phase + "): ";
-        if (!after.ok()) failures += where + after.problems;
-        for (store::TakeId id : known) {
-            // An earlier take is still there; its MANIFEST changes only when the long press marks
-            // it rejected (checked as a whole by check_store).
-            if (!std::binary_search(after.ids.begin(), after.ids.end(), id))
-                failures += where + "take " + std::to_string(id) + ", stored earlier, was lost\n";
+            const StoreCheck after = check_store(out.store_dir);
+            const std::string where = "round " + std::to_string(round) + " (lane " + std::to_string(l) + ", " + phase + "): ";
+            if (!after.ok()) out.failures += where + after.problems;
+            for (store::TakeId id : known) {
+                // An earlier take is still there; its MANIFEST changes only when the long press marks
+                // it rejected (checked as a whole by check_store).
+                if (!std::binary_search(after.ids.begin(), after.ids.end(), id))
+                    out.failures += where + "take " + std::to_string(id) + ", stored earlier, was lost\n";
+            }
+            known = after.ids;
+            out.takes_verified += static_cast<int>(after.ids.size());
+            if (!out.failures.empty()) failed = true;
         }
-        known = after.ids;
-        takes_verified += static_cast<int>(after.ids.size());
-        if (!failures.empty()) break;
+    };
+    const long t0 = mono_us();
+    {
+        std::vector<std::thread> threads;
+        for (int l = 0; l < lanes; ++l) threads.emplace_back(run_lane, l);
+        for (auto& t : threads) t.join();
     }
-    // And afterwards the device starts cleanly on the last store and records its session.
+    const long wall_ms = (mono_us() - t0) / 1000;
+    std::map<std::string, int> by_phase;
+    std::string failures;
+    int takes_verified = 0;
+    for (const Lane& r : results) {
+        for (const auto& [phase, n] : r.by_phase) by_phase[phase] += n;
+        failures += r.failures;
+        takes_verified += r.takes_verified;
+    }
+    // And afterwards the device starts cleanly on a lane's last store and records its session.
+    const std::string store_dir = results[0].store_dir;
     const std::size_t before = check_store(store_dir).ids.size();
-    auto last = test::run_process(argv(store_dir, false));
+    auto last = test::run_process(argv(store_dir, *dir / "lane-0/link", false));
     CHECK_EQUAL_TEXT(0, last.exit_code, last.err.c_str());
     const StoreCheck end = check_store(store_dir);
     CHECK_TRUE_TEXT(end.ok() && end.ids.size() == before + 3, (end.problems + last.err).c_str());
     CHECK_TRUE_TEXT(failures.empty(), failures.c_str());
     std::string phases;
-    for (const auto& [phase, n] : by_phase) phases += (phases.empty() ? "" : ", ") + phase + " " + std::to_string(n);
-    UT_PRINT(("SIGKILL of the real easecamd at random moments: " + std::to_string(rounds) + " rounds (" + phases +
-              "), run " + std::to_string(run_us / 1000) + " ms; after each the store repaired and every take verified (" +
+    int done = 0;
+    for (const auto& [phase, n] : by_phase) {
+        phases += (phases.empty() ? "" : ", ") + phase + " " + std::to_string(n);
+        done += n;
+    }
+    CHECK_EQUAL(rounds, done);
+    UT_PRINT(("SIGKILL of the real easecamd at random moments: " + std::to_string(done) + " rounds in " +
+              std::to_string(lanes) + " lanes, " + std::to_string(wall_ms / 1000) + " s (" + phases + "), run " +
+              std::to_string(mean_run_us / 1000) + " ms; after each the store repaired and every take verified (" +
               std::to_string(takes_verified) + " take checks), no earlier take lost, and the device started cleanly "
               "after the last; nothing lost")
                  .c_str());
