@@ -5,7 +5,6 @@
 #include <unistd.h>
 
 #include <cerrno>
-#include <cstdint>
 #include <cstring>
 
 #include "easecam/common/io_fault.h"
@@ -15,6 +14,16 @@ namespace easecam {
 void UniqueFd::reset(int fd) {
     if (fd_ >= 0) ::close(fd_);
     fd_ = fd;
+}
+
+const char* file_kind(mode_t mode) {
+    if (S_ISDIR(mode)) return "a folder";
+    if (S_ISCHR(mode)) return "a character device";
+    if (S_ISBLK(mode)) return "a block device";
+    if (S_ISFIFO(mode)) return "a FIFO";
+    if (S_ISSOCK(mode)) return "a socket";
+    if (S_ISREG(mode)) return "a regular file";
+    return "a special file";
 }
 
 Error errno_error(std::string_view what, const std::string& path) {
@@ -74,10 +83,31 @@ Status write_file_atomic(const std::string& path, std::string_view bytes) {
     return fsync_dir(slash == std::string::npos ? "." : (slash == 0 ? "/" : path.substr(0, slash)));
 }
 
-Expected<std::string> read_file(const std::string& path) {
-    UniqueFd fd(::open(path.c_str(), O_RDONLY | O_CLOEXEC));
+Expected<UniqueFd> open_regular_file(const std::string& path, struct stat* st_out) {
+    UniqueFd fd(::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC));
     if (!fd) return errno_error("cannot open", path);
+    struct stat st {};
+    if (::fstat(fd.get(), &st) != 0) return errno_error("cannot stat", path);
+    if (!S_ISREG(st.st_mode))
+        return make_error("'" + path + "' is " + file_kind(st.st_mode) + ", not a regular file; refusing to read it");
+    const int flags = ::fcntl(fd.get(), F_GETFL);
+    if (flags < 0 || ::fcntl(fd.get(), F_SETFL, flags & ~O_NONBLOCK) != 0) return errno_error("cannot open", path);
+    if (st_out) *st_out = st;
+    return Expected<UniqueFd>(std::move(fd));
+}
+
+Expected<std::string> read_regular_file(const std::string& path, std::size_t max_bytes) {
+    struct stat st {};
+    auto opened = open_regular_file(path, &st);
+    if (!opened) return opened.error();
+    const UniqueFd fd = std::move(opened.value());
+    const auto too_large = [&] {
+        return make_error("'" + path + "' is larger than " + std::to_string(max_bytes) +
+                          " bytes, the most this file may hold; refusing to read it");
+    };
+    if (static_cast<uint64_t>(st.st_size) > max_bytes) return too_large();
     std::string out;
+    out.reserve(static_cast<std::size_t>(st.st_size));
     char buf[65536];
     for (;;) {
         const ssize_t n = ::read(fd.get(), buf, sizeof buf);
@@ -86,64 +116,12 @@ Expected<std::string> read_file(const std::string& path) {
             return errno_error("cannot read", path);
         }
         if (n == 0) break;
+        if (static_cast<std::size_t>(n) > max_bytes - out.size()) return too_large();  // grew meanwhile
         out.append(buf, static_cast<std::size_t>(n));
     }
     return out;
 }
 
-namespace {
-
-const char* kind_of(mode_t mode) {
-    if (S_ISDIR(mode)) return "a directory";
-    if (S_ISFIFO(mode)) return "a FIFO";
-    if (S_ISCHR(mode)) return "a character device";
-    if (S_ISBLK(mode)) return "a block device";
-    if (S_ISSOCK(mode)) return "a socket";
-    return "not a regular file";
-}
-
-std::string size_text(std::size_t bytes) {
-    if (bytes >= (std::size_t{1} << 20) && bytes % (std::size_t{1} << 20) == 0)
-        return std::to_string(bytes >> 20) + " MiB";
-    if (bytes >= 1024 && bytes % 1024 == 0) return std::to_string(bytes >> 10) + " KiB";
-    return std::to_string(bytes) + " bytes";
-}
-
-Error too_large(const std::string& path, std::size_t max_bytes) {
-    return make_error("'" + path + "' is larger than " + size_text(max_bytes) + ", the most it may hold");
-}
-
-}  // namespace
-
-Expected<UniqueFd> open_regular_file(const std::string& path, std::size_t max_bytes) {
-    UniqueFd fd(::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_NOCTTY | O_CLOEXEC));
-    if (!fd) return errno_error("cannot open", path);
-    struct stat st {};
-    if (::fstat(fd.get(), &st) != 0) return errno_error("cannot stat", path);
-    if (!S_ISREG(st.st_mode))
-        return make_error("'" + path + "' is " + kind_of(st.st_mode) + ", not a regular file");
-    if (static_cast<uint64_t>(st.st_size) > max_bytes) return too_large(path, max_bytes);
-    const int flags = ::fcntl(fd.get(), F_GETFL);
-    if (flags < 0 || ::fcntl(fd.get(), F_SETFL, flags & ~O_NONBLOCK) != 0) return errno_error("cannot read", path);
-    return fd;
-}
-
-Expected<std::string> read_regular_file(const std::string& path, std::size_t max_bytes) {
-    auto fd = open_regular_file(path, max_bytes);
-    if (!fd) return fd.error();
-    std::string out;
-    char buf[65536];
-    for (;;) {
-        const ssize_t n = ::read(fd->get(), buf, sizeof buf);
-        if (n < 0) {
-            if (errno == EINTR) continue;
-            return errno_error("cannot read", path);
-        }
-        if (n == 0) break;
-        if (out.size() + static_cast<std::size_t>(n) > max_bytes) return too_large(path, max_bytes);
-        out.append(buf, static_cast<std::size_t>(n));
-    }
-    return out;
-}
+Expected<std::string> read_file(const std::string& path) { return read_regular_file(path, kSmallFileLimit); }
 
 }  // namespace easecam

@@ -6,7 +6,6 @@
 #include <algorithm>
 #include <cerrno>
 #include <charconv>
-#include <limits>
 
 #include "easecam/algo/capacity.h"
 
@@ -72,7 +71,7 @@ RecordedCamera::RecordedCamera(RecordedCameraOptions options, const Clock& clock
 Expected<StreamFormat> RecordedCamera::open(const CameraRequest&) {
     // A FIFO or a device given as the recording would block the open (and SIGTERM with it) or
     // never end: only a regular file is played, of any length.
-    if (auto f = open_regular_file(options_.path, std::numeric_limits<std::size_t>::max()); !f) return f.error();
+    if (auto f = open_regular_file(options_.path); !f) return f.error();
     auto reader = media::Y4mReader::open(options_.path);
     if (!reader) return reader.error();
     const media::Y4mInfo& info = reader->info();

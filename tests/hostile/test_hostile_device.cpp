@@ -174,11 +174,11 @@ TEST(HostileInputs, SpecialFilesAsInputsAreRefusedAtOnce) {
     spit(d / "huge.btn", std::string(1100000, '#'));
     auto m = run_measured({EASECAM_DAEMON, "--sim", "--frames", frames, "--button", d / "huge.btn", "--store", store},
                           d.dir->path(), 10000);
-    CHECK_TRUE_TEXT(m.status != 0 && contains(m.err, "is larger than 1 MiB"), describe(m).c_str());
+    CHECK_TRUE_TEXT(m.status != 0 && contains(m.err, "huge.btn' is larger than"), describe(m).c_str());
     spit(d / "huge.conf", std::string(70000, '#'));
     m = run_measured({EASECAM_DAEMON, "--sim", "-c", d / "huge.conf", "--frames", frames, "--store", store},
                      d.dir->path(), 10000);
-    CHECK_TRUE_TEXT(m.status == 2 && contains(m.err, "is larger than 64 KiB"), describe(m).c_str());
+    CHECK_TRUE_TEXT(m.status == 2 && contains(m.err, "huge.conf' is larger than"), describe(m).c_str());
 }
 
 // ---- defects 9 and 12: values that wrap around, combinations that discard every take ---------

@@ -2,6 +2,9 @@
 // firmware share (write everything, fsync a file or a directory).
 #pragma once
 
+#include <sys/stat.h>
+#include <sys/types.h>
+
 #include <cstddef>
 #include <string>
 #include <string_view>
@@ -34,6 +37,9 @@ private:
     int fd_ = -1;
 };
 
+// "a folder", "a character device", "a FIFO", ...: what a file of st_mode `mode` is, for messages.
+const char* file_kind(mode_t mode);
+
 // "<what> '<path>': <strerror(errno)>", the one shape of an I/O error message.
 Error errno_error(std::string_view what, const std::string& path);
 
@@ -53,14 +59,21 @@ Status fsync_dir(const std::string& dir);
 // file next to it, fsync, rename over, directory fsync.
 Status write_file_atomic(const std::string& path, std::string_view bytes);
 
-// Reads a whole (small) file.
-Expected<std::string> read_file(const std::string& path);
+// Opens `path` read-only if it is a regular file (a symlink to one is fine), filling `st`; a
+// device node, FIFO, socket or folder is refused by name. The open is O_NONBLOCK, so a FIFO
+// without a writer does not hang it; the flag is cleared again on the regular file.
+Expected<UniqueFd> open_regular_file(const std::string& path, struct stat* st = nullptr);
 
-// Opens `path` for reading only if it is a regular file of at most `max_bytes`: a FIFO, a
-// device (/dev/zero), a directory or a socket is refused without blocking (the open is
-// O_NONBLOCK, cleared once the file is known to be regular). Errors name the file and the limit.
-Expected<UniqueFd> open_regular_file(const std::string& path, std::size_t max_bytes);
-// The whole of such a file; also stops at max_bytes if the file grows while being read.
+// Reads a whole regular file (open_regular_file) of at most `max_bytes`, refusing a larger one
+// before reading it (or, for a file that grows meanwhile, once past the limit): every reader of a file a user or a device
+// hands us goes through here with a limit fitting what it reads (issue 16, defect 8).
 Expected<std::string> read_regular_file(const std::string& path, std::size_t max_bytes);
+
+// The limit of the small text files nobody gave a tighter one (configuration, scripts,
+// next-id): 16 MiB, a thousand times the largest real one.
+inline constexpr std::size_t kSmallFileLimit = 16u << 20;
+
+// read_regular_file(path, kSmallFileLimit).
+Expected<std::string> read_file(const std::string& path);
 
 }  // namespace easecam
