@@ -337,9 +337,14 @@ const Entry kEntries[] = {
          }
          const std::size_t comma = v.find(',');
          double x = 0, y = 0;
-         if (comma == std::string_view::npos || !real(v.substr(0, comma), x) || !real(v.substr(comma + 1), y) ||
-             x < 0 || y < 0)
+         if (comma == std::string_view::npos || !real(v.substr(0, comma), x) || !real(v.substr(comma + 1), y))
              return bad("must be auto or X,Y in pixels", v);
+         // Within the largest frame this build analyses: anything further wrapped around in Q8
+         // (16777296,60 became 80,60).
+         if (x < 0 || y < 0 || x > algo::kMaxWidth || y > algo::kMaxHeight)
+             return bad("must be auto or X,Y in pixels with X from 0 to " + std::to_string(algo::kMaxWidth) +
+                            " and Y from 0 to " + std::to_string(algo::kMaxHeight),
+                        v);
          t.marker_given = true;
          t.marker = {static_cast<int32_t>(std::lround(x * algo::kOneQ8)), static_cast<int32_t>(std::lround(y * algo::kOneQ8))};
          return {};
@@ -585,6 +590,10 @@ std::string parse_into(std::string_view text, const std::string& name, Config& c
 
 }  // namespace
 
+Expected<std::string> read_config_text(const std::string& path) {
+    return read_regular_file(path, kMaxConfigFileBytes);
+}
+
 Expected<Config> parse_config(std::string_view text, const std::string& name, Config base) {
     std::string errors = parse_into(text, name, base);
     if (!errors.empty()) return make_error(errors);
@@ -593,7 +602,7 @@ Expected<Config> parse_config(std::string_view text, const std::string& name, Co
 }
 
 Config load_config_lenient(const std::string& path, Config base, std::string& errors) {
-    auto text = read_file(path);
+    auto text = read_config_text(path);
     if (!text) {
         errors = text.error().message;
         return base;
@@ -603,7 +612,7 @@ Config load_config_lenient(const std::string& path, Config base, std::string& er
 }
 
 Expected<Config> load_config(const std::string& path, Config base) {
-    auto text = read_file(path);
+    auto text = read_config_text(path);
     if (!text) return text.error();
     return parse_config(text.value(), path, std::move(base));
 }
@@ -616,10 +625,22 @@ Status check_config(const Config& c) {
     if (c.button.backend == ButtonBackend::kGpio && c.led.backend == LedBackend::kGpio &&
         c.button.line.chip == c.led.line.chip && c.button.line.offset == c.led.line.offset)
         return make_error("button.line and led.line are the same GPIO line");
+    // A take longer than take.max_seconds stops; one shorter than take.min_frames is dropped.
+    const int32_t max_frames = take_max_frames(c);
+    if (max_frames < c.take.min_frames)
+        return make_error("take.max_seconds = " + std::to_string(c.take.max_seconds) + " stops a take at " +
+                          std::to_string(max_frames) + " frames (camera.fps = " + find_entry("camera.fps")->get(c) +
+                          "), fewer than take.min_frames = " + std::to_string(c.take.min_frames) +
+                          ": every take would be discarded as too short");
     const algo::AnalysisConfig a = analysis_for(c, c.camera.width, c.camera.height);
     if (algo::Status s = algo::validate(a.engine); !s)
         return make_error(std::string("[analysis] does not fit camera.size: ") + s.message());
     return {};
+}
+
+int32_t take_max_frames(const Config& c) {
+    return static_cast<int32_t>(
+        std::min<int64_t>(algo::kMaxTakeFrames, int64_t{c.take.max_seconds} * c.camera.fps_num / c.camera.fps_den));
 }
 
 algo::AnalysisConfig analysis_for(const Config& c, int width, int height) {
@@ -692,9 +713,23 @@ std::string format_settings(const std::vector<std::pair<std::string, std::string
 
 }  // namespace
 
+namespace {
+
+// A settings file's text: "" when there is none.
+Expected<std::string> read_settings_text(const std::string& path) {
+    struct stat info {};
+    if (::stat(path.c_str(), &info) != 0) {
+        if (errno == ENOENT) return std::string();
+        return errno_error("cannot read", path);
+    }
+    return read_config_text(path);
+}
+
+}  // namespace
+
 Expected<ConfigStack> ConfigStack::assemble(const std::vector<Setting>& presets, const std::string& file_path,
                                             const std::vector<Setting>& overrides, std::string& file_errors,
-                                            Config& partial) {
+                                            Config& partial, SettingsSource source) {
     ConfigStack st;
     file_errors.clear();
     Config c;
@@ -710,18 +745,24 @@ Expected<ConfigStack> ConfigStack::assemble(const std::vector<Setting>& presets,
     Config probe = c;
     if (Status s = apply_all(probe, overrides); !s) return s.error();
     st.settings_path_ = settings_path_for(probe);
+    st.source_ = source;
     if (!st.settings_path_.empty()) {
-        struct stat info {};
-        if (::stat(st.settings_path_.c_str(), &info) == 0) {
-            auto text = read_file(st.settings_path_);
-            if (!text) {
-                file_errors = text.error().message;
-                return text.error();
-            }
-            st.settings_text_ = std::move(text.value());
-        } else if (errno != ENOENT) {
-            file_errors = errno_error("cannot read", st.settings_path_).message;
-            return make_error(file_errors);
+        auto text = read_settings_text(st.settings_path_);
+        if (!text && source == SettingsSource::kSaved) {
+            file_errors = text.error().message;
+            return text.error();
+        }
+        if (text) st.saved_text_ = std::move(text.value());
+        if (source == SettingsSource::kSaved) {
+            st.settings_text_ = st.saved_text_;
+        } else {
+            // No such file: no start has worked yet, so there is nothing to fall back to.
+            const std::string last_path = st.last_working_path();
+            struct stat info {};
+            if (::stat(last_path.c_str(), &info) != 0) return errno_error("no last working settings", last_path);
+            auto last = read_config_text(last_path);
+            if (!last) return last.error();
+            st.settings_text_ = std::move(last.value());
         }
     }
     // The settings file is parsed like the configuration file, then the command line wins.
@@ -802,7 +843,38 @@ ConfigChange ConfigStack::change(std::string_view key, std::string_view value) c
 
 void ConfigStack::accept(const ConfigChange& change) {
     settings_text_ = change.settings_text;
+    saved_text_ = change.settings_text;
+    source_ = SettingsSource::kSaved;  // the file now holds what is in force, plus the change
     config_ = change.config;
+}
+
+std::string ConfigStack::last_working_path() const {
+    return settings_path_.empty() ? std::string() : settings_path_ + ".last-good";
+}
+
+Status ConfigStack::save_last_working() const {
+    const std::string path = last_working_path();
+    if (path.empty() || is_fallback()) return {};
+    struct stat info {};
+    if (::stat(path.c_str(), &info) == 0)
+        if (auto there = read_config_text(path); there && there.value() == settings_text_) return {};
+    // Also when empty: a start without saved settings worked, and is what to fall back to.
+    return write_file_atomic(path, settings_text_);
+}
+
+std::vector<Setting> ConfigStack::saved_but_not_in_force() const {
+    std::vector<Setting> out;
+    if (!is_fallback()) return out;
+    std::vector<std::pair<std::string, std::string>> pairs;
+    Config scratch = after_file_;
+    (void)parse_into(saved_text_, settings_path_, scratch, true, &pairs);
+    for (const auto& [key, value] : pairs) {
+        const Entry* e = find_entry(key);
+        Config probe = config_;
+        if (!e || !apply_setting(probe, key, value)) continue;
+        if (e->get(probe) != e->get(config_)) out.push_back({key, e->get(probe), settings_path_});
+    }
+    return out;
 }
 
 }  // namespace easecam::firmware

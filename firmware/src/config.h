@@ -82,6 +82,10 @@ Status apply_setting(Config& config, std::string_view key, std::string_view valu
 // one a line.
 Expected<Config> parse_config(std::string_view text, const std::string& name, Config base = {});
 Expected<Config> load_config(const std::string& path, Config base = {});
+// A configuration or settings file is a regular file of at most this size (a few KiB in use;
+// /dev/zero as the file grew easecamd to 3 GB): anything else is refused, naming the limit.
+inline constexpr std::size_t kMaxConfigFileBytes = 64 << 10;
+Expected<std::string> read_config_text(const std::string& path);
 // Reads a file over `base` without the final check (more settings may follow), keeping every
 // key that did parse (so a broken file can still say which LED to blink); `errors` gets the
 // messages, empty when the file is fine.
@@ -93,6 +97,9 @@ Status check_config(const Config& config);
 nlohmann::json config_to_json(const Config& config);
 // The keys, in file order (for --help and the docs test).
 std::vector<std::string> config_keys();
+
+// Frames after which a take stops by itself: take.max_seconds at camera.fps, within the engine's capacity.
+int32_t take_max_frames(const Config& config);
 
 // The analysis configuration for frames of a given size (the granted camera format).
 algo::AnalysisConfig analysis_for(const Config& config, int width, int height);
@@ -136,13 +143,22 @@ struct ConfigChange {
 // the configuration file, the settings file (what `easecam config set` saved), then
 // `overrides` (--set and the shortcut flags); checked as a whole. The same function builds it
 // at start-up and checks a change, so a change is refused exactly when a start would refuse it.
+//
+// The settings file that last started (SETTINGS.last-good, beside it) is kept too: a saved
+// change that passed every check can still fail at start (the hardware it names is gone), and
+// then easecamd starts with the last working settings instead of not at all (issue 16).
+enum class SettingsSource {
+    kSaved,        // the settings file
+    kLastWorking,  // SETTINGS.last-good (none: no saved settings at all)
+};
+
 class ConfigStack {
 public:
     // `file_errors` gets what is wrong with either file, `partial` what could be read of them
     // (for the LED of the configuration error).
     static Expected<ConfigStack> assemble(const std::vector<Setting>& presets, const std::string& file_path,
                                           const std::vector<Setting>& overrides, std::string& file_errors,
-                                          Config& partial);
+                                          Config& partial, SettingsSource source = SettingsSource::kSaved);
     // A configuration given whole (tests, in-process daemons): it cannot save changes.
     static ConfigStack fixed(const Config& config);
 
@@ -154,6 +170,16 @@ public:
     // Takes the change as saved (after its settings_text was written to settings_path()).
     void accept(const ConfigChange& change);
 
+    // SETTINGS.last-good ("" without a settings file).
+    std::string last_working_path() const;
+    // After a start that worked: these settings become the last working ones (written only
+    // when they differ from what is there).
+    Status save_last_working() const;
+    // Assembled from the last working settings while the saved file holds something else.
+    bool is_fallback() const { return source_ == SettingsSource::kLastWorking && saved_text_ != settings_text_; }
+    // The saved file's keys whose values are not in force here (what a fallback left out).
+    std::vector<Setting> saved_but_not_in_force() const;
+
 private:
     Expected<Config> with_settings(std::string_view settings_text) const;
 
@@ -161,6 +187,8 @@ private:
     std::vector<Setting> overrides_;  // --set and the shortcuts
     std::string settings_path_;       // "" = changes cannot be saved
     std::string settings_text_;
+    std::string saved_text_;  // the settings file as read (differs from settings_text_ in a fallback)
+    SettingsSource source_ = SettingsSource::kSaved;
     Config config_;
 };
 
