@@ -198,13 +198,17 @@ endif()
 # hostile user drives them, one case per defect found that way (tests/hostile/).
 if(TARGET easecam)
   easecam_add_test(hostile_tests
-    SOURCES hostile/test_hostile_library.cpp hostile/test_hostile_device.cpp protocol/process.cpp
+    SOURCES hostile/test_hostile_library.cpp hostile/test_hostile_device.cpp hostile/test_hostile_inputs.cpp
+            hostile/hostile_support.cpp protocol/process.cpp
     LIBS easecam_common easecam_test_support nlohmann_json::nlohmann_json
     LABELS hostile)
   target_compile_definitions(hostile_tests PRIVATE
     EASECAM_HOST_TOOL="$<TARGET_FILE:easecam>" EASECAM_DAEMON="$<TARGET_FILE:easecamd>"
     EASECAM_SYNTH_TOOL="$<TARGET_FILE:easecam_synth>")
   add_dependencies(hostile_tests easecam easecamd easecam_synth)
+  if(EASECAM_SANITIZE)
+    target_compile_definitions(hostile_tests PRIVATE EASECAM_SANITIZED=1)
+  endif()
 endif()
 
 # --- hardening (issue 7): fuzz regressions, faults, soak ---

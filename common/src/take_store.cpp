@@ -198,7 +198,7 @@ void remove_file(const std::string& path) {
 Expected<Manifest> load_manifest(const std::string& dir) {
     const std::string path = join(dir, kManifestFile);
     if (!path_exists(path)) return make_error("'" + dir + "' is not a take (no MANIFEST)");
-    auto text = read_file(path);
+    auto text = read_regular_file(path, kMaxManifestBytes);
     if (!text) return text.error();
     return parse_manifest(text.value(), path);
 }
@@ -490,8 +490,9 @@ Expected<Manifest> parse_manifest(std::string_view text, const std::string& wher
 }
 
 Expected<ManifestEntry> checksum_file(const std::string& path, std::string_view name) {
-    UniqueFd fd(::open(path.c_str(), O_RDONLY | O_CLOEXEC));
-    if (!fd) return errno_error("cannot open", path);
+    auto opened = open_regular_file(path);  // a FIFO or /dev/zero in a take would never end
+    if (!opened) return opened.error();
+    const UniqueFd fd = std::move(opened.value());
     ManifestEntry e;
     e.name = std::string(name);
     std::vector<char> buf(1 << 16);  // heap, but small enough for the allocator's caches
@@ -563,7 +564,7 @@ Expected<StoredTake> read_take_dir(const std::string& dir, Verify verify) {
     }
 
     const std::string analysis_path = take.file_path(kAnalysisFile);
-    auto text = read_file(analysis_path);
+    auto text = read_regular_file(analysis_path, kMaxAnalysisBytes);
     if (!text) return text.error();
     try {
         take.document = json::parse(text.value());

@@ -1,12 +1,11 @@
 #include "take_input.h"
 
-#include <cerrno>
 #include <cmath>
 #include <cstdlib>
-#include <cstring>
 #include <filesystem>
-#include <fstream>
 #include <sstream>
+
+#include "easecam/common/fd.h"
 
 namespace easecam::host {
 
@@ -14,6 +13,10 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 
 namespace {
+
+// A curve JSON of kMaxCurveFrames frames (two lists of numbers, as `curve --json-out` writes
+// them) is tens of MB; an analysis.json, a few MB.
+constexpr std::size_t kMaxTakeInputBytes = 128u << 20;
 
 Error bad(const std::string& path, const std::string& what) { return make_error(path + ": " + what); }
 
@@ -172,11 +175,10 @@ Expected<TakeInput> load_take(const std::string& arg) {
         p /= "analysis.json";
         if (!fs::exists(p, ec)) return make_error(arg + ": a take folder must hold analysis.json");
     }
-    std::ifstream in(p, std::ios::binary);
-    if (!in) return make_error(p.string() + ": cannot open (" + std::strerror(errno) + ")");
-    std::stringstream buf;
-    buf << in.rdbuf();
-    const std::string text = buf.str();
+    // Regular files only (a FIFO or /dev/zero named as a TAKE), of bounded size.
+    auto read = read_regular_file(p.string(), kMaxTakeInputBytes);
+    if (!read) return read.error();
+    const std::string text = std::move(read.value());
     if (p.extension() == ".csv") return from_csv(text, p.string());
     json j = json::parse(text, nullptr, false);
     if (j.is_discarded()) return make_error(p.string() + ": not valid JSON");

@@ -85,7 +85,7 @@ TEST(Cli, PlotWritesSvgAndPng) {
 TEST(Cli, BadInputAndUsageExitWithTwoAndSayWhy) {
     std::string out;
     CHECK_EQUAL(2, easecam("curve /nonexistent/take", &out));
-    STRCMP_CONTAINS("easecam curve: /nonexistent/take", out.c_str());
+    STRCMP_CONTAINS("easecam curve: cannot open '/nonexistent/take'", out.c_str());
     CHECK_EQUAL(2, easecam("export " + kTake + " --format nope --from 0 --to 1 -o " + kOut + "/x", &out));
     STRCMP_CONTAINS("unknown --format 'nope'", out.c_str());
     CHECK_EQUAL(2, easecam("export " + kTake + " --from 0,1 --to 1 -o " + kOut + "/x.gltf", &out));

@@ -24,6 +24,7 @@
 
 using namespace easecam;
 using namespace easecam::test;
+using namespace easecam::test::hostile;
 namespace fs = std::filesystem;
 
 namespace {

@@ -43,6 +43,11 @@ inline constexpr std::string_view kManifestFile = "MANIFEST";
 
 using TakeId = uint32_t;
 
+// The most a MANIFEST (a line per file) and an analysis.json (tens of bytes per frame, so a
+// few MB for a 10-minute take) may hold; a reader refuses more rather than fill memory.
+inline constexpr std::size_t kMaxManifestBytes = 1u << 20;
+inline constexpr std::size_t kMaxAnalysisBytes = 64u << 20;
+
 // "take-000042": the folder name of a take. parse_take_dir_name() is its inverse (nullopt for
 // any other name, so stray folders are ignored).
 std::string take_dir_name(TakeId id);
