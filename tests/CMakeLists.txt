@@ -198,7 +198,9 @@ endif()
 # hostile user drives them, one case per defect found that way (tests/hostile/).
 if(TARGET easecam)
   easecam_add_test(hostile_tests
-    SOURCES hostile/test_hostile_library.cpp hostile/test_hostile_device.cpp hostile/test_hostile_inputs.cpp
+    SOURCES hostile/test_hostile_library.cpp hostile/test_hostile_device.cpp
+            hostile/test_hostile_outputs.cpp hostile/test_hostile_inputs.cpp hostile/hostile_support.cpp
+            protocol/process.cpp
             hostile/hostile_support.cpp protocol/process.cpp
     LIBS easecam_common easecam_test_support nlohmann_json::nlohmann_json
     LABELS hostile)

@@ -42,7 +42,9 @@ void register_apply(CLI::App& app, CommandResult& result) {
     CLI::App* cmd = app.add_subcommand(
         "apply", "Apply a take's timing curve to keyframe values (SPEC eq. 4): CSV table, or JSON with --keys fit");
     cmd->add_option("TAKE", args->take, "Take folder, analysis JSON, curve JSON or curve CSV")->required();
-    cmd->add_option("-o,--output", args->output, "Output file ('-' = standard output)")->capture_default_str();
+    cmd->add_option("-o,--output", args->output, "Output file ('-' = standard output)")
+        ->check(non_empty_name("output file"))
+        ->capture_default_str();
     add_curve_options(*cmd, args->choices);
     add_apply_options(*cmd, args->apply);
     cmd->callback([args, &result] { result.exit_code = run_apply(*args); });

@@ -95,8 +95,9 @@ void register_curve(CLI::App& app, CommandResult& result) {
                                                 "summarise it (fit, named eases)");
     cmd->add_option("TAKE", args->take, "Take folder, analysis JSON, curve JSON or curve CSV")->required();
     add_curve_options(*cmd, args->choices);
-    cmd->add_option("--json-out", args->json_out, "Write the curve as JSON (usable as a TAKE later)");
-    cmd->add_option("--csv-out", args->csv_out, "Write the curve as CSV: i, p, P");
+    cmd->add_option("--json-out", args->json_out, "Write the curve as JSON (usable as a TAKE later)")
+        ->check(non_empty_name("--json-out file"));
+    cmd->add_option("--csv-out", args->csv_out, "Write the curve as CSV: i, p, P")->check(non_empty_name("--csv-out file"));
     cmd->add_option("--tolerance", args->tolerance, "Fit tolerance, fraction of the move")
         ->check(CLI::PositiveNumber)
         ->capture_default_str();

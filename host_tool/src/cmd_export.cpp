@@ -72,7 +72,9 @@ void register_export(CLI::App& app, CommandResult& result) {
                                                  "(glTF, Blender, Maya, LightWave, Nuke/Houdini, USD, AE, CSV, JSON)");
     cmd->add_option("TAKE", args->take, "Take folder, analysis JSON, curve JSON or curve CSV")->required();
     cmd->add_option("--format", args->format, "Output format (default: from the -o extension)");
-    cmd->add_option("-o,--output", args->output, "Output file ('-' = standard output)")->required();
+    cmd->add_option("-o,--output", args->output, "Output file ('-' = standard output)")
+        ->check(non_empty_name("output file"))
+        ->required();
     cmd->add_option("--ae-size", args->ae_size, "After Effects source size WxH in pixels")->capture_default_str();
     cmd->add_flag_callback(
         "--list-formats",

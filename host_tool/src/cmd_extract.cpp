@@ -1,7 +1,6 @@
 // easecam extract VIDEO.y4m: the offline analysis, the same algo/ code the appliance runs.
 #include <cstdio>
-#include <fstream>
-#include <iostream>
+#include <cstdlib>
 #include <memory>
 
 #include "commands.h"
@@ -9,6 +8,7 @@
 #include "easecam/common/analysis_json.h"
 #include "easecam/common/y4m.h"
 #include "engine_options.h"
+#include "host_io.h"
 #include "text_format.h"
 
 namespace easecam::host {
@@ -53,6 +53,18 @@ void print_summary(std::FILE* out, const std::string& path, const media::Y4mInfo
     std::fprintf(out, "\n");
 }
 
+std::string summary_text(const std::string& path, const media::Y4mInfo& info, const algo::TakeAnalysis& a) {
+    char* buf = nullptr;
+    std::size_t len = 0;
+    std::FILE* f = ::open_memstream(&buf, &len);
+    if (!f) return {};
+    print_summary(f, path, info, a);
+    std::fclose(f);
+    std::string text(buf, len);
+    std::free(buf);
+    return text;
+}
+
 int run_extract(const ExtractArgs& args) {
     auto source = media::Y4mFileSource::open(args.video);
     if (!source) {
@@ -83,28 +95,14 @@ int run_extract(const ExtractArgs& args) {
         return s.code() == algo::StatusCode::kSourceFailed ? kExitFailure : kExitUsage;
     }
     const StreamFacts facts{info.fps(), info.width, info.height};
-    std::string text;
-    if (args.json) text = analysis_to_json(*analysis, config->engine, facts).dump() + "\n";
-    if (!args.output.empty()) {
-        std::ofstream f(args.output);
-        if (args.json) f << text;
-        if (!f) {
-            std::fprintf(stderr, "easecam extract: cannot write '%s'\n", args.output.c_str());
-            return kExitFailure;
-        }
-        if (!args.json) {
-            f.close();
-            std::FILE* out = std::fopen(args.output.c_str(), "w");
-            if (!out) return kExitFailure;
-            print_summary(out, args.video, info, *analysis);
-            std::fclose(out);
-        }
-        return kExitOk;
+    const std::string text = args.json ? analysis_to_json(*analysis, config->engine, facts).dump() + "\n"
+                                       : summary_text(args.video, info, *analysis);
+    // -o goes through the host's one writer: a regular file replaced whole, a device or FIFO
+    // written in place (never replaced by a file).
+    if (Status st = write_output(args.output.empty() ? "-" : args.output, text); !st) {
+        std::fprintf(stderr, "easecam extract: %s\n", st.error().message.c_str());
+        return kExitFailure;
     }
-    if (args.json)
-        std::fwrite(text.data(), 1, text.size(), stdout);
-    else
-        print_summary(stdout, args.video, info, *analysis);
     return kExitOk;
 }
 
@@ -115,7 +113,8 @@ void register_extract(CLI::App& app, CommandResult& result) {
     CLI::App* cmd = app.add_subcommand("extract", "Analyse a gesture video (Y4M) offline: speed, marker, segment, timing curve");
     cmd->add_option("video", args->video, "YUV4MPEG2 file (8-bit mono, or the luma of 4:2:0/4:2:2/4:4:4)")->required();
     cmd->add_flag("--json", args->json, "Print one JSON object instead of the summary (keys in docs/cli.md)");
-    cmd->add_option("-o,--output", args->output, "Write to FILE instead of standard output");
+    cmd->add_option("-o,--output", args->output, "Write to FILE instead of standard output")
+        ->check(non_empty_name("output file"));
     add_engine_options(*cmd, args->engine);
     cmd->callback([args, &result] { result.exit_code = run_extract(*args); });
 }

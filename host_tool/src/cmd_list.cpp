@@ -98,7 +98,7 @@ void register_list(CLI::App& app, CommandResult& result) {
     CLI::App* cmd = app.add_subcommand("list", "List the takes on the appliance (with a sparkline of each take's speed)");
     add_link_options(*cmd, args->link);
     cmd->add_flag("--json", args->json, "Print a JSON array instead of the table (keys in docs/cli.md)");
-    cmd->add_option("-o,--library", args->library, "Library to compare with for the 'pulled' note (default: see docs/cli.md)");
+    add_library_option(*cmd, args->library, "Library to compare with for the 'pulled' note (default: see docs/cli.md)");
     cmd->callback([args, &result] { result.exit_code = run_list(*args); });
 }
 

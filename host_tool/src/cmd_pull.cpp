@@ -70,7 +70,7 @@ void register_pull(CLI::App& app, CommandResult& result) {
     auto args = std::make_shared<PullArgs>();
     CLI::App* cmd = app.add_subcommand("pull", "Copy new takes from the appliance into the local library");
     add_link_options(*cmd, args->link);
-    cmd->add_option("-o,--library", args->library, "Library folder (default: $EASECAM_LIBRARY, else ~/.local/share/easecam/takes)");
+    add_library_option(*cmd, args->library, "Library folder (default: $EASECAM_LIBRARY, else ~/.local/share/easecam/takes)");
     cmd->add_flag("--all", args->all, "Also pull the takes the designer rejected");
     cmd->add_flag("--frames", args->frames, "Also pull each take's recorded frames (frames.y4m)");
     cmd->add_flag("-q,--quiet", args->quiet, "Print nothing but errors");

@@ -3,6 +3,8 @@
 
 #include <cstdlib>
 
+#include "host_io.h"
+
 namespace easecam::host {
 
 std::string default_library_dir() {
@@ -12,6 +14,12 @@ std::string default_library_dir() {
     if (const char* home = std::getenv("HOME"); home && *home)
         return std::string(home) + "/.local/share/easecam/takes";
     return "easecam-takes";
+}
+
+void add_library_option(CLI::App& cmd, std::string& library, const std::string& help) {
+    cmd.add_option("-o,--library", library, help)
+        ->check(non_empty_name("library folder"))
+        ->type_name("DIR");
 }
 
 }  // namespace easecam::host
