@@ -137,6 +137,8 @@ Expected<Y4mReader> Y4mReader::open(const std::string& path) {
         return make_error("'" + path + "' is empty");
     }
     if (too_long) return make_error("'" + path + "': Y4M header line too long");
+    // A header typed or saved on Windows ends in CR LF: the CR is not part of the last tag.
+    if (!line.empty() && line.back() == '\r') line.pop_back();
     auto info = parse_header(line, path);
     if (!info) return info.error();
     r.info_ = info.value();
@@ -167,11 +169,17 @@ Expected<bool> Y4mReader::read_frame(std::span<uint8_t> luma) {
     return got;
 }
 
+Error Y4mReader::io_failure(const std::string& what) {
+    io_failed_ = true;
+    return io_error(what, path_);
+}
+
 Expected<bool> Y4mReader::read_frame_here(std::span<uint8_t> luma) {
     std::FILE* f = file_.get();
+    io_failed_ = false;
     const int c = std::fgetc(f);
     if (c == EOF) {
-        if (std::ferror(f)) return io_error("cannot read", path_);
+        if (std::ferror(f)) return io_failure("cannot read");
         return false;
     }
     std::ungetc(c, f);
@@ -182,7 +190,7 @@ Expected<bool> Y4mReader::read_frame_here(std::span<uint8_t> luma) {
     };
     const std::size_t n = info_.luma_bytes();
     if (std::fread(luma.data(), 1, n, f) != n) {
-        if (std::ferror(f)) return io_error("cannot read", path_);
+        if (std::ferror(f)) return io_failure("cannot read");
         return truncated();
     }
     const std::size_t skip = info_.chroma_bytes();
@@ -192,7 +200,7 @@ Expected<bool> Y4mReader::read_frame_here(std::span<uint8_t> luma) {
         if (regular) {
             // fseek past the end succeeds; check that the chroma was really there.
             if (std::fseek(f, static_cast<long>(skip), SEEK_CUR) != 0)
-                return io_error("cannot seek in", path_);
+                return io_failure("cannot seek in");
             if (std::ftell(f) > st.st_size) return truncated();
         } else {
             // Pipes cannot seek: read the chroma and drop it.
@@ -200,7 +208,7 @@ Expected<bool> Y4mReader::read_frame_here(std::span<uint8_t> luma) {
             for (std::size_t left = skip; left > 0;) {
                 const std::size_t chunk = left < sizeof scratch ? left : sizeof scratch;
                 if (std::fread(scratch, 1, chunk, f) != chunk) {
-                    if (std::ferror(f)) return io_error("cannot read", path_);
+                    if (std::ferror(f)) return io_failure("cannot read");
                     return truncated();
                 }
                 left -= chunk;
@@ -212,12 +220,13 @@ Expected<bool> Y4mReader::read_frame_here(std::span<uint8_t> luma) {
 }
 
 Status Y4mReader::seek(int64_t index) {
+    io_failed_ = false;
     if (index < 0) return make_error("Y4M seek: negative frame index");
     // Fixed-size frames ("FRAME\n" + planes) allow a direct seek; verified by the FRAME check
     // on the next read.
     const long frame_size = static_cast<long>(6 + info_.luma_bytes() + info_.chroma_bytes());
     if (std::fseek(file_.get(), data_start_ + static_cast<long>(index) * frame_size, SEEK_SET) != 0)
-        return io_error("cannot seek in", path_);
+        return io_failure("cannot seek in");
     next_ = index;
     return {};
 }
@@ -301,12 +310,14 @@ algo::Status Y4mFileSource::frame(int index, algo::GrayFrame& out) {
     if (reader_.next_frame() != index) {
         if (Status s = reader_.seek(index); !s) {
             last_error_ = s.error().message;
+            bad_data_ = !reader_.last_failure_was_io();
             return {algo::StatusCode::kSourceFailed, "cannot seek in the Y4M file"};
         }
     }
     auto got = reader_.read_frame(luma_);
     if (!got || !got.value()) {
         last_error_ = got ? "unexpected end of file" : got.error().message;
+        bad_data_ = got ? true : !reader_.last_failure_was_io();  // an early end is a truncated file
         return {algo::StatusCode::kSourceFailed, "cannot read a frame of the Y4M file"};
     }
     const Y4mInfo& i = reader_.info();

@@ -92,7 +92,9 @@ int run_extract(const ExtractArgs& args) {
     if (algo::Status s = algo::analyse_take(*engine, source.value(), config.value(), *analysis); !s) {
         const std::string detail = source->last_error().empty() ? "" : " (" + source->last_error() + ")";
         std::fprintf(stderr, "easecam extract: %s%s\n", s.message(), detail.c_str());
-        return s.code() == algo::StatusCode::kSourceFailed ? kExitFailure : kExitUsage;
+        // A corrupt or truncated file is bad input like any other (2); an I/O error is not (1).
+        const bool io = s.code() == algo::StatusCode::kSourceFailed && !source->last_error_is_bad_data();
+        return io ? kExitFailure : kExitUsage;
     }
     const StreamFacts facts{info.fps(), info.width, info.height};
     const std::string text = args.json ? analysis_to_json(*analysis, config->engine, facts).dump() + "\n"

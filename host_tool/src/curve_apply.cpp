@@ -2,6 +2,8 @@
 
 #include <charconv>
 #include <cmath>
+#include <cstdint>
+#include <limits>
 #include <system_error>
 
 namespace easecam::host {
@@ -19,6 +21,8 @@ Expected<std::vector<double>> parse_value_list(const std::string& text, const st
         const auto [ptr, ec] = std::from_chars(first, last, v);
         if (item.empty() || ec != std::errc{} || ptr != last || !std::isfinite(v))
             return make_error(what + " value '" + item + "' is not a number (use e.g. 0 or 0,1.5,2)");
+        if (std::abs(v) > kMaxKeyValue)
+            return make_error(what + " value '" + item + "' is outside the limit of +-1e15 (docs/cli.md, \"Limits\")");
         out.push_back(v);
         if (comma == std::string::npos) break;
         pos = comma + 1;
@@ -33,6 +37,11 @@ Expected<ParameterCurve> apply_timing(const TimingCurve& p, const KeyValues& key
                           std::to_string(keys.to.size()) + "; give one per channel on both");
     if (!(fps > 0)) return make_error("frame rate must be positive");
     if (auto st = check_timing_curve(p, 1e-6); !st) return st.error();
+    constexpr int64_t kMaxFrameNumber = std::numeric_limits<int32_t>::max();
+    if (start_frame < -kMaxFrameNumber || int64_t{start_frame} + static_cast<int64_t>(p.size()) > kMaxFrameNumber)
+        return make_error("--start " + std::to_string(start_frame) + " with " + std::to_string(p.size()) +
+                          " frames leaves the 32-bit frame numbers (up to " + std::to_string(kMaxFrameNumber) +
+                          ") that animation files hold (docs/cli.md, \"Limits\")");
     ParameterCurve c;
     c.fps = fps;
     c.start_frame = start_frame;

@@ -15,6 +15,10 @@ struct KeyValues {
     std::vector<double> to;     // xe per channel
 };
 
+// The largest key value written (docs/cli.md, "Limits"): xe - xs and every value between stay
+// finite and inside the float range of the formats that store floats (glTF, FBX's readers).
+inline constexpr double kMaxKeyValue = 1e15;
+
 // Parses "--from"/"--to" text: one number or a comma list ("0,1.5,-2"), C locale.
 Expected<std::vector<double>> parse_value_list(const std::string& text, const std::string& what);
 
@@ -31,7 +35,8 @@ struct ParameterCurve {
     double seconds(int k) const { return frame(k) / fps; }
 };
 
-// Applies p to the key values (same channel count on both sides, fps > 0).
+// Applies p to the key values (same channel count on both sides, fps > 0). The scene frames
+// start_frame .. start_frame + F must fit a 32-bit frame number, as the formats' readers hold.
 Expected<ParameterCurve> apply_timing(const TimingCurve& p, const KeyValues& keys, double fps,
                                       int start_frame);
 

@@ -152,12 +152,25 @@ const std::vector<NamedEase>& named_eases() {
 double evaluate_named(std::size_t index, double u) { return catalogue().at(index).fn(std::clamp(u, 0.0, 1.0)); }
 
 EaseMatch fit_cubic_bezier(const std::vector<double>& cum) {
-    const int n = static_cast<int>(cum.size());
-    const double span = static_cast<double>(n - 1);
+    const double span = static_cast<double>(cum.size() - 1);
+    // The fit sees at most kFitSamples frames, evenly spaced (every frame of a curve up to that
+    // length): it evaluates the bezier up to 2400 times a sample, ~0.5 us each, so fitting every
+    // frame of a million-frame curve (docs/cli.md, "Limits") took twenty minutes.
+    constexpr std::size_t kFitSamples = 2001;
+    std::vector<std::size_t> at;
+    const std::size_t samples = std::min(cum.size(), kFitSamples);
+    for (std::size_t j = 0; j < samples; ++j)
+        at.push_back(samples == cum.size()
+                         ? j
+                         : static_cast<std::size_t>(std::llround(static_cast<double>(j) * span / static_cast<double>(samples - 1))));
+    const int n = static_cast<int>(at.size());
     auto residuals = [&](const Eigen::Vector4d& q) {
         const CubicBezier b{std::clamp(q(0), 0.0, 1.0), q(1), std::clamp(q(2), 0.0, 1.0), q(3)};
         Eigen::VectorXd r(n);
-        for (int k = 0; k < n; ++k) r(k) = evaluate(b, k / span) - cum[static_cast<std::size_t>(k)];
+        for (int k = 0; k < n; ++k) {
+            const std::size_t i = at[static_cast<std::size_t>(k)];
+            r(k) = evaluate(b, static_cast<double>(i) / span) - cum[i];
+        }
         return r;
     };
     auto clamp_params = [](Eigen::Vector4d q) {

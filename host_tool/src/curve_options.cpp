@@ -1,11 +1,45 @@
 #include "curve_options.h"
 
+#include <charconv>
 #include <cmath>
+#include <fmt/format.h>
 
 #include "host_io.h"
 #include "take_timing.h"
 
 namespace easecam::host {
+
+namespace {
+
+std::string limits_note() { return "(docs/cli.md, \"Limits\")"; }
+
+Error fps_above_limit(const std::string& what, double fps) {
+    return make_error(fmt::format("{} {:g} fps is above the limit of {:g} fps {}", what, fps, kMaxSceneFps,
+                                  limits_note()));
+}
+
+}  // namespace
+
+Expected<double> parse_frame_rate(const std::string& text, const std::string& what) {
+    const auto number = [](std::string_view s, double& out) {
+        const auto [ptr, ec] = std::from_chars(s.data(), s.data() + s.size(), out);
+        return !s.empty() && ec == std::errc{} && ptr == s.data() + s.size();
+    };
+    const std::size_t slash = text.find('/');
+    double fps = 0, num = 0, den = 0;
+    if (slash == std::string::npos) {
+        if (!number(text, fps))
+            return make_error(what + " '" + text + "' is not a number (e.g. 24, 29.97 or 30000/1001)");
+    } else {
+        if (!number(std::string_view(text).substr(0, slash), num) || !number(std::string_view(text).substr(slash + 1), den))
+            return make_error(what + " '" + text + "' is not a ratio of two numbers (e.g. 30000/1001)");
+        fps = num / den;
+    }
+    if (std::isnan(fps)) return make_error(what + " '" + text + "' is not a number (e.g. 24, 29.97 or 30000/1001)");
+    if (!(fps > 0) || std::isinf(fps)) return make_error(what + " '" + text + "' must be a positive, finite frame rate");
+    if (fps > kMaxSceneFps) return fps_above_limit(what, fps);
+    return fps;
+}
 
 void add_curve_options(CLI::App& cmd, CurveChoices& c) {
     cmd.add_option("--offset", c.offset,
@@ -28,8 +62,15 @@ void add_curve_options(CLI::App& cmd, CurveChoices& c) {
         ->check(CLI::IsMember({"resample", "pad-start", "pad-end"}))
         ->capture_default_str()
         ->group("Curve");
-    cmd.add_option("--fps", c.fps, "Scene frame rate (default: the take's)")
-        ->check(CLI::PositiveNumber)
+    cmd.add_option_function<std::string>(
+           "--fps",
+           [&c](const std::string& text) {
+               auto fps = parse_frame_rate(text, "--fps");
+               if (!fps) throw CLI::ValidationError(fps.error().message);
+               c.fps = *fps;
+           },
+           "Scene frame rate, e.g. 24, 29.97 or 30000/1001 (default: the take's)")
+        ->type_name("FPS")
         ->group("Curve");
 }
 
@@ -77,10 +118,18 @@ Expected<DerivedCurve> derive_curve(const TakeInput& take, const CurveChoices& c
     const double take_fps = take.fps > 0 ? take.fps : 0;
     d.fps = c.fps ? *c.fps : take_fps;
     if (!(d.fps > 0)) return make_error(take.path + ": the curve has no frame rate; give --fps");
-    int frames = d.source_frames;
-    if (c.frames) frames = *c.frames;
+    if (d.fps > kMaxSceneFps) return fps_above_limit(take.path + ": the take's frame rate", d.fps);
+    // The length as a double first: a rate far from the take's must not wrap an int.
+    double target = d.source_frames;
+    if (c.frames) target = *c.frames;
     else if (c.fps && take_fps > 0 && std::abs(*c.fps - take_fps) > 1e-9)
-        frames = std::max(1, static_cast<int>(std::lround(d.source_frames * *c.fps / take_fps)));
+        target = std::max(1.0, std::round(d.source_frames * *c.fps / take_fps));
+    if (target > kMaxCurveFrames)
+        return make_error(fmt::format("a curve of {:.0f} frames{} is above the limit of {} frames {}", target,
+                                      c.frames ? " (--frames)" : c.fps ? " (the take's length at --fps)" : " (the take's own)",
+                                      kMaxCurveFrames,
+                                      limits_note()));
+    const int frames = static_cast<int>(target);
     if (frames != d.source_frames) {
         if (c.retime == "resample") {
             d.p = retime(d.p, frames);

@@ -23,6 +23,10 @@ struct CurveChoices {
     std::optional<double> fps;          // scene frame rate; unset = the take's
 };
 
+// Parses a scene frame rate: a number ("25", "29.97") or a ratio ("30000/1001", NTSC), positive,
+// finite and at most kMaxSceneFps. The message names `what` (the option) and the limit.
+Expected<double> parse_frame_rate(const std::string& text, const std::string& what);
+
 // Adds --offset --ts --te --gesture --smooth --frames --retime --fps to `cmd`.
 void add_curve_options(CLI::App& cmd, CurveChoices& choices);
 

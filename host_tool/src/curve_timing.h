@@ -12,6 +12,12 @@ namespace easecam::host {
 
 using TimingCurve = std::vector<double>;
 
+// The largest curve the host derives or writes (docs/cli.md, "Limits"): every package it
+// exports to plays a frame rate up to 1000 fps and a million frames (Blender stops at frame
+// 1,048,574), and a curve this long costs tens of MB, not gigabytes.
+inline constexpr double kMaxSceneFps = 1000;
+inline constexpr int kMaxCurveFrames = 1'000'000;
+
 // Checks that p is a timing curve: at least one value, finite, none negative, sum 1 within
 // `tolerance`. The message names the first offending index.
 Status check_timing_curve(const TimingCurve& p, double tolerance = 1e-6);

@@ -90,6 +90,11 @@ Expected<algo::AnalysisConfig> make_analysis_config(const EngineOptions& o, int 
         if (comma == std::string::npos || !parse_double(o.marker.substr(0, comma), x) ||
             !parse_double(o.marker.substr(comma + 1), y))
             return make_error("--marker must be X,Y in pixels, not '" + o.marker + "'");
+        // Checked before the fixed-point conversion, which wraps past 2^23 pixels (16777296 -> 80).
+        if (x < 0 || y < 0 || x > width - 1 || y > height - 1)
+            return make_error("--marker " + o.marker + " is outside the " + std::to_string(width) + "x" +
+                              std::to_string(height) + " frame (X 0.." + std::to_string(width - 1) + ", Y 0.." +
+                              std::to_string(height - 1) + ")");
         c.engine.tracker.marker_given = true;
         c.engine.tracker.marker = {to_q8(x), to_q8(y)};
     }

@@ -57,8 +57,13 @@ public:
     Expected<int64_t> count_frames();
     int64_t next_frame() const { return next_; }
 
+    // Whether the last failed read or seek failed on the system (an I/O error) rather than on
+    // the file's content (a corrupt FRAME line, a truncated frame): bad input is the user's.
+    bool last_failure_was_io() const { return io_failed_; }
+
 private:
     Y4mReader() = default;
+    Error io_failure(const std::string& what);
     Status read_frame_header();
     Expected<bool> read_frame_here(std::span<uint8_t> luma);
     std::string path_;
@@ -66,6 +71,7 @@ private:
     Y4mInfo info_;
     long data_start_ = 0;  // offset of the first FRAME line
     int64_t next_ = 0;
+    bool io_failed_ = false;
 };
 
 class Y4mWriter {
@@ -112,6 +118,8 @@ public:
     const Y4mInfo& info() const { return reader_.info(); }
     // The message of the last failed frame() call (algo::Status carries static text only).
     const std::string& last_error() const { return last_error_; }
+    // Whether that failure is the file's content (corrupt or truncated), not an I/O error.
+    bool last_error_is_bad_data() const { return bad_data_; }
 
 private:
     explicit Y4mFileSource(Y4mReader reader) : reader_(std::move(reader)) {}
@@ -119,6 +127,7 @@ private:
     int64_t count_ = 0;
     std::vector<uint8_t> luma_;
     std::string last_error_;
+    bool bad_data_ = false;
 };
 
 }  // namespace easecam::media
