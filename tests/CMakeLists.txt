@@ -200,7 +200,8 @@ if(TARGET easecam)
   easecam_add_test(hostile_tests
     SOURCES hostile/test_hostile_library.cpp hostile/test_hostile_device.cpp
             hostile/test_hostile_outputs.cpp hostile/test_hostile_inputs.cpp
-            hostile/test_hostile_numbers.cpp hostile/hostile_support.cpp protocol/process.cpp
+            hostile/test_hostile_numbers.cpp hostile/test_hostile_pull.cpp hostile/hostile_support.cpp
+            protocol/process.cpp
     LIBS easecam_common easecam_test_support nlohmann_json::nlohmann_json
     LABELS hostile)
   target_compile_definitions(hostile_tests PRIVATE

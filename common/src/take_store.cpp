@@ -856,30 +856,64 @@ Expected<TakeWriter> TakeStore::begin(TakeId id, uint64_t reserve_bytes) {
 }
 
 Status TakeStore::replace_files(TakeId id, const std::vector<std::pair<std::string, std::string>>& files) {
+    std::vector<std::string> names;
+    for (const auto& f : files) names.push_back(f.first);
+    return replace_files_with(id, names, [&files](std::size_t i, int fd, const std::string& path) -> Expected<ManifestEntry> {
+        const std::string& bytes = files[i].second;
+        if (Status s = write_all(fd, bytes, path); !s) return s.error();
+        return ManifestEntry{files[i].first, bytes.size(), easecam::crc32(bytes)};
+    });
+}
+
+Status TakeStore::replace_files_from(TakeId id, const std::vector<std::pair<std::string, std::string>>& sources) {
+    std::vector<std::string> names;
+    for (const auto& f : sources) names.push_back(f.first);
+    std::vector<char> buf(1 << 20);
+    return replace_files_with(id, names, [&](std::size_t i, int fd, const std::string& path) -> Expected<ManifestEntry> {
+        const std::string& from = sources[i].second;
+        auto in = open_regular_file(from);
+        if (!in) return in.error();
+        ManifestEntry e{sources[i].first, 0, 0};
+        for (;;) {
+            const ssize_t n = ::read(in->get(), buf.data(), buf.size());
+            if (n < 0 && errno == EINTR) continue;
+            if (n < 0) return errno_error("cannot read", from);
+            if (n == 0) break;
+            const std::string_view chunk(buf.data(), static_cast<std::size_t>(n));
+            if (Status s = write_all(fd, chunk, path); !s) return s.error();
+            e.crc32 = easecam::crc32(chunk, e.crc32);
+            e.size += chunk.size();
+        }
+        return e;
+    });
+}
+
+Status TakeStore::replace_files_with(TakeId id, const std::vector<std::string>& names, const WriteNewFile& write) {
     if (options_.read_only) return make_error("take store '" + root_ + "' is open read-only");
     const std::string dir = take_path(id);
     auto manifest = load_manifest(dir);
     if (!manifest) return manifest.error();
     UsedBytesChange change(used_bytes_.get(), {dir});
-    for (const auto& [name, bytes] : files) {
+    for (std::size_t i = 0; i < names.size(); ++i) {
+        const std::string& name = names[i];
         if (!valid_file_name(name) || name == kManifestFile)
             return make_error("cannot store a file named '" + name + "' in a take");
         const std::string path = join(dir, name) + std::string(kNewSuffix);
         UniqueFd fd(create_file(path, O_TRUNC));
         if (!fd) return errno_error("cannot create", path);
-        if (Status s = write_all(fd.get(), bytes, path); !s) return s;
+        auto e = write(i, fd.get(), path);
+        if (!e) return e.error();
         if (Status s = sync_file(fd.get(), path); !s) return s;
-        ManifestEntry e{name, bytes.size(), easecam::crc32(bytes)};
         auto it = std::find_if(manifest->files.begin(), manifest->files.end(),
-                               [&e](const ManifestEntry& m) { return m.name == e.name; });
-        if (it != manifest->files.end()) *it = e;
-        else manifest->files.push_back(e);
+                               [&e](const ManifestEntry& m) { return m.name == e->name; });
+        if (it != manifest->files.end()) *it = *e;
+        else manifest->files.push_back(*e);
     }
     if (Status s = fsync_dir(dir); !s) return s;
     // The commit point: from here on the new content is the take.
     if (Status s = write_file_atomic(join(dir, kManifestFile), format_manifest(*manifest)); !s) return s;
-    for (const auto& f : files) {
-        const std::string path = join(dir, f.first);
+    for (const std::string& name : names) {
+        const std::string path = join(dir, name);
         if (Status s = rename_file(path + std::string(kNewSuffix), path); !s) return s;
     }
     return fsync_dir(dir);

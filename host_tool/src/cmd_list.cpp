@@ -43,6 +43,7 @@ int run_list(const ListArgs& args) {
         nlohmann::json out = nlohmann::json::array();
         for (const auto& r : *rows) {
             const auto& s = r.summary;
+            const LibraryState local = library_state(library, r);
             std::vector<int> spark(s.spark.begin(), s.spark.begin() + s.spark_count);
             out.push_back({{"id", s.id},
                            {"name", store::take_dir_name(s.id)},
@@ -61,7 +62,8 @@ int run_list(const ListArgs& args) {
                            {"offset", q8(s.offset_q8)},
                            {"peak_speed", q8(s.peak_speed_q8)},
                            {"sparkline", spark},
-                           {"pulled", library_has_take(library, s.id)}});
+                           {"pulled", local == LibraryState::kPulled},
+                           {"library", library_state_name(local)}});
         }
         std::printf("%s\n", out.dump(2).c_str());
         return kExitOk;
@@ -79,7 +81,9 @@ int run_list(const ListArgs& args) {
         if (s.flags & protocol::kTakeSegmentFound) std::snprintf(segment, sizeof segment, "%d..%d", s.segment_ts, s.segment_te);
         std::string notes;
         if (r.rejected()) notes += "rejected ";
-        if (library_has_take(library, s.id)) notes += "pulled ";
+        // "pulled" only when the library holds this very take complete; else what it holds.
+        if (const LibraryState local = library_state(library, r); local != LibraryState::kAbsent)
+            notes += std::string(library_state_name(local)) + " ";
         if (!(s.flags & protocol::kTakeFramesStored)) notes += "no-frames ";
         const std::string line = sparkline(spark, static_cast<int>(protocol::kSparkPoints));
         // the sparkline is UTF-8: pad by characters, not bytes

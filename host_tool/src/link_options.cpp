@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 
@@ -38,7 +39,8 @@ Expected<std::vector<uint32_t>> parse_take_ids(const std::vector<std::string>& a
     for (const auto& a : args) {
         auto id = parse_take_id(a);
         if (!id) return make_error("'" + a + "' is not a take id (42 or take-000042)");
-        ids.push_back(*id);
+        // "2 2 take-000002" is take 2 once (pulling it twice failed on the second import).
+        if (std::find(ids.begin(), ids.end(), *id) == ids.end()) ids.push_back(*id);
     }
     return ids;
 }

@@ -49,7 +49,8 @@ int report_error(const char* command, const std::string& message, int code = kEx
 
 // "5.0 kB", "1.2 MB" (powers of 1000, as disks are sold).
 std::string human_bytes(uint64_t bytes);
-// Take ids on the command line: "42" or "take-000042"; an error names the bad one.
+// Take ids on the command line: "42" or "take-000042", each once in the order first given; an
+// error names the bad one.
 Expected<std::vector<uint32_t>> parse_take_ids(const std::vector<std::string>& args);
 
 }  // namespace easecam::host

@@ -145,15 +145,10 @@ Status TakeLibrary::fetch_file(Client& client, const TakeDetails& remote, const 
 Status TakeLibrary::install(const TakeDetails& remote, const LocalCheck& local) {
     const uint32_t id = remote.row.id();
     const std::string dir = partial_dir(id);
-    auto slurp = [&](const std::string& name) { return read_file(dir + "/" + name); };
     if (local.state == LocalCheck::State::kNeedsFiles) {
-        std::vector<std::pair<std::string, std::string>> files;
-        for (const auto& name : local.fetch) {
-            auto bytes = slurp(name);
-            if (!bytes) return bytes.error();
-            files.emplace_back(name, std::move(bytes.value()));
-        }
-        if (Status s = store_.replace_files(id, files); !s) return s;
+        std::vector<std::pair<std::string, std::string>> sources;  // streamed, not read whole
+        for (const auto& name : local.fetch) sources.emplace_back(name, dir + "/" + name);
+        if (Status s = store_.replace_files_from(id, sources); !s) return s;
     } else {
         if (local.state == LocalCheck::State::kCorrupt)
             if (Status s = store_.remove(id); !s) return s;
@@ -165,8 +160,9 @@ Status TakeLibrary::install(const TakeDetails& remote, const LocalCheck& local) 
         std::vector<char> buf(1 << 20);
         for (const auto& name : local.fetch) {
             const std::string path = dir + "/" + name;
-            UniqueFd fd(::open(path.c_str(), O_RDONLY | O_CLOEXEC));
-            if (!fd) return errno_error("cannot read", path);
+            auto opened = open_regular_file(path);
+            if (!opened) return opened.error();
+            const UniqueFd fd = std::move(opened.value());
             if (Status s = writer->write_file(name, {}); !s) return s;
             for (;;) {
                 const ssize_t n = ::read(fd.get(), buf.data(), buf.size());
@@ -231,14 +227,26 @@ Expected<PullReport> TakeLibrary::pull(Client& client, const PullOptions& option
             if (const RemoteFile* f = details->file(name)) progress.bytes_total += f->size;
         work.emplace_back(std::move(details.value()), std::move(local));
     }
+    if (Status s = clean_partial(client, *rows, work, options); !s) return s.error();
     // Bytes already in LIBRARY/partial/ from an earlier run are not this run's to fetch.
-    for (const auto& [remote, local] : work)
+    uint64_t install_bytes = 0, largest_download = 0;
+    for (const auto& [remote, local] : work) {
+        uint64_t download = 0;
         for (const auto& name : local.fetch) {
             struct stat st {};
             const RemoteFile* f = remote.file(name);
-            if (f && ::stat((partial_dir(remote.row.id()) + "/" + name).c_str(), &st) == 0)
-                progress.bytes_total -= std::min<uint64_t>(static_cast<uint64_t>(st.st_size), f->size);
+            if (!f) continue;
+            uint64_t have = 0;
+            if (::stat((partial_dir(remote.row.id()) + "/" + name).c_str(), &st) == 0)
+                have = std::min<uint64_t>(static_cast<uint64_t>(st.st_size), f->size);
+            progress.bytes_total -= have;
+            download += f->size - have;
+            install_bytes += f->size;
         }
+        largest_download = std::max(largest_download, download);
+    }
+    if (!work.empty())
+        if (Status s = check_free_space(install_bytes, largest_download); !s) return s.error();
     progress.take_count = work.size();
     for (std::size_t i = 0; i < work.size(); ++i) {
         auto& [remote, local] = work[i];
@@ -262,8 +270,66 @@ Expected<PullReport> TakeLibrary::pull(Client& client, const PullOptions& option
     return report;
 }
 
-bool library_has_take(const std::string& library_dir, uint32_t id) {
-    return static_cast<bool>(store::read_take_dir(library_dir + "/takes/" + store::take_dir_name(id), store::Verify::kMetadata));
+Status TakeLibrary::check_free_space(uint64_t install_bytes, uint64_t largest_download) const {
+    // Each take is downloaded into partial/, then copied into takes/, then its download removed:
+    // at most every take's copy plus one take's download at once, and the store's reserve.
+    const uint64_t need = install_bytes + largest_download + store_.options().min_free_bytes;
+    auto space = store_.space();
+    if (!space) return space.error();
+    if (space->fs_free_bytes >= need) return {};
+    return make_error("not enough free space in " + dir_ + ": this pull needs " + human_bytes(need) + " (" +
+                      human_bytes(install_bytes) + " for the takes, " + human_bytes(largest_download) +
+                      " for one take's download beside them, " + human_bytes(store_.options().min_free_bytes) +
+                      " kept free) and the disk has " + human_bytes(space->fs_free_bytes) +
+                      "; free some space or pull fewer takes (easecam pull ID)");
+}
+
+Status TakeLibrary::clean_partial(Client& client, const std::vector<TakeRow>& rows,
+                                  const std::vector<std::pair<TakeDetails, LocalCheck>>& work,
+                                  const PullOptions& options) {
+    // Downloads of takes this pull does not resume are kept only while some later pull could:
+    // one of a take no longer on the device, or already complete here (frames too), goes.
+    const std::string root = dir_ + "/partial";
+    std::error_code ec;
+    for (const auto& entry : fs::directory_iterator(root, ec)) {
+        const auto id = store::parse_take_dir_name(entry.path().filename().string());
+        if (!id) continue;  // not ours: left alone
+        if (std::any_of(work.begin(), work.end(), [&](const auto& w) { return w.first.row.id() == *id; })) continue;
+        bool stale = std::none_of(rows.begin(), rows.end(), [&](const TakeRow& r) { return r.id() == *id; });
+        if (!stale) {
+            auto details = client.take(*id);
+            if (!details) return make_error(take_name(*id) + ": " + details.error().message);
+            stale = check(*details, true).state == LocalCheck::State::kComplete;
+        }
+        if (!stale) continue;
+        std::error_code rm;
+        fs::remove_all(entry.path(), rm);
+        if (rm) return make_error("cannot remove the leftover download '" + entry.path().string() + "': " + rm.message());
+        if (options.note) options.note("removed the leftover download of " + take_name(*id) + " from partial/");
+    }
+    return {};
+}
+
+LibraryState library_state(const std::string& library_dir, const TakeRow& row) {
+    const std::string dir = library_dir + "/takes/" + store::take_dir_name(row.id());
+    struct stat st {};
+    if (::lstat(dir.c_str(), &st) != 0) return LibraryState::kAbsent;
+    auto local = store::read_take_dir(dir, store::Verify::kMetadata);
+    if (!local) return LibraryState::kDamaged;
+    if (!row.time_utc.empty() && local->meta.time_utc != row.time_utc) return LibraryState::kOtherTake;
+    if ((row.summary.flags & proto::kTakeFramesStored) && !local->has_frames()) return LibraryState::kPulledWithoutFrames;
+    return LibraryState::kPulled;
+}
+
+const char* library_state_name(LibraryState state) {
+    switch (state) {
+        case LibraryState::kAbsent: return "absent";
+        case LibraryState::kPulled: return "pulled";
+        case LibraryState::kPulledWithoutFrames: return "pulled-without-frames";
+        case LibraryState::kDamaged: return "library-copy-damaged";
+        case LibraryState::kOtherTake: return "library-has-other-take";
+    }
+    return "absent";
 }
 
 }  // namespace easecam::host

@@ -14,6 +14,7 @@
 #include "easecam/common/expected.h"
 #include "easecam/common/take_store.h"
 #include "link_client.h"
+#include "link_options.h"
 
 namespace easecam::host {
 
@@ -67,6 +68,11 @@ private:
     Status fetch_file(Client& client, const TakeDetails& remote, const RemoteFile& file, PullProgress& progress,
                       const PullOptions& options, uint64_t& fetched);
     Status install(const TakeDetails& remote, const LocalCheck& local);
+    // Before any download: an error saying how much space the pull needs when the disk lacks it.
+    Status check_free_space(uint64_t install_bytes, uint64_t largest_download) const;
+    // Removes partial/take-N/ downloads that this pull does not resume and no later one needs.
+    Status clean_partial(Client& client, const std::vector<TakeRow>& rows,
+                         const std::vector<std::pair<TakeDetails, LocalCheck>>& work, const PullOptions& options);
     std::string partial_dir(uint32_t id) const;
 
     std::string dir_;
@@ -78,7 +84,13 @@ private:
     int window_clean_ = 0;
 };
 
-// Where a library take lives, and whether it is there complete (for `easecam list`).
-bool library_has_take(const std::string& library_dir, uint32_t id);
+// What a library holds of a device's take (for `easecam list`): the take complete (frames too,
+// if the device kept them), the take without its frames, a copy that no longer verifies, or
+// another recording under the same id (another appliance's take).
+enum class LibraryState { kAbsent, kPulled, kPulledWithoutFrames, kDamaged, kOtherTake };
+LibraryState library_state(const std::string& library_dir, const TakeRow& row);
+// list's words for it (its notes and its JSON "library"): "pulled", "pulled-without-frames",
+// "library-copy-damaged", "library-has-other-take", "absent".
+const char* library_state_name(LibraryState state);
 
 }  // namespace easecam::host

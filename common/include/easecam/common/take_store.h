@@ -19,6 +19,7 @@
 
 #include <atomic>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <span>
@@ -190,6 +191,9 @@ public:
     // written and synced, then the MANIFEST is replaced (the commit point), then the files are
     // renamed into place. A reader never sees a take that fails verification.
     Status replace_files(TakeId id, const std::vector<std::pair<std::string, std::string>>& files);
+    // The same with each file's content copied from a regular file (name, source path),
+    // streamed: a library adding a take's frames.y4m never holds it in memory.
+    Status replace_files_from(TakeId id, const std::vector<std::pair<std::string, std::string>>& sources);
     // Sets the "rejected" flag in the take's analysis.json (through replace_files).
     Status set_rejected(TakeId id, bool rejected);
     // Removes a take (it disappears atomically, then its files are deleted).
@@ -205,6 +209,9 @@ private:
     TakeStore() = default;
     Status repair();
     Expected<TakeWriter> begin(TakeId id, uint64_t reserve_bytes);
+    // replace_files' steps; `write` fills file i (of `names`) on fd and returns its entry.
+    using WriteNewFile = std::function<Expected<ManifestEntry>(std::size_t i, int fd, const std::string& path)>;
+    Status replace_files_with(TakeId id, const std::vector<std::string>& names, const WriteNewFile& write);
     Status write_next_id(uint64_t next);
     std::string root_;
     StoreOptions options_;
