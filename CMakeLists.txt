@@ -9,7 +9,9 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type" FORCE)
 endif()
 
-option(EASECAM_WERROR "Treat build warnings as errors" ON)
+# Warnings are errors in the project's presets (CMakePresets.json) and so in CI; a plain
+# `cmake -DCMAKE_BUILD_TYPE=Release` (a user, a packager, another compiler) only prints them.
+option(EASECAM_WERROR "Treat build warnings as errors" OFF)
 option(EASECAM_BUILD_TESTS "Build the CppUTest suites and benchmarks" ON)
 option(EASECAM_BUILD_HOST "Build the host tool (needs CLI11, nlohmann-json, Eigen)" ON)
 set(EASECAM_SANITIZE "" CACHE STRING "Sanitizers to build with, e.g. address,undefined")
