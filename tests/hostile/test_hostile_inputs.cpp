@@ -41,14 +41,14 @@ std::string make_take_folder(const ScratchDir& dir) {
 
 }  // namespace
 
-TEST_GROUP(HostileInputs) {
+TEST_GROUP(HostileHostInputs) {
     std::unique_ptr<ScratchDir> dir;
     void setup() override { dir = std::make_unique<ScratchDir>("easecam-hostile-in"); }
     void teardown() override { dir.reset(); }
 };
 
 // Defect 8: `show` on a take whose MANIFEST is a link to /dev/zero read until bad_alloc.
-TEST(HostileInputs, ATakeWhoseManifestIsDevZeroIsRefused) {
+TEST(HostileHostInputs, ATakeWhoseManifestIsDevZeroIsRefused) {
     const std::string take = make_take_folder(*dir);
     CHECK_EQUAL(0, ::unlink((take + "/MANIFEST").c_str()));
     CHECK_EQUAL(0, ::symlink("/dev/zero", (take + "/MANIFEST").c_str()));
@@ -59,7 +59,7 @@ TEST(HostileInputs, ATakeWhoseManifestIsDevZeroIsRefused) {
 
 // An analysis.json the MANIFEST lists with size 0 that is really /dev/zero (a character device
 // has st_size 0): its checksum read never ended.
-TEST(HostileInputs, ATakeFileThatIsADeviceIsNotChecksummedForever) {
+TEST(HostileHostInputs, ATakeFileThatIsADeviceIsNotChecksummedForever) {
     const std::string take = make_take_folder(*dir);
     store::Manifest m;
     m.id = 1;
@@ -73,7 +73,7 @@ TEST(HostileInputs, ATakeFileThatIsADeviceIsNotChecksummedForever) {
 }
 
 // `curve` on an analysis.json that is /dev/zero read 4 GB; on a FIFO it hung in open().
-TEST(HostileInputs, ATakeFileThatIsDevZeroOrAFifoIsRefusedAtOnce) {
+TEST(HostileHostInputs, ATakeFileThatIsDevZeroOrAFifoIsRefusedAtOnce) {
     const std::string zero = *dir / "zero.json", fifo = *dir / "fifo.json";
     CHECK_EQUAL(0, ::symlink("/dev/zero", zero.c_str()));
     CHECK_EQUAL(0, ::mkfifo(fifo.c_str(), 0600));
@@ -87,7 +87,7 @@ TEST(HostileInputs, ATakeFileThatIsDevZeroOrAFifoIsRefusedAtOnce) {
     }
 }
 
-TEST(HostileInputs, AnOversizedTakeFileIsRefusedBeforeItIsRead) {
+TEST(HostileHostInputs, AnOversizedTakeFileIsRefusedBeforeItIsRead) {
     const std::string big = *dir / "big.csv";
     {
         std::FILE* f = std::fopen(big.c_str(), "w");
