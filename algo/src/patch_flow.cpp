@@ -51,7 +51,7 @@ GridPos grid_pos(int32_t coord_q8, int n) {
 
 // Grid coordinate (x 256) of a level position (x 256) along one axis.
 int32_t grid_coord_q8(int32_t pos_q8, int origin, int size, int step) {
-    const int32_t first_centre = (origin << kQ8) + ((size - 1) << 7);
+    const int32_t first_centre = origin * kOneQ8 + (size - 1) * (kOneQ8 / 2);  // origin may be < 0
     const int64_t d = static_cast<int64_t>(pos_q8) - first_centre;
     // floor division keeps positions left of the first centre below 0 (then clamped)
     const int64_t q = d >= 0 ? d / step : -((-d + step - 1) / step);

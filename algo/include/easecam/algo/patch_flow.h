@@ -60,8 +60,8 @@ struct PatchGrid {
     int count() const { return cols * rows; }
     int index(int i, int j) const { return j * cols + i; }
     // Centre of patch i (column) or j (row), level pixels x 256.
-    int32_t centre_x_q8(int i) const { return ((x0 + i * step) << 8) + ((size - 1) << 7); }
-    int32_t centre_y_q8(int j) const { return ((y0 + j * step) << 8) + ((size - 1) << 7); }
+    int32_t centre_x_q8(int i) const { return (x0 + i * step) * 256 + (size - 1) * 128; }  // x0 may be < 0
+    int32_t centre_y_q8(int j) const { return (y0 + j * step) * 256 + (size - 1) * 128; }
     // The flow at a level position (x 256): bilinear between the nearest patch centres,
     // clamped to the grid.
     FlowQ8 sample(int32_t x_q8, int32_t y_q8) const;
