@@ -627,18 +627,6 @@ void solve_level(const LevelContext& c, FlowWorkspace& w) {
     }
 }
 
-Box level_box(Rect region, int level, int margin, int lw, int lh, bool full) {
-    if (full) return {0, 0, lw, lh};
-    const int s = 1 << level;
-    Box b;
-    b.x0 = clampi((region.x >> level) - margin, 0, lw);
-    b.y0 = clampi((region.y >> level) - margin, 0, lh);
-    b.x1 = clampi(((region.x + region.w + s - 1) >> level) + margin, 0, lw);
-    b.y1 = clampi(((region.y + region.h + s - 1) >> level) + margin, 0, lh);
-    if (b.x1 <= b.x0) b.x1 = b.x0 + 1 <= lw ? b.x0 + 1 : lw;
-    if (b.y1 <= b.y0) b.y1 = b.y0 + 1 <= lh ? b.y0 + 1 : lh;
-    return b;
-}
 
 }  // namespace
 

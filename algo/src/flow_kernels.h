@@ -5,6 +5,8 @@
 
 #include <cstdint>
 
+#include "easecam/algo/image.h"
+
 namespace easecam::algo::kernels {
 
 struct Taps {
@@ -42,6 +44,21 @@ struct Box {
     int w() const { return x1 - x0; }
     int h() const { return y1 - y0; }
 };
+
+// A region (full-resolution coordinates) at `level`, grown by `margin` level pixels and
+// clipped to the level's lw x lh; the whole level when `full`.
+inline Box level_box(Rect region, int level, int margin, int lw, int lh, bool full) {
+    if (full) return {0, 0, lw, lh};
+    const int s = 1 << level;
+    Box b;
+    b.x0 = clampi((region.x >> level) - margin, 0, lw);
+    b.y0 = clampi((region.y >> level) - margin, 0, lh);
+    b.x1 = clampi(((region.x + region.w + s - 1) >> level) + margin, 0, lw);
+    b.y1 = clampi(((region.y + region.h + s - 1) >> level) + margin, 0, lh);
+    if (b.x1 <= b.x0) b.x1 = b.x0 + 1 <= lw ? b.x0 + 1 : lw;
+    if (b.y1 <= b.y0) b.y1 = b.y0 + 1 <= lh ? b.y0 + 1 : lh;
+    return b;
+}
 
 // Catmull-Rom cubic weights for a fraction t/256, in Q10, summing to exactly 1024. A cubic
 // keeps the warped frames as sharp as the unwarped centre frame; bilinear interpolation would

@@ -68,19 +68,16 @@ int32_t bilinear(const int32_t* plane, int cols, const GridPos& x, const GridPos
 
 }  // namespace
 
-FlowQ8 PatchGrid::sample(int32_t x_q8, int32_t y_q8) const {
+FlowQ8 PatchGrid::sample(int32_t x_q8, int32_t y_q8, int32_t* unc_q8_out) const {
     const GridPos gx = grid_pos(grid_coord_q8(x_q8, x0, size, step), cols);
     const GridPos gy = grid_pos(grid_coord_q8(y_q8, y0, size, step), rows);
+    if (unc_q8_out) {
+        // The nearest patch's index: reliability does not interpolate (one unreliable neighbour
+        // would make every pixel between look unreliable, or the other way round).
+        const int i = gx.f < 128 ? gx.i0 : gx.i1, j = gy.f < 128 ? gy.i0 : gy.i1;
+        *unc_q8_out = unc_q8[j * cols + i];
+    }
     return {bilinear(u_q8, cols, gx, gy), bilinear(v_q8, cols, gx, gy)};
-}
-
-int32_t PatchGrid::sample_uncertainty(int32_t x_q8, int32_t y_q8) const {
-    const GridPos gx = grid_pos(grid_coord_q8(x_q8, x0, size, step), cols);
-    const GridPos gy = grid_pos(grid_coord_q8(y_q8, y0, size, step), rows);
-    // The nearest patch's index: reliability does not interpolate (one unreliable neighbour
-    // would make every pixel between look unreliable, or the other way round).
-    const int i = gx.f < 128 ? gx.i0 : gx.i1, j = gy.f < 128 ? gy.i0 : gy.i1;
-    return unc_q8[j * cols + i];
 }
 
 void PatchPyramid::bind() {
@@ -387,17 +384,6 @@ void layout(PatchGrid& g, const Box& box, int size, int step, int ax, int ay) {
     }
 }
 
-Box region_box(Rect region, int level, int margin, int lw, int lh) {
-    const int s = 1 << level;
-    Box b;
-    b.x0 = clampi((region.x >> level) - margin, 0, lw);
-    b.y0 = clampi((region.y >> level) - margin, 0, lh);
-    b.x1 = clampi(((region.x + region.w + s - 1) >> level) + margin, 0, lw);
-    b.y1 = clampi(((region.y + region.h + s - 1) >> level) + margin, 0, lh);
-    if (b.x1 <= b.x0) b.x1 = b.x0 + 1 <= lw ? b.x0 + 1 : lw;
-    if (b.y1 <= b.y0) b.y1 = b.y0 + 1 <= lh ? b.y0 + 1 : lh;
-    return b;
-}
 
 // Unreliable patches take the rounded mean of their reliable neighbours (3 x 3 in the grid);
 // with none they keep their own estimate. Reads the grid as it was before the pass.
@@ -445,7 +431,7 @@ void estimate_patch_flow(const PyramidRing& ring, const FlowConfig& config, int 
         const int step = l == 0 ? level0_patch : coarse_patch_step(l);
         // Coarser levels reach a step beyond the region, so the finer patches at its edge have
         // a coarser patch centre beyond theirs to start from.
-        const Box box = region_box(region, l, l == stop_level ? 0 : step, lw, lh);
+        const Box box = level_box(region, l, l == stop_level ? 0 : step, lw, lh, false);
         PatchGrid& g = patches.current(l);
         if (l == 0)
             layout(g, box, size, step, anchor_x, anchor_y);
@@ -501,13 +487,12 @@ void estimate_patch_flow(const PyramidRing& ring, const FlowConfig& config, int 
         const int l = stop_level;
         const PatchGrid& g = patches.current(l);
         ImageView<int32_t> u = flow.u(l), v = flow.v(l), unc = flow.uncertainty(l);
-        const Box box = region_box(region, l, 0, u.width, u.height);
+        const Box box = level_box(region, l, 0, u.width, u.height, false);
         for (int y = box.y0; y < box.y1; ++y)
             for (int x = box.x0; x < box.x1; ++x) {
-                const FlowQ8 f = g.sample(x << kQ8, y << kQ8);
+                const FlowQ8 f = g.sample(x << kQ8, y << kQ8, &unc.at(x, y));
                 u.at(x, y) = f.u_q8;
                 v.at(x, y) = f.v_q8;
-                unc.at(x, y) = g.sample_uncertainty(x << kQ8, y << kQ8);
             }
     }
     flow.mark_computed();

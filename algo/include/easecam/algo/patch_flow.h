@@ -63,9 +63,8 @@ struct PatchGrid {
     int32_t centre_x_q8(int i) const { return (x0 + i * step) * 256 + (size - 1) * 128; }  // x0 may be < 0
     int32_t centre_y_q8(int j) const { return (y0 + j * step) * 256 + (size - 1) * 128; }
     // The flow at a level position (x 256): bilinear between the nearest patch centres,
-    // clamped to the grid.
-    FlowQ8 sample(int32_t x_q8, int32_t y_q8) const;
-    int32_t sample_uncertainty(int32_t x_q8, int32_t y_q8) const;
+    // clamped to the grid; with unc_q8_out, also the nearest patch's reliability index.
+    FlowQ8 sample(int32_t x_q8, int32_t y_q8, int32_t* unc_q8_out = nullptr) const;
 };
 
 // The patch grids of the pyramid levels, for this frame and the one before (the previous
