@@ -10,6 +10,8 @@
 //     in flow.cpp); an unreliable patch then takes the mean of its reliable neighbours.
 #include "easecam/algo/patch_flow.h"
 
+#include <type_traits>
+
 #include "easecam/algo/fixed_point.h"
 #include "flow_kernels.h"
 #include "simd_i16.h"
@@ -110,6 +112,7 @@ namespace {
 
 struct LevelImages {
     ImageView<const int16_t> frame[5];  // t-2 .. t+2
+    int pad = 0;  // columns readable beyond each edge of a row, copies of the edge pixel (Pyramid::kPad)
 };
 
 // out[Y][X] = the level image at (rx + X, ry + Y) + (dx, dy) (Q8), Catmull-Rom, edges replicated.
@@ -147,30 +150,73 @@ void warp_region(ImageView<const int16_t> img, int rx, int ry, int32_t dx_q8, in
             out[Y][X] = (tmp[Y][X] * wy0 + tmp[Y + 1][X] * wy1 + tmp[Y + 2][X] * wy2 + tmp[Y + 3][X] * wy3 + 512) >> 10;
 }
 
-// warp_region with the vector unit (simd_i16.h), the same values bit for bit: both passes are
-// sums of int16 x int16 pairs. The horizontal pass's rows are stored less 16384 so that they fit
-// int16 exactly (pixel_q7 is 0..32640 and the cubic's lobes overshoot by under 1/8), and since
-// the weights sum to 1024, adding 16384 after the vertical pass's shift restores the value.
-// False (nothing written) where a row's reads would leave the image: warp_region clamps there.
+// The vector path below holds a region's rows in int16 less kBias: every value it stores is a
+// warped, smoothed or differentiated pixel_q7 and lies in [kWarpedMin, kWarpedMax], so
+// less 16384 it fits int16, the vector units' widest multiply input. Rows have kRowStride lanes;
+// lanes past the region's n columns are defined (edge pixels) and never reach a sum.
+constexpr int32_t kBias = 16384;
+using RegionRows = int16_t[kMaxRegion][kRowStride];
+
+// The largest total of the cubic's negative weights over the fractions, Q10 (under 1/8).
+constexpr int32_t cubic_overshoot_q10() {
+    int32_t most = 0;
+    for (const auto& w : kCubic.w) {
+        int32_t neg = 0;
+        for (int k = 0; k < 4; ++k) neg += w[k] < 0 ? -w[k] : 0;
+        most = neg > most ? neg : most;
+    }
+    return most;
+}
+// One cubic pass maps [lo, hi] into [lo - o (hi - lo), hi + o (hi - lo)], o the overshoot (plus
+// a rounding step); two passes over pixel_q7's 0..32640 stay inside these bounds.
+constexpr int32_t kWarpedMin = -9200, kWarpedMax = 41840;
+constexpr bool two_passes_fit() {
+    constexpr int32_t o = cubic_overshoot_q10();
+    int32_t lo = 0, hi = 255 * kPixelOne;
+    for (int pass = 0; pass < 2; ++pass) {
+        const int32_t span = hi - lo;
+        lo -= (o * span + 1023) / 1024 + 1;
+        hi += (o * span + 1023) / 1024 + 1;
+    }
+    return lo >= kWarpedMin && hi <= kWarpedMax;
+}
+static_assert(two_passes_fit(), "warped pixels stay in [kWarpedMin, kWarpedMax]");
+static_assert(kWarpedMin - kBias >= INT16_MIN && kWarpedMax - kBias <= INT16_MAX, "less kBias they fit int16");
+// The prefilters' taps are positive and sum to 256, so they keep that range. A derivative is
+// 28 (v4 - v0) + 72 (v3 - v1) or 128 (v3 - v1), over 256: at most half the range's span, so it
+// fits int16 as is (and so do the prefiltered derivatives).
+static_assert((kWarpedMax - kWarpedMin) / 2 + 1 <= INT16_MAX, "derivatives fit int16");
+
+// Source columns c0 .. c0 + span - 1 of `row`: the row itself where they are inside it (with
+// its `pad` replicated columns beyond each edge), else copied to `buf` with the edge replicated
+// (the clamped reads of warp_region).
+template <int span>
+const int16_t* row_span(const int16_t* row, int c0, int w, int pad, int16_t* buf) {
+    if (c0 >= -pad && c0 + span <= w + pad) return row + c0;
+    for (int i = 0; i < span; ++i) buf[i] = row[clampi(c0 + i, 0, w - 1)];
+    return buf;
+}
+
+// warp_region with the vector unit (simd_i16.h), the same values bit for bit (less kBias): both
+// passes are sums of int16 x int16 pairs, and since the weights sum to 1024, a pass over values
+// less kBias gives its result less kBias exactly.
 template <int n>
-bool warp_region_vec(ImageView<const int16_t> img, int rx, int ry, int32_t dx_q8, int32_t dy_q8,
-                     int32_t (*out)[kRowStride]) {
+void warp_region_vec(ImageView<const int16_t> img, int pad, int rx, int ry, int32_t dx_q8, int32_t dy_q8,
+                     RegionRows& out) {
     using namespace simd;
-    constexpr int kBlocks = (n + 7) / 8;
-    static_assert(kBlocks * 8 <= kRowStride, "blocks fit a row");
     const int ox = dx_q8 >> kQ8, oy = dy_q8 >> kQ8;  // floor
     const int c0 = rx + ox - 1;
-    if (c0 < 0 || c0 + kBlocks * 8 + 3 > img.width) return false;
     const int16_t* wx = kCubic.w[dx_q8 & 0xff];
     const int16_t* wy = kCubic.w[dy_q8 & 0xff];
     static_assert(kCubic.w[0][1] == 1024, "the weights sum to 1024 (make_cubic_weights)");
-    constexpr int32_t kBias = 16384;
-    int16_t tmp[n + 3][kBlocks * 8];
+    int16_t tmp[n + 3][kRowStride];
+    int16_t edge[kRowStride + 3];  // the last load reads lanes 11..18
     const I16x8 w01 = pairs(wx[0], wx[1]), w23 = pairs(wx[2], wx[3]);
-    const I32x4 half = splat(512), less_bias = splat(-kBias), bias = splat(kBias);
+    const I32x4 half = splat(512), less_bias = splat(-kBias);
     for (int r = 0; r < n + 3; ++r) {
-        const int16_t* row = img.row(clampi(ry + oy - 1 + r, 0, img.height - 1)) + c0;
-        for (int b = 0; b < kBlocks; ++b) {
+        const int16_t* row =
+            row_span<kRowStride + 3>(img.row(clampi(ry + oy - 1 + r, 0, img.height - 1)), c0, img.width, pad, edge);
+        for (int b = 0; b < kRowStride / 8; ++b) {
             const int16_t* q = row + 8 * b;
             const I32x4 even = shift_right<10>(add(add(madd_pairs(load(q), w01), madd_pairs(load(q + 2), w23)), half));
             const I32x4 odd = shift_right<10>(add(add(madd_pairs(load(q + 1), w01), madd_pairs(load(q + 3), w23)), half));
@@ -179,15 +225,11 @@ bool warp_region_vec(ImageView<const int16_t> img, int rx, int ry, int32_t dx_q8
     }
     const I16x8 v01 = pairs(wy[0], wy[1]), v23 = pairs(wy[2], wy[3]);
     for (int Y = 0; Y < n; ++Y)
-        for (int b = 0; b < kBlocks; ++b) {
+        for (int b = 0; b < kRowStride / 8; ++b) {
             const I16x8 a0 = load(tmp[Y] + 8 * b), a1 = load(tmp[Y + 1] + 8 * b);
             const I16x8 a2 = load(tmp[Y + 2] + 8 * b), a3 = load(tmp[Y + 3] + 8 * b);
-            const I32x4 lo = add(madd_pairs(zip_lo(a0, a1), v01), madd_pairs(zip_lo(a2, a3), v23));
-            const I32x4 hi = add(madd_pairs(zip_hi(a0, a1), v01), madd_pairs(zip_hi(a2, a3), v23));
-            store(out[Y] + 8 * b, add(shift_right<10>(add(lo, half)), bias));
-            store(out[Y] + 8 * b + 4, add(shift_right<10>(add(hi, half)), bias));
+            store(out[Y] + 8 * b, narrow(shift_right<10>(add(add(dot_pairs(a0, a1, v01), dot_pairs(a2, a3, v23)), half))));
         }
-    return true;
 }
 
 template <int n>
@@ -198,61 +240,92 @@ void copy_region(ImageView<const int16_t> img, int rx, int ry, int32_t (*out)[kR
     }
 }
 
+template <int n>
+void copy_region_vec(ImageView<const int16_t> img, int pad, int rx, int ry, RegionRows& out) {
+    using namespace simd;
+    int16_t edge[kRowStride];
+    const I16x8 bias = splat16(static_cast<int16_t>(kBias));
+    for (int Y = 0; Y < n; ++Y) {
+        const int16_t* row = row_span<kRowStride>(img.row(clampi(ry + Y, 0, img.height - 1)), rx, img.width, pad, edge);
+        for (int b = 0; b < kRowStride / 8; ++b) store(out[Y] + 8 * b, sub(load(row + 8 * b), bias));
+    }
+}
+
 // The sums of the normal equations (detail::Term order) of the patch at (px, py), size p, its
 // frames warped by k x (u, v); positions are x' = 2x - (p - 1), y' likewise, so the centre is 0.
-// Written for a patch size and temporal half-width known at compile time, so the loops over
-// the patch's few columns unroll and vectorise without remainders.
-template <int p, int kHalf>
-void patch_sums_t(const LevelImages& im, int px, int py, int32_t u_q8, int32_t v_q8, int64_t* sums) {
-    constexpr int n = p + 4;
-    const int rx = px - 2, ry = py - 2;
-    static_assert(kMaxRegion * kMaxRegion * 4 * 5 < 16384, "the patch buffers fit a small stack");
-    int32_t fr[5][kMaxRegion][kRowStride];
-    copy_region<n>(im.frame[2], rx, ry, fr[2]);
-    for (int k = -kHalf; k <= kHalf; ++k)
-        if (k != 0 && !warp_region_vec<n>(im.frame[k + 2], rx, ry, k * u_q8, k * v_q8, fr[k + 2]))
-            warp_region<n>(im.frame[k + 2], rx, ry, k * u_q8, k * v_q8, fr[k + 2]);
-    int32_t s[kMaxRegion][kMaxRegion], t[kMaxRegion][kMaxRegion];
-    for (int Y = 0; Y < n; ++Y)
-        for (int X = 0; X < n; ++X) {
-            int32_t sa, ta;
-            if constexpr (kHalf == 2) {
-                sa = 9 * (fr[0][Y][X] + fr[4][Y][X]) + 64 * (fr[1][Y][X] + fr[3][Y][X]) + 110 * fr[2][Y][X];
-                ta = 28 * (fr[4][Y][X] - fr[0][Y][X]) + 72 * (fr[3][Y][X] - fr[1][Y][X]);
-            } else {
-                sa = 64 * (fr[1][Y][X] + fr[3][Y][X]) + 128 * fr[2][Y][X];
-                ta = 128 * (fr[3][Y][X] - fr[1][Y][X]);
-            }
-            s[Y][X] = (sa + 128) >> 8;
-            t[Y][X] = round_shift_sym32(ta, 8);
-        }
-    auto pre5 = [](int32_t a0, int32_t a1, int32_t a2, int32_t a3, int32_t a4) {
-        return round_shift_sym32(9 * (a0 + a4) + 64 * (a1 + a3) + 110 * a2, 8);
-    };
-    auto der5 = [](int32_t a0, int32_t a1, int32_t a3, int32_t a4) {
-        return round_shift_sym32(28 * (a4 - a0) + 72 * (a3 - a1), 8);
-    };
-    // Horizontal pass: n rows, the p inner columns.
-    int32_t hs[kMaxRegion][kMaxSide], hds[kMaxRegion][kMaxSide], ht[kMaxRegion][kMaxSide];
-    for (int Y = 0; Y < n; ++Y)
+// `g`, `a`, `b`, `tt` are the smoothed frame f and its derivatives fx, fy, ft at the patch's
+// pixels, rows of kPatchLanes.
+constexpr int kPatchLanes = 8;
+static_assert(kMaxSide <= kPatchLanes, "a patch row is one vector of eight lanes");
+using PatchPlane = int32_t[kMaxSide][kPatchLanes];
+
+template <int p>
+void accumulate_sums(const PatchPlane& g, const PatchPlane& fa, const PatchPlane& fb, const PatchPlane& ft,
+                     int64_t* sums) {
+    using namespace detail;
+    for (int k = 0; k < kTermCount; ++k) sums[k] = 0;
+    // Row by row: the products' row totals and x moments, then each row's y moments from its
+    // totals (y' is constant along a row), so most moments cost one multiply a row, not a pixel.
+    for (int y = 0; y < p; ++y) {
+        const int64_t yy = 2 * y - (p - 1);
+        int64_t aa = 0, ab = 0, bb = 0, af = 0, bf = 0, ff = 0, at = 0, bt = 0, ftt = 0, tt = 0;
+        int64_t af_x = 0, bf_x = 0, ff_x = 0, ft_x = 0, ff_xx = 0;
         for (int x = 0; x < p; ++x) {
-            const int32_t* a = s[Y] + x;
-            const int32_t* b = t[Y] + x;
-            hs[Y][x] = pre5(a[0], a[1], a[2], a[3], a[4]);
-            hds[Y][x] = der5(a[0], a[1], a[3], a[4]);
-            ht[Y][x] = pre5(b[0], b[1], b[2], b[3], b[4]);
+            const int64_t f = g[y][x], a = fa[y][x], b = fb[y][x], t = ft[y][x];
+            const int64_t xx = 2 * x - (p - 1);
+            const int64_t paf = a * f, pbf = b * f, pff = f * f, pft = f * t;
+            aa += a * a;
+            ab += a * b;
+            bb += b * b;
+            af += paf;
+            bf += pbf;
+            ff += pff;
+            at += a * t;
+            bt += b * t;
+            ftt += pft;
+            tt += t * t;
+            af_x += paf * xx;
+            bf_x += pbf * xx;
+            ff_x += pff * xx;
+            ft_x += pft * xx;
+            ff_xx += pff * (xx * xx);
         }
+        sums[kXX] += aa;
+        sums[kXY] += ab;
+        sums[kYY] += bb;
+        sums[kXF] += af;
+        sums[kYF] += bf;
+        sums[kFF] += ff;
+        sums[kXT] += at;
+        sums[kYT] += bt;
+        sums[kFT] += ftt;
+        sums[kTT] += tt;
+        sums[kXFx] += af_x;
+        sums[kXFy] += af * yy;
+        sums[kYFx] += bf_x;
+        sums[kYFy] += bf * yy;
+        sums[kFFx] += ff_x;
+        sums[kFFy] += ff * yy;
+        sums[kFTx] += ft_x;
+        sums[kFTy] += ftt * yy;
+        sums[kFFxx] += ff_xx;
+        sums[kFFxy] += ff_x * yy;
+        sums[kFFyy] += ff * (yy * yy);
+    }
+}
+
+// accumulate_sums pixel by pixel, every moment from its own products: the reference.
+template <int p>
+void accumulate_sums_reference(const PatchPlane& g, const PatchPlane& fa, const PatchPlane& fb, const PatchPlane& ft,
+                               int64_t* sums) {
     for (int k = 0; k < detail::kTermCount; ++k) sums[k] = 0;
     using namespace detail;
     for (int y = 0; y < p; ++y) {
         const int64_t yy = 2 * y - (p - 1);
         for (int x = 0; x < p; ++x) {
-            const int64_t g = pre5(hs[y][x], hs[y + 1][x], hs[y + 2][x], hs[y + 3][x], hs[y + 4][x]);
-            const int64_t a = pre5(hds[y][x], hds[y + 1][x], hds[y + 2][x], hds[y + 3][x], hds[y + 4][x]);
-            const int64_t b = der5(hs[y][x], hs[y + 1][x], hs[y + 3][x], hs[y + 4][x]);
-            const int64_t tt = pre5(ht[y][x], ht[y + 1][x], ht[y + 2][x], ht[y + 3][x], ht[y + 4][x]);
+            const int64_t f = g[y][x], a = fa[y][x], b = fb[y][x], tt = ft[y][x];
             const int64_t xx = 2 * x - (p - 1);
-            const int64_t xf = a * g, yf = b * g, ff = g * g, ftf = g * tt;
+            const int64_t xf = a * f, yf = b * f, ff = f * f, ftf = f * tt;
             sums[kXX] += a * a;
             sums[kXY] += a * b;
             sums[kYY] += b * b;
@@ -278,12 +351,143 @@ void patch_sums_t(const LevelImages& im, int px, int py, int32_t u_q8, int32_t v
     }
 }
 
-void patch_sums(const LevelImages& im, const Taps& taps_t, int px, int py, int p, int32_t u_q8, int32_t v_q8,
-                int64_t* sums) {
+// The scalar reference of patch_sums_t, kept for the tests (detail::patch_sums_reference).
+template <int p, int kHalf>
+void patch_sums_reference_t(const LevelImages& im, int px, int py, int32_t u_q8, int32_t v_q8, int64_t* sums) {
+    constexpr int n = p + 4;
+    const int rx = px - 2, ry = py - 2;
+    int32_t fr[5][kMaxRegion][kRowStride];
+    copy_region<n>(im.frame[2], rx, ry, fr[2]);
+    for (int k = -kHalf; k <= kHalf; ++k)
+        if (k != 0) warp_region<n>(im.frame[k + 2], rx, ry, k * u_q8, k * v_q8, fr[k + 2]);
+    int32_t s[kMaxRegion][kMaxRegion], t[kMaxRegion][kMaxRegion];
+    for (int Y = 0; Y < n; ++Y)
+        for (int X = 0; X < n; ++X) {
+            int32_t sa, ta;
+            if constexpr (kHalf == 2) {
+                sa = 9 * (fr[0][Y][X] + fr[4][Y][X]) + 64 * (fr[1][Y][X] + fr[3][Y][X]) + 110 * fr[2][Y][X];
+                ta = 28 * (fr[4][Y][X] - fr[0][Y][X]) + 72 * (fr[3][Y][X] - fr[1][Y][X]);
+            } else {
+                sa = 64 * (fr[1][Y][X] + fr[3][Y][X]) + 128 * fr[2][Y][X];
+                ta = 128 * (fr[3][Y][X] - fr[1][Y][X]);
+            }
+            s[Y][X] = (sa + 128) >> 8;
+            t[Y][X] = round_shift_sym32(ta, 8);
+        }
+    auto pre5 = [](int32_t a0, int32_t a1, int32_t a2, int32_t a3, int32_t a4) {
+        return round_shift_sym32(9 * (a0 + a4) + 64 * (a1 + a3) + 110 * a2, 8);
+    };
+    auto der5 = [](int32_t a0, int32_t a1, int32_t a3, int32_t a4) {
+        return round_shift_sym32(28 * (a4 - a0) + 72 * (a3 - a1), 8);
+    };
+    int32_t hs[kMaxRegion][kMaxSide], hds[kMaxRegion][kMaxSide], ht[kMaxRegion][kMaxSide];
+    for (int Y = 0; Y < n; ++Y)
+        for (int x = 0; x < p; ++x) {
+            const int32_t* a = s[Y] + x;
+            const int32_t* b = t[Y] + x;
+            hs[Y][x] = pre5(a[0], a[1], a[2], a[3], a[4]);
+            hds[Y][x] = der5(a[0], a[1], a[3], a[4]);
+            ht[Y][x] = pre5(b[0], b[1], b[2], b[3], b[4]);
+        }
+    PatchPlane g, fa, fb, ft;
+    for (int y = 0; y < p; ++y)
+        for (int x = 0; x < p; ++x) {
+            g[y][x] = pre5(hs[y][x], hs[y + 1][x], hs[y + 2][x], hs[y + 3][x], hs[y + 4][x]);
+            fa[y][x] = pre5(hds[y][x], hds[y + 1][x], hds[y + 2][x], hds[y + 3][x], hds[y + 4][x]);
+            fb[y][x] = der5(hs[y][x], hs[y + 1][x], hs[y + 3][x], hs[y + 4][x]);
+            ft[y][x] = pre5(ht[y][x], ht[y + 1][x], ht[y + 2][x], ht[y + 3][x], ht[y + 4][x]);
+        }
+    accumulate_sums_reference<p>(g, fa, fb, ft, sums);
+}
+
+// The 5-tap prefilter and derivative (kTaps5) of eight lanes, along a row (outputs x = 0..7 from
+// r[x - 2 + 2] .. r[x + 2 + 2], i.e. r points at the tap of x - 2) or across five rows.
+inline simd::I32x8 interleave(simd::I32x4 even, simd::I32x4 odd) { return {simd::zip_lo(even, odd), simd::zip_hi(even, odd)}; }
+inline simd::I32x8 pre5_along(const int16_t* r) {
+    using namespace simd;
+    const I16x8 w01 = pairs(9, 64), w23 = pairs(110, 64), w4 = pairs(9, 0);
+    auto at = [&](const int16_t* q) { return add(add(madd_pairs(load(q), w01), madd_pairs(load(q + 2), w23)), madd_pairs(load(q + 4), w4)); };
+    return interleave(at(r), at(r + 1));
+}
+inline simd::I32x8 der5_along(const int16_t* r) {
+    using namespace simd;
+    const I16x8 w01 = pairs(-28, -72), w34 = pairs(72, 28);
+    auto at = [&](const int16_t* q) { return add(madd_pairs(load(q), w01), madd_pairs(load(q + 3), w34)); };
+    return interleave(at(r), at(r + 1));
+}
+inline simd::I32x8 pre5_across(simd::I16x8 r0, simd::I16x8 r1, simd::I16x8 r2, simd::I16x8 r3, simd::I16x8 r4) {
+    using namespace simd;
+    return add(add(dot_pairs(r0, r4, pairs(9, 9)), dot_pairs(r1, r3, pairs(64, 64))), dot_pairs(r2, r2, pairs(110, 0)));
+}
+inline simd::I32x8 der5_across(simd::I16x8 r0, simd::I16x8 r1, simd::I16x8 r3, simd::I16x8 r4) {
+    using namespace simd;
+    return add(dot_pairs(r4, r0, pairs(28, -28)), dot_pairs(r3, r1, pairs(72, -72)));
+}
+
+// patch_sums_reference_t on the vector unit, bit for bit: the same filters, with values less
+// kBias where they are pixel-valued. A prefilter's taps sum to 256, so it maps values less kBias
+// to its result less 256 x kBias before the shift; the derivatives' taps sum to 0.
+template <int p, int kHalf>
+void patch_sums_t(const LevelImages& im, int px, int py, int32_t u_q8, int32_t v_q8, int64_t* sums) {
+    using namespace simd;
+    constexpr int n = p + 4;
+    const int rx = px - 2, ry = py - 2;
+    static_assert(5 * kMaxRegion * kRowStride * 2 < 8192, "the patch buffers fit a small stack");
+    RegionRows fr[5];
+    copy_region_vec<n>(im.frame[2], im.pad, rx, ry, fr[2]);
+    for (int k = -kHalf; k <= kHalf; ++k)
+        if (k != 0) warp_region_vec<n>(im.frame[k + 2], im.pad, rx, ry, k * u_q8, k * v_q8, fr[k + 2]);
+    // Temporal pass: s (less kBias) and t, every lane.
+    RegionRows s, t;
+    const I32x4 round8 = splat(128), pixel_bias = splat(256 * kBias);
+    for (int Y = 0; Y < n; ++Y)
+        for (int b = 0; b < kRowStride; b += 8) {
+            const I16x8 f1 = load(fr[1][Y] + b), f2 = load(fr[2][Y] + b), f3 = load(fr[3][Y] + b);
+            I32x8 sa, ta;
+            if constexpr (kHalf == 2) {
+                const I16x8 f0 = load(fr[0][Y] + b), f4 = load(fr[4][Y] + b);
+                sa = pre5_across(f0, f1, f2, f3, f4);
+                ta = der5_across(f0, f1, f3, f4);
+            } else {
+                sa = add(dot_pairs(f1, f3, pairs(64, 64)), dot_pairs(f2, f2, pairs(128, 0)));
+                ta = dot_pairs(f3, f1, pairs(128, -128));
+            }
+            store(s[Y] + b, narrow(shift_right<8>(add(sa, round8))));  // (sa + 128) >> 8, less kBias
+            store(t[Y] + b, narrow(round_shift_sym<8>(ta)));
+        }
+    // Horizontal pass: the patch's columns (eight lanes; those past p unused), n rows.
+    int16_t hs[kMaxRegion][kPatchLanes], hds[kMaxRegion][kPatchLanes], ht[kMaxRegion][kPatchLanes];
+    const I32x4 less_bias = splat(-kBias);
+    for (int Y = 0; Y < n; ++Y) {
+        store(hs[Y], narrow(add(round_shift_sym<8>(add(pre5_along(s[Y]), pixel_bias)), less_bias)));
+        store(hds[Y], narrow(round_shift_sym<8>(der5_along(s[Y]))));
+        store(ht[Y], narrow(round_shift_sym<8>(pre5_along(t[Y]))));
+    }
+    // Vertical pass: the patch's rows.
+    PatchPlane g, fa, fb, ft;
+    for (int y = 0; y < p; ++y) {
+        const I16x8 h0 = load(hs[y]), h1 = load(hs[y + 1]), h2 = load(hs[y + 2]), h3 = load(hs[y + 3]), h4 = load(hs[y + 4]);
+        store(g[y], round_shift_sym<8>(add(pre5_across(h0, h1, h2, h3, h4), pixel_bias)));
+        store(fb[y], round_shift_sym<8>(der5_across(h0, h1, h3, h4)));
+        store(fa[y], round_shift_sym<8>(pre5_across(load(hds[y]), load(hds[y + 1]), load(hds[y + 2]), load(hds[y + 3]),
+                                                      load(hds[y + 4]))));
+        store(ft[y], round_shift_sym<8>(pre5_across(load(ht[y]), load(ht[y + 1]), load(ht[y + 2]), load(ht[y + 3]),
+                                                      load(ht[y + 4]))));
+    }
+    accumulate_sums<p>(g, fa, fb, ft, sums);
+}
+
+using SumsFn = void (*)(const LevelImages&, int, int, int32_t, int32_t, int64_t*);
+
+// The instance for patch size p (kMinPatch..kMaxPatch) and the temporal taps.
+template <bool reference>
+SumsFn sums_for(int p, const Taps& taps_t) {
     static_assert(kMinPatch == 4 && kMaxPatch == 8, "the sizes dispatched below: 4..8");
     const bool five = taps_t.half == 2;
-#define EASECAM_PATCH_SIZE(P) \
-    case P: return five ? patch_sums_t<P, 2>(im, px, py, u_q8, v_q8, sums) : patch_sums_t<P, 1>(im, px, py, u_q8, v_q8, sums)
+#define EASECAM_PATCH_SIZE(P)                                                                 \
+    case P:                                                                                   \
+        if constexpr (reference) return five ? patch_sums_reference_t<P, 2> : patch_sums_reference_t<P, 1>; \
+        else return five ? patch_sums_t<P, 2> : patch_sums_t<P, 1>
     switch (p) {
         EASECAM_PATCH_SIZE(4);
         EASECAM_PATCH_SIZE(5);
@@ -292,7 +496,13 @@ void patch_sums(const LevelImages& im, const Taps& taps_t, int px, int py, int p
         default: break;
     }
 #undef EASECAM_PATCH_SIZE
-    return five ? patch_sums_t<8, 2>(im, px, py, u_q8, v_q8, sums) : patch_sums_t<8, 1>(im, px, py, u_q8, v_q8, sums);
+    if constexpr (reference) return five ? patch_sums_reference_t<8, 2> : patch_sums_reference_t<8, 1>;
+    else return five ? patch_sums_t<8, 2> : patch_sums_t<8, 1>;
+}
+
+void patch_sums(const LevelImages& im, const Taps& taps_t, int px, int py, int p, int32_t u_q8, int32_t v_q8,
+                int64_t* sums) {
+    sums_for<false>(p, taps_t)(im, px, py, u_q8, v_q8, sums);
 }
 
 struct PatchFit {
@@ -426,6 +636,7 @@ void estimate_patch_flow(const PyramidRing& ring, const FlowConfig& config, int 
     for (int l = coarsest; l >= stop_level; --l) {
         LevelImages im;
         for (int k = -2; k <= 2; ++k) im.frame[k + 2] = ring.at(k).level(l);
+        im.pad = Pyramid::kPad;
         const int lw = im.frame[2].width, lh = im.frame[2].height;
         const int size = l == 0 ? level0_patch : kCoarsePatch;
         const int step = l == 0 ? level0_patch : coarse_patch_step(l);
@@ -502,15 +713,31 @@ namespace detail {
 
 const char* patch_simd_backend() { return simd::kBackend; }
 
-bool warp_patch_region(ImageView<const int16_t> img, int rx, int ry, int n, int32_t dx_q8, int32_t dy_q8,
+void warp_patch_region(ImageView<const int16_t> img, int pad, int rx, int ry, int n, int32_t dx_q8, int32_t dy_q8,
                        int32_t* out, bool vector) {
     auto* rows = reinterpret_cast<int32_t(*)[kRowStride]>(out);
+    auto vec = [&](auto size) {
+        constexpr int kN = decltype(size)::value;
+        RegionRows r;
+        warp_region_vec<kN>(img, pad, rx, ry, dx_q8, dy_q8, r);
+        for (int Y = 0; Y < kN; ++Y)
+            for (int X = 0; X < kN; ++X) rows[Y][X] = r[Y][X] + kBias;
+    };
     switch (n) {
-        case 8: return vector ? warp_region_vec<8>(img, rx, ry, dx_q8, dy_q8, rows) : (warp_region<8>(img, rx, ry, dx_q8, dy_q8, rows), true);
-        case 10: return vector ? warp_region_vec<10>(img, rx, ry, dx_q8, dy_q8, rows) : (warp_region<10>(img, rx, ry, dx_q8, dy_q8, rows), true);
-        case 12: return vector ? warp_region_vec<12>(img, rx, ry, dx_q8, dy_q8, rows) : (warp_region<12>(img, rx, ry, dx_q8, dy_q8, rows), true);
-        default: return false;
+        case 8: return vector ? vec(std::integral_constant<int, 8>{}) : warp_region<8>(img, rx, ry, dx_q8, dy_q8, rows);
+        case 10: return vector ? vec(std::integral_constant<int, 10>{}) : warp_region<10>(img, rx, ry, dx_q8, dy_q8, rows);
+        case 12: return vector ? vec(std::integral_constant<int, 12>{}) : warp_region<12>(img, rx, ry, dx_q8, dy_q8, rows);
+        default: return;
     }
+}
+
+void patch_normal_sums(const ImageView<const int16_t> (&frames)[5], int pad, int px, int py, int p, bool five_frames,
+                       int32_t u_q8, int32_t v_q8, int64_t* sums, bool vector) {
+    LevelImages im;
+    for (int k = 0; k < 5; ++k) im.frame[k] = frames[k];
+    im.pad = pad;
+    const Taps& taps = five_frames ? kTaps5 : kTaps3;
+    (vector ? sums_for<false>(p, taps) : sums_for<true>(p, taps))(im, px, py, u_q8, v_q8, sums);
 }
 
 }  // namespace detail

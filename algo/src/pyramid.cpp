@@ -31,6 +31,18 @@ void reduce_level(ImageView<const int16_t> src, ImageView<int16_t> dst, ReduceRo
     }
 }
 
+// Copies each row's edge pixels into its kPad values beyond either end.
+void replicate_edges(ImageView<int16_t> level, int pad) {
+    for (int y = 0; y < level.height; ++y) {
+        int16_t* row = level.row(y);
+        const int16_t left = row[0], right = row[level.width - 1];
+        for (int i = 1; i <= pad; ++i) {
+            row[-i] = left;
+            row[level.width - 1 + i] = right;
+        }
+    }
+}
+
 }  // namespace
 
 void Pyramid::build(const GrayFrame& frame, int levels, ReduceRow& scratch) {
@@ -42,6 +54,7 @@ void Pyramid::build(const GrayFrame& frame, int levels, ReduceRow& scratch) {
         for (int x = 0; x < frame.width; ++x) out[x] = static_cast<int16_t>(in[x] << kPixelFracBits);
     }
     for (int l = 1; l < levels; ++l) reduce_level(as_const(planes_.level(l - 1)), planes_.level(l), scratch);
+    for (int l = 0; l < levels; ++l) replicate_edges(planes_.level(l), kPad);
 }
 
 void PyramidRing::push(const GrayFrame& frame, int levels) {

@@ -49,6 +49,10 @@ inline I32x4 zip_lo(I32x4 a, I32x4 b) { return {_mm_unpacklo_epi32(a.v, b.v)}; }
 inline I32x4 zip_hi(I32x4 a, I32x4 b) { return {_mm_unpackhi_epi32(a.v, b.v)}; }
 // (a0..a3, b0..b3) as int16; every lane must fit
 inline I16x8 narrow(I32x4 a, I32x4 b) { return {_mm_packs_epi32(a.v, b.v)}; }
+inline I16x8 splat16(int16_t a) { return {_mm_set1_epi16(a)}; }
+inline I16x8 sub(I16x8 a, I16x8 b) { return {_mm_sub_epi16(a.v, b.v)}; }
+inline I32x4 sub(I32x4 a, I32x4 b) { return {_mm_sub_epi32(a.v, b.v)}; }
+inline I32x4 bit_xor(I32x4 a, I32x4 b) { return {_mm_xor_si128(a.v, b.v)}; }
 #elif defined(EASECAM_SIMD_NEON)
 inline constexpr const char* kBackend = "neon";
 struct I16x8 {
@@ -76,6 +80,10 @@ inline I16x8 zip_hi(I16x8 a, I16x8 b) { return {vzip2q_s16(a.v, b.v)}; }
 inline I32x4 zip_lo(I32x4 a, I32x4 b) { return {vzip1q_s32(a.v, b.v)}; }
 inline I32x4 zip_hi(I32x4 a, I32x4 b) { return {vzip2q_s32(a.v, b.v)}; }
 inline I16x8 narrow(I32x4 a, I32x4 b) { return {vcombine_s16(vqmovn_s32(a.v), vqmovn_s32(b.v))}; }
+inline I16x8 splat16(int16_t a) { return {vdupq_n_s16(a)}; }
+inline I16x8 sub(I16x8 a, I16x8 b) { return {vsubq_s16(a.v, b.v)}; }
+inline I32x4 sub(I32x4 a, I32x4 b) { return {vsubq_s32(a.v, b.v)}; }
+inline I32x4 bit_xor(I32x4 a, I32x4 b) { return {veorq_s32(a.v, b.v)}; }
 #else
 inline constexpr const char* kBackend = "scalar";
 struct I16x8 {
@@ -137,6 +145,47 @@ inline I16x8 narrow(I32x4 a, I32x4 b) {
     }
     return r;
 }
+inline I16x8 splat16(int16_t a) { return {{a, a, a, a, a, a, a, a}}; }
+inline I16x8 sub(I16x8 a, I16x8 b) {
+    for (int i = 0; i < 8; ++i) a.v[i] = static_cast<int16_t>(a.v[i] - b.v[i]);
+    return a;
+}
+inline I32x4 sub(I32x4 a, I32x4 b) {
+    for (int i = 0; i < 4; ++i) a.v[i] -= b.v[i];
+    return a;
+}
+inline I32x4 bit_xor(I32x4 a, I32x4 b) {
+    for (int i = 0; i < 4; ++i) a.v[i] ^= b.v[i];
+    return a;
+}
 #endif
+
+// Built from the operations above, the same on every backend.
+
+// Eight int32 lanes as two halves (lanes 0..3, 4..7).
+struct I32x8 {
+    I32x4 lo, hi;
+};
+inline I32x8 add(I32x8 a, I32x8 b) { return {add(a.lo, b.lo), add(a.hi, b.hi)}; }
+inline I32x8 add(I32x8 a, I32x4 b) { return {add(a.lo, b), add(a.hi, b)}; }
+// lane i = a[i] * w0 + b[i] * w1, with w = pairs(w0, w1)
+inline I32x8 dot_pairs(I16x8 a, I16x8 b, I16x8 w) { return {madd_pairs(zip_lo(a, b), w), madd_pairs(zip_hi(a, b), w)}; }
+// kernels::round_shift_sym32 lane by lane: v / 2^kBits rounded half away from zero
+template <int kBits>
+inline I32x4 round_shift_sym(I32x4 v) {
+    const I32x4 m = shift_right<31>(v);
+    const I32x4 r = shift_right<kBits>(add(sub(bit_xor(v, m), m), splat(int32_t{1} << (kBits - 1))));
+    return sub(bit_xor(r, m), m);
+}
+template <int kBits>
+inline I32x8 round_shift_sym(I32x8 v) { return {round_shift_sym<kBits>(v.lo), round_shift_sym<kBits>(v.hi)}; }
+template <int kBits>
+inline I32x8 shift_right(I32x8 v) { return {shift_right<kBits>(v.lo), shift_right<kBits>(v.hi)}; }
+// every lane must fit int16
+inline I16x8 narrow(I32x8 v) { return narrow(v.lo, v.hi); }
+inline void store(int32_t* p, I32x8 a) {
+    store(p, a.lo);
+    store(p + 4, a.hi);
+}
 
 }  // namespace easecam::algo::simd

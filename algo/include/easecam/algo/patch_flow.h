@@ -108,10 +108,15 @@ void estimate_patch_flow(const PyramidRing& ring, const FlowConfig& config, int 
 namespace detail {
 
 // For the tests: the patch warp of an n x n region (n = 8, 10 or 12; out has rows of 16) with
-// the vector backend or the scalar reference; false where the vector path does not apply (it
-// would read outside the image: the scalar path clamps there). And the backend's name.
-bool warp_patch_region(ImageView<const int16_t> img, int rx, int ry, int n, int32_t dx_q8, int32_t dy_q8,
+// the vector backend or the scalar reference (both replicate the edge pixels; `pad`: columns
+// beyond each edge of the images' rows that hold copies of the edge pixel, as in Pyramid); the sums of the
+// normal equations of a patch of size p (kMinPatch..kMaxPatch) at (px, py) over five frames
+// (t-2..t+2; the outer two unused unless five_frames) warped by k x (u, v), vector or scalar
+// reference (detail::Term order, detail::kTermCount of them). And the vector backend's name.
+void warp_patch_region(ImageView<const int16_t> img, int pad, int rx, int ry, int n, int32_t dx_q8, int32_t dy_q8,
                        int32_t* out, bool vector);
+void patch_normal_sums(const ImageView<const int16_t> (&frames)[5], int pad, int px, int py, int p, bool five_frames,
+                       int32_t u_q8, int32_t v_q8, int64_t* sums, bool vector);
 const char* patch_simd_backend();
 
 }  // namespace detail

@@ -16,14 +16,18 @@ constexpr int level_capacity_h(int l) { return (kMaxHeight + (1 << l) - 1) >> l;
 constexpr std::size_t level_capacity_pixels(int l) {
     return static_cast<std::size_t>(level_capacity_w(l)) * level_capacity_h(l);
 }
-constexpr std::size_t pyramid_capacity_pixels() {
+// Values per pixel row kept beyond each edge of a level's rows (LevelPlanes' kPad).
+constexpr std::size_t pyramid_capacity_pixels(int pad = 0) {
     std::size_t n = 0;
-    for (int l = 0; l < kMaxLevels; ++l) n += level_capacity_pixels(l);
+    for (int l = 0; l < kMaxLevels; ++l)
+        n += static_cast<std::size_t>(level_capacity_w(l) + 2 * pad) * level_capacity_h(l);
     return n;
 }
 
-// Storage for one value per pixel on every pyramid level, each level packed (stride = width).
-template <class T>
+// Storage for one value per pixel on every pyramid level. Each level's rows are `kPad` values
+// longer at each end than the level is wide (stride = width + 2 kPad); what fills them is the
+// owner's choice (Pyramid replicates the edge pixels there).
+template <class T, int kPad = 0>
 class LevelPlanes {
 public:
     void shape(int width, int height, int levels) {
@@ -32,17 +36,17 @@ public:
         for (int l = 0; l < levels; ++l) {
             w_[l] = l == 0 ? width : (w_[l - 1] + 1) / 2;
             h_[l] = l == 0 ? height : (h_[l - 1] + 1) / 2;
-            off_[l] = off;
-            off += level_capacity_pixels(l);
+            off_[l] = off + kPad;
+            off += static_cast<std::size_t>(level_capacity_w(l) + 2 * kPad) * level_capacity_h(l);
         }
     }
-    ImageView<T> level(int l) { return {data_.data() + off_[l], w_[l], h_[l], w_[l]}; }
-    ImageView<const T> level(int l) const { return {data_.data() + off_[l], w_[l], h_[l], w_[l]}; }
+    ImageView<T> level(int l) { return {data_.data() + off_[l], w_[l], h_[l], w_[l] + 2 * kPad}; }
+    ImageView<const T> level(int l) const { return {data_.data() + off_[l], w_[l], h_[l], w_[l] + 2 * kPad}; }
     int levels() const { return levels_; }
     void fill(T value) { data_.fill(value); }
 
 private:
-    std::array<T, pyramid_capacity_pixels()> data_{};
+    std::array<T, pyramid_capacity_pixels(kPad)> data_{};
     std::array<int, kMaxLevels> w_{};
     std::array<int, kMaxLevels> h_{};
     std::array<std::size_t, kMaxLevels> off_{};
@@ -54,15 +58,18 @@ using ReduceRow = std::array<int32_t, kMaxWidth>;
 
 // One frame's pyramid. Level 0 is the frame in pixel_q7; level l+1 is level l low-passed with
 // the binomial [1 4 6 4 1]/16 in x and y (a close Gaussian, sigma ~1, that removes what the 2x
-// decimation would alias) and decimated by 2. Borders replicate the edge pixel.
+// decimation would alias) and decimated by 2. Borders replicate the edge pixel, and every
+// level's rows carry kPad copies of their edge pixels on each side (readable at x = -kPad ..
+// width + kPad - 1), so that the patch warp's short reads past an edge need no clamping.
 class Pyramid {
 public:
+    static constexpr int kPad = 24;
     void build(const GrayFrame& frame, int levels, ReduceRow& scratch);
     ImageView<const int16_t> level(int l) const { return planes_.level(l); }
     int levels() const { return planes_.levels(); }
 
 private:
-    LevelPlanes<int16_t> planes_;
+    LevelPlanes<int16_t, kPad> planes_;
 };
 
 // The last kStackFrames pyramids; at(k) is frame t+k for k = -2..2 around the centre t.
