@@ -64,6 +64,7 @@ void SpeedEngine::reset() {
     ring_.reset();
     flow_.clear();
     patches_.clear();
+    spread_pending_ = false;
     pushed_ = 0;
     marker_placed_ = config_.tracker.marker_given;
     hand_flow_ = {};
@@ -228,11 +229,26 @@ int32_t SpeedEngine::window_speed(const Rect& win, FlowQ8& marker_flow, int32_t&
 }
 
 void SpeedEngine::flow_to(int stop_level, Rect region, Rect window) {
-    if (patch_mode_)
-        estimate_patch_flow(ring_, config_.flow, levels_, stop_level, region, speed_cell_ / 2, window.x, window.y, patches_,
-                            flow_);
-    else
+    spread_pending_ = false;
+    if (!patch_mode_) {
         estimate_flow(ring_, config_.flow, levels_, stop_level, region, flow_, work_);
+        return;
+    }
+    estimate_patch_flow(ring_, config_.flow, levels_, stop_level, region, speed_cell_ / 2, window.x, window.y, patches_,
+                        flow_);
+    // The locator reads a per-pixel field; window mode reads the grid, and flow() spreads it.
+    if (stop_level > 0)
+        spread_patch_flow(patches_, stop_level, region, flow_);
+    else
+        spread_pending_ = true;
+}
+
+FlowField SpeedEngine::flow() {
+    if (spread_pending_) {
+        spread_patch_flow(patches_, 0, region_, flow_);
+        spread_pending_ = false;
+    }
+    return flow_.level(0);
 }
 
 Status SpeedEngine::push_locate(const GrayFrame& frame, int32_t& score_q8, PointQ8& position) {

@@ -625,6 +625,24 @@ void correct_grid(PatchGrid& g, int32_t limit_q8, int32_t* scratch_u, int32_t* s
         }
 }
 
+// PatchGrid::sample at every pixel of `box`, value for value, with each column's and row's
+// grid position found once.
+void spread_grid(const PatchGrid& g, const Box& box, ImageView<int32_t> u, ImageView<int32_t> v,
+                 ImageView<int32_t> unc) {
+    GridPos cols[kMaxWidth];
+    for (int x = box.x0; x < box.x1; ++x) cols[x - box.x0] = grid_pos(grid_coord_q8(x << kQ8, g.x0, g.size, g.step), g.cols);
+    for (int y = box.y0; y < box.y1; ++y) {
+        const GridPos gy = grid_pos(grid_coord_q8(y << kQ8, g.y0, g.size, g.step), g.rows);
+        const int j = gy.f < 128 ? gy.i0 : gy.i1;  // reliability does not interpolate (PatchGrid::sample)
+        for (int x = box.x0; x < box.x1; ++x) {
+            const GridPos& gx = cols[x - box.x0];
+            u.at(x, y) = bilinear(g.u_q8, g.cols, gx, gy);
+            v.at(x, y) = bilinear(g.v_q8, g.cols, gx, gy);
+            unc.at(x, y) = g.unc_q8[j * g.cols + (gx.f < 128 ? gx.i0 : gx.i1)];
+        }
+    }
+}
+
 }  // namespace
 
 void estimate_patch_flow(const PyramidRing& ring, const FlowConfig& config, int levels, int stop_level, Rect region,
@@ -693,20 +711,13 @@ void estimate_patch_flow(const PyramidRing& ring, const FlowConfig& config, int 
             }
         correct_grid(g, c.limit_q8, patches.scratch_u(), patches.scratch_v());
     }
-    // Spread stop_level's grid over its plane inside the region, for per-pixel readers.
-    {
-        const int l = stop_level;
-        const PatchGrid& g = patches.current(l);
-        ImageView<int32_t> u = flow.u(l), v = flow.v(l), unc = flow.uncertainty(l);
-        const Box box = level_box(region, l, 0, u.width, u.height, false);
-        for (int y = box.y0; y < box.y1; ++y)
-            for (int x = box.x0; x < box.x1; ++x) {
-                const FlowQ8 f = g.sample(x << kQ8, y << kQ8, &unc.at(x, y));
-                u.at(x, y) = f.u_q8;
-                v.at(x, y) = f.v_q8;
-            }
-    }
     flow.mark_computed();
+}
+
+void spread_patch_flow(const PatchPyramid& patches, int level, Rect region, FlowPyramid& flow) {
+    const ImageView<int32_t> u = flow.u(level);
+    spread_grid(patches.current(level), level_box(region, level, 0, u.width, u.height, false), u, flow.v(level),
+                flow.uncertainty(level));
 }
 
 namespace detail {

@@ -59,8 +59,10 @@ public:
     void place_marker(PointQ8 marker);
 
     const EngineConfig& config() const { return config_; }
-    // Flow at full resolution of the last reported frame (valid inside last_region()).
-    FlowField flow() const { return flow_.level(0); }
+    // Flow at full resolution of the last reported frame (valid inside last_region()). With
+    // the patch evaluation the per-pixel field is made from the patch grid on the first call
+    // after a frame (the per-frame path does not need it). Not the per-frame path.
+    FlowField flow();
     Rect last_region() const { return region_; }
 
     // Bytes of state held by one engine object (all of it static; see docs/memory.md).
@@ -79,6 +81,7 @@ private:
     int levels_ = 1;
     int speed_cell_ = 1;
     bool patch_mode_ = false;  // FlowEvaluation::kPatch in force (see configure)
+    bool spread_pending_ = false;  // level 0's patch grid not yet spread over flow_ (flow())
     int32_t pushed_ = 0;
     bool marker_placed_ = false;
     PointQ8 marker_{};

@@ -98,12 +98,14 @@ private:
 };
 
 // Computes the flow at the centre frame of `ring` on levels levels-1 down to stop_level, per
-// patch, covering `region` (full-resolution coordinates). Level 0's patches are
-// `level0_patch` px (kMinPatch..kMaxPatch) and as far apart, aligned so that one starts at
-// (anchor_x, anchor_y) (the speed window's corner). The grid of stop_level is also spread over `flow`'s plane of that
-// level inside the region (bilinear), for the readers of a per-pixel field.
+// patch, covering `region` (full-resolution coordinates), into `patches`' current grids. Level
+// 0's patches are `level0_patch` px (kMinPatch..kMaxPatch) and as far apart, aligned so that
+// one starts at (anchor_x, anchor_y) (the speed window's corner).
 void estimate_patch_flow(const PyramidRing& ring, const FlowConfig& config, int levels, int stop_level, Rect region,
                          int level0_patch, int anchor_x, int anchor_y, PatchPyramid& patches, FlowPyramid& flow);
+// Spreads the current grid of `level` over `flow`'s plane of that level inside `region`
+// (PatchGrid::sample at every pixel), for the readers of a per-pixel field.
+void spread_patch_flow(const PatchPyramid& patches, int level, Rect region, FlowPyramid& flow);
 
 namespace detail {
 
