@@ -311,3 +311,128 @@ TEST(Readers, BlenderPlaysEveryExportWithOurValues) {
     }
     CHECK(ease_checks >= 28);
 }
+
+namespace {
+
+// One key of a Blender F-curve as blender_shot.py reports it: frame, value, interpolation,
+// easing, left handle type, x, y, right handle type, x, y.
+using BlenderKey = nlohmann::json;
+
+std::string describe(const BlenderKey& k) { return k.dump(); }
+
+// Same key: position, interpolation, easing and handle types; with `handles`, handle positions.
+void check_same_key(const BlenderKey& want, const BlenderKey& got, bool handles, const std::string& where) {
+    const std::string what = where + ": want " + describe(want) + ", got " + describe(got);
+    for (int i : {0, 1}) DOUBLES_EQUAL_TEXT(want[i].get<double>(), got[i].get<double>(), 1e-6, what.c_str());
+    for (int i : {2, 3, 4, 7}) CHECK_EQUAL_TEXT(want[i].get<std::string>(), got[i].get<std::string>(), what.c_str());
+    if (handles)
+        for (int i : {5, 6, 8, 9}) DOUBLES_EQUAL_TEXT(want[i].get<double>(), got[i].get<double>(), 1e-5, what.c_str());
+}
+
+}  // namespace
+
+// Issue 20: a bpy script run inside an operator's shot (24 fps, frames 1001-1100, the move
+// X 5 -> 9 keyed at 1010 and 1040) changes nothing but the channel it keys: the scene's rate and
+// range stay, the other channel stays, and on the keyed channel only the keys inside the written
+// frames are replaced.
+TEST(Readers, BlenderScriptChangesNothingButTheChannelItKeys) {
+    const auto blender = find_program("blender");
+    if (!blender) {
+        skip("blender not found (Debian package blender; scripts/install-deps.sh --with-interop)");
+        TEST_EXIT;
+    }
+    auto take = load_take(EASECAM_SOURCE_DIR "/tests/host/fixtures/take-0007");
+    CHECK(take.ok());
+    auto request = [&](std::optional<double> fps, std::optional<int> frames, double from, double to, int start,
+                       bool fitted) {
+        CurveChoices c;
+        c.fps = fps;
+        c.frames = frames;
+        auto d = derive_curve(*take, c);
+        CHECK(d.ok());
+        ExportRequest r;
+        r.curve = apply_timing(d->p, KeyValues{{from}, {to}}, d->fps, start).value();
+        r.axes = {0};
+        r.node = "Mover";
+        r.take_name = "take-0007";
+        if (fitted) r.fit = fit_keys(r.curve.cumulative, 1e-3);
+        return r;
+    };
+    struct Job {
+        std::string id;
+        ExportRequest r;
+        bool new_neighbours;  // the written span lies away from the shot's keys
+    };
+    std::vector<Job> jobs{
+        // `easecam export TAKE --format bpy --from 0 --to 2`: the take's rate, frames from 0.
+        {"default", request(std::nullopt, std::nullopt, 0, 2, 0, false), true},
+        // `--from 5 --to 9 --start 1010 --frames 30 --fps 24`, baked and fitted.
+        {"matching", request(24.0, 30, 5, 9, 1010, false), false},
+        {"matching_fit", request(24.0, 30, 5, 9, 1010, true), false},
+    };
+    std::vector<int> frames;
+    for (int f = -2; f <= 60; ++f) frames.push_back(f);
+    for (int f = 995; f <= 1105; ++f) frames.push_back(f);
+    using nlohmann::json;
+    json scripts = json::array();
+    for (const Job& j : jobs) scripts.push_back({{"id", j.id}, {"file", write_export("shot." + j.id + ".py", "bpy", j.r)}});
+    const std::string manifest = kDir + "/blender-shot-manifest.json", results = kDir + "/blender-shot-results.json";
+    std::ofstream(manifest) << json{{"scripts", scripts}, {"frames", frames}}.dump(1);
+    fs::remove(results);
+    const std::string log = kDir + "/blender-shot.log";
+    const int rc = run_command(*blender + " -b --factory-startup --python-exit-code 1 --python " EASECAM_SOURCE_DIR
+                                          "/tests/interop/blender_shot.py -- " + manifest + " " + results,
+                               log);
+    CHECK_EQUAL_TEXT(0, rc, read_file(log).c_str());
+    const json res = json::parse(read_file(results));
+
+    for (const Job& j : jobs) {
+        const json& before = res.at(j.id).at("before");
+        const json& after = res.at(j.id).at("after");
+        const double first = j.r.curve.frame(0), last = j.r.curve.frame(j.r.curve.frames());
+        // The scene: rate, range, objects and the active one as they were.
+        for (const char* key : {"fps", "fps_base", "frame_start", "frame_end", "objects", "active"})
+            CHECK_TEXT(before[key] == after[key], (j.id + ": scene " + key + " was " + before[key].dump() + ", is " +
+                                                   after[key].dump()).c_str());
+        CHECK_EQUAL(24, after["fps"].get<int>());
+        CHECK_EQUAL(1001, after["frame_start"].get<int>());
+        CHECK_EQUAL(1100, after["frame_end"].get<int>());
+        // The other channel: every key and every frame as it was.
+        const json& y0 = before["fcurves"]["location[1]"];
+        const json& y1 = after["fcurves"]["location[1]"];
+        CHECK_EQUAL_TEXT(y0.size(), y1.size(), (j.id + ": location[1] keys").c_str());
+        for (std::size_t i = 0; i < y0.size() && i < y1.size(); ++i)
+            check_same_key(y0[i], y1[i], true, j.id + " location[1] key " + std::to_string(i));
+        for (std::size_t i = 0; i < frames.size(); ++i)
+            DOUBLES_EQUAL_TEXT(before["y"][i].get<double>(), after["y"][i].get<double>(), 1e-9,
+                               (j.id + ": y at frame " + std::to_string(frames[i])).c_str());
+        // The keyed channel: the keys outside the written frames stay; inside them are ours.
+        auto outside = [&](const json& keys) {
+            std::vector<json> out;
+            for (const json& k : keys)
+                if (k[0].get<double>() < first - 1e-4 || k[0].get<double>() > last + 1e-4) out.push_back(k);
+            return out;
+        };
+        const auto x0 = outside(before["fcurves"]["location[0]"]);
+        const auto x1 = outside(after["fcurves"]["location[0]"]);
+        CHECK_EQUAL_TEXT(x0.size(), x1.size(), (j.id + ": location[0] keys outside the written frames").c_str());
+        for (std::size_t i = 0; i < x0.size() && i < x1.size(); ++i)
+            check_same_key(x0[i], x1[i], true, j.id + " location[0] outside key " + std::to_string(i));
+        const std::size_t inside = after["fcurves"]["location[0]"].size() - x1.size();
+        CHECK_EQUAL_TEXT(j.r.fit ? j.r.fit->keys.size() : static_cast<std::size_t>(j.r.curve.samples()), inside,
+                         (j.id + ": keys written").c_str());
+        // Every frame: ours inside the written frames, as before outside them; with the span away
+        // from the shot's keys, from the shot's first key (1001) on (before it the channel now
+        // comes from the new keys).
+        const double settle = j.new_neighbours ? 1001 : -1e9;
+        for (std::size_t i = 0; i < frames.size(); ++i) {
+            const double f = frames[i];
+            const std::string where = j.id + ": x at frame " + std::to_string(frames[i]);
+            const double got = after["x"][i].get<double>();
+            if (f >= first && f <= last)
+                DOUBLES_EQUAL_TEXT(ours(j.r, 0, f), got, tolerance(j.r), where.c_str());
+            else if (f >= settle && (f < first || f > last))
+                DOUBLES_EQUAL_TEXT(before["x"][i].get<double>(), got, 1e-5, where.c_str());
+        }
+    }
+}
