@@ -17,6 +17,7 @@ struct ExportArgs {
     std::string format;
     std::string output;
     std::string ae_size = "1920x1080";
+    std::string maya_linear_unit = "scene";
 };
 
 int run_export(const ExportArgs& a) {
@@ -41,6 +42,7 @@ int run_export(const ExportArgs& a) {
     }
     req->ae_width = w;
     req->ae_height = h;
+    if (a.maya_linear_unit != "scene") req->maya_linear_unit = a.maya_linear_unit;
     auto text = render_export(format->name, *req);
     if (!text) {
         report_error("export", text.error().message);
@@ -76,6 +78,13 @@ void register_export(CLI::App& app, CommandResult& result) {
         ->check(non_empty_name("output file"))
         ->required();
     cmd->add_option("--ae-size", args->ae_size, "After Effects source size WxH in pixels")->capture_default_str();
+    std::vector<std::string> units{"scene"};
+    for (const std::string& u : maya_linear_units()) units.push_back(u);
+    cmd->add_option("--maya-linear-unit", args->maya_linear_unit,
+                    "Maya .anim linearUnit: scene = none written, values land in the scene's working unit "
+                    "(cm by default); or mm, cm, m, km, in, ft, yd, mi")
+        ->check(CLI::IsMember(units))
+        ->capture_default_str();
     cmd->add_flag_callback(
         "--list-formats",
         [] {

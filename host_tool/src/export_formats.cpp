@@ -192,12 +192,19 @@ std::string render_maya_anim(const ExportRequest& r) {
     const std::string unit = maya_time_unit(r.curve.fps);
     const bool seconds = unit == "sec";
     auto time_of = [&](int k) { return seconds ? g9(r.curve.seconds(k)) : frame_text(r.curve.frame(k)); };
+    // animImport starts from the scene's UI units and converts every linear key value from the
+    // file's linearUnit to centimetres (devkit animFileUtils.cpp, readClipboard/readAnimCurve):
+    // with no linearUnit line the values land as typed in whatever unit the scene works in.
+    const std::string& lu = r.maya_linear_unit;
     std::string out;
     out += "// " + summary_line(r) + "\n";
     out += "// Key times in timeUnit " + unit + (seconds ? " (seconds: no Maya time unit for this rate)" : " (scene frames)") +
-           "; values in linearUnit m, as given. Select the target object, then File > Import (animImport).\n";
+           "; values as given, " +
+           (lu.empty() ? std::string("in the scene's working unit (no linearUnit line; cm in a default scene)")
+                       : "in linearUnit " + lu + " (Maya converts them to the scene's unit)") +
+           ". Select the target object, then File > Import (animImport).\n";
     out += "animVersion 1.1;\nmayaVersion 2024;\n";
-    out += "timeUnit " + unit + ";\nlinearUnit m;\nangularUnit deg;\n";
+    out += "timeUnit " + unit + ";\n" + (lu.empty() ? std::string() : "linearUnit " + lu + ";\n") + "angularUnit deg;\n";
     out += "startTime " + time_of(0) + ";\nendTime " + time_of(r.curve.frames()) + ";\n";
     for (int c = 0; c < r.curve.channels(); ++c) {
         const int axis = r.axes[static_cast<std::size_t>(c)];
@@ -464,6 +471,11 @@ Expected<std::string> render_export(const std::string& format, const ExportReque
     if (format == "bpy") return render_bpy(req);
     if (format == "csv") return render_csv(req);
     return render_json(req);
+}
+
+const std::vector<std::string>& maya_linear_units() {
+    static const std::vector<std::string> units{"mm", "cm", "m", "km", "in", "ft", "yd", "mi"};
+    return units;
 }
 
 }  // namespace easecam::host

@@ -22,6 +22,9 @@ struct ExportRequest {
     std::string node = "easecam_mover";  // object / node / prim name
     std::string take_name;         // for comments
     int ae_width = 1920, ae_height = 1080;  // After Effects "Source Width/Height"
+    // Maya .anim `linearUnit`: empty = no line, so animImport reads the values in the scene's
+    // working unit (cm in a default scene); else mm|cm|m|km|in|ft|yd|mi, written as given.
+    std::string maya_linear_unit;
 };
 
 struct ExportFormat {
@@ -40,6 +43,9 @@ Expected<std::vector<int>> parse_axes(const std::optional<std::string>& text, in
 char axis_letter(int axis);
 
 Expected<std::string> render_export(const std::string& format, const ExportRequest& req);
+
+// The Maya linear units animImport accepts (short names), for --maya-linear-unit.
+const std::vector<std::string>& maya_linear_units();
 
 // glTF 2.0 (export_gltf.cpp): embedded-buffer .gltf text or binary .glb bytes.
 Expected<std::string> render_gltf(const ExportRequest& req, bool binary);

@@ -30,6 +30,9 @@ int easecam(const std::string& args, std::string* output = nullptr) {
     return WIFEXITED(rc) ? WEXITSTATUS(rc) : 128;
 }
 
+// Runs easecam with standard output and standard error kept apart.
+int easecam_split(const std::string& args, std::string& out, std::string& err);
+
 std::string slurp(const std::string& path) {
     std::ifstream in(path, std::ios::binary);
     std::stringstream s;
@@ -37,9 +40,31 @@ std::string slurp(const std::string& path) {
     return s.str();
 }
 
+int easecam_split(const std::string& args, std::string& out, std::string& err) {
+    std::filesystem::create_directories(kOut);
+    const std::string o = kOut + "/last.out", e = kOut + "/last.err";
+    const int rc = std::system((std::string(EASECAM_BINARY) + " " + args + " >" + o + " 2>" + e).c_str());
+    out = slurp(o);
+    err = slurp(e);
+    return WIFEXITED(rc) ? WEXITSTATUS(rc) : 128;
+}
+
 }  // namespace
 
 TEST_GROUP(Cli){};
+
+// The Maya unit (issue 20): by default no linearUnit (values in the scene's unit); asked for,
+// written as given; anything else refused.
+TEST(Cli, ExportMayaLinearUnitIsTheScenesUnlessGiven) {
+    std::string out, err;
+    CHECK_EQUAL(0, easecam_split("export " + kTake + " --from 0 --to 7 -o -  --format maya", out, err));
+    CHECK_TEXT(out.find("\nlinearUnit ") == std::string::npos, out.c_str());
+    CHECK_EQUAL(0, easecam_split("export " + kTake + " --from 0 --to 7 --format maya --maya-linear-unit m -o -", out, err));
+    STRCMP_CONTAINS("\nlinearUnit m;\n", out.c_str());
+    CHECK_EQUAL(2, easecam_split("export " + kTake + " --from 0 --to 7 --format maya --maya-linear-unit parsec -o -",
+                                 out, err));
+    STRCMP_CONTAINS("--maya-linear-unit", err.c_str());
+}
 
 TEST(Cli, CurveSummaryAndFilesRoundTripIntoExport) {
     std::string out;

@@ -25,7 +25,7 @@ using easecam::host::testing::fixture_request;
 namespace {
 
 // The format table is built on first use; build it before CppUTest's leak checks start.
-const bool kFormatsBuilt = !export_formats().empty();
+const bool kFormatsBuilt = !export_formats().empty() && !maya_linear_units().empty();
 
 std::string golden_path(const std::string& name) { return EASECAM_SOURCE_DIR "/tests/interop/golden/" + name; }
 
@@ -135,6 +135,26 @@ TEST(Golden, MayaAnimFollowsTheDevkitReader) {
     STRCMP_CONTAINS("timeUnit ntsc;", text.c_str());  // 30 fps
     STRCMP_CONTAINS("anim translate.translateY translateY Mover 0 1 1;", text.c_str());
     STRCMP_CONTAINS("anim translate.translateZ translateZ Mover 0 1 2;", text.c_str());
+}
+
+// Issue 20: animImport converts each linear value from the file's linearUnit to centimetres and,
+// without a linearUnit line, reads the values in the scene's UI unit (devkit animFileUtils.cpp,
+// readClipboard: resetUnits(); readAnimCurve: conversion = MDistance(1, unit).as(kCentimeters)).
+// `linearUnit m` turned a typed 7 into 700 in a default (cm) scene; by default no line is
+// written, so the keys land as typed in whatever unit the scene works in.
+TEST(Golden, MayaValuesLandInTheScenesUnitAsTyped) {
+    const std::string text = render("maya", false);
+    CHECK_TEXT(text.find("\nlinearUnit ") == std::string::npos, "a default .anim names no linearUnit (the scene's unit applies)");
+    CHECK_TEXT(text.find("linearUnit m;") == std::string::npos, "linearUnit m scales typed values by 100 in a cm scene");
+    STRCMP_CONTAINS("timeUnit ntsc;\nangularUnit deg;\n", text.c_str());
+    // Asked for, the unit is written and says what the values are.
+    for (const std::string& unit : maya_linear_units()) {
+        ExportRequest r = fixture_request(false);
+        r.maya_linear_unit = unit;
+        auto given = render_export("maya", r);
+        CHECK(given.ok());
+        STRCMP_CONTAINS(("timeUnit ntsc;\nlinearUnit " + unit + ";\nangularUnit deg;\n").c_str(), given->c_str());
+    }
 }
 
 TEST(Golden, MayaUsesSecondsForRatesWithoutATimeUnit) {
