@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cctype>
 #include <cmath>
 #include <filesystem>
 #include <fmt/format.h>
@@ -244,22 +245,43 @@ std::string render_usda(const ExportRequest& r) {
 }
 
 // ---- After Effects keyframe clipboard text (formats.md §7), CR LF, TAB separated ----------
+// Position holds X and Y (and Z on a 3D layer) together, so writing it with a component that is
+// not keyed would move the layer to 0 on that axis (the top or left edge). When X and Y are not
+// both keyed, each keyed component goes into its own separated property (X Position, Y Position,
+// Z Position: Position with Separate Dimensions on), one value column with no unit label, as
+// After Effects itself copies them; the components not keyed are not written at all.
 std::string render_ae(const ExportRequest& r) {
-    const bool three_d = std::find(r.axes.begin(), r.axes.end(), 2) != r.axes.end();
+    const auto keyed = [&](int axis) { return channel_of_axis(r, axis) >= 0; };
+    const bool three_d = keyed(2);
+    const bool together = keyed(0) && keyed(1);
     const std::string nl = "\r\n";
     std::string out = "Adobe After Effects 8.0 Keyframe Data" + nl + nl;
     out += "\tUnits Per Second\t" + g9(r.curve.fps) + nl;
     out += "\tSource Width\t" + std::to_string(r.ae_width) + nl;
     out += "\tSource Height\t" + std::to_string(r.ae_height) + nl;
     out += "\tSource Pixel Aspect Ratio\t1" + nl + "\tComp Pixel Aspect Ratio\t1" + nl + nl;
-    out += "Transform\tPosition" + nl;
-    out += std::string("\tFrame\tX pixels\tY pixels\t") + (three_d ? "Z pixels\t" : "") + nl;
-    for (int k = 0; k < r.curve.samples(); ++k) {
-        const auto t = translation_at(r, k);
-        out += "\t" + frame_text(r.curve.frame(k)) + "\t" + g9(t[0]) + "\t" + g9(t[1]) + "\t" +
-               (three_d ? g9(t[2]) + "\t" : "") + nl;
+    if (together) {
+        out += "Transform\tPosition" + nl;
+        out += std::string("\tFrame\tX pixels\tY pixels\t") + (three_d ? "Z pixels\t" : "") + nl;
+        for (int k = 0; k < r.curve.samples(); ++k) {
+            const auto t = translation_at(r, k);
+            out += "\t" + frame_text(r.curve.frame(k)) + "\t" + g9(t[0]) + "\t" + g9(t[1]) + "\t" +
+                   (three_d ? g9(t[2]) + "\t" : "") + nl;
+        }
+        out += nl;
+    } else {
+        for (int axis = 0; axis < 3; ++axis) {
+            const int c = channel_of_axis(r, axis);
+            if (c < 0) continue;
+            out += std::string("Transform\t") + static_cast<char>(std::toupper(axis_letter(axis))) + " Position" + nl;
+            out += "\tFrame\t\t" + nl;
+            for (int k = 0; k < r.curve.samples(); ++k)
+                out += "\t" + frame_text(r.curve.frame(k)) + "\t" +
+                       g9(r.curve.values[static_cast<std::size_t>(k)][static_cast<std::size_t>(c)]) + "\t" + nl;
+            out += nl;
+        }
     }
-    out += nl + nl + "End of Keyframe Data" + nl;
+    out += nl + "End of Keyframe Data" + nl;
     return out;
 }
 

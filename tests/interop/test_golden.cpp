@@ -204,8 +204,68 @@ TEST(Golden, AfterEffectsTextUsesTabsAndCrLf) {
     CHECK_EQUAL(0u, text.find("Adobe After Effects 8.0 Keyframe Data\r\n\r\n\tUnits Per Second\t30\r\n"));
     for (std::size_t i = 0; i < text.size(); ++i)
         if (text[i] == '\n') CHECK(i > 0 && text[i - 1] == '\r');
-    STRCMP_CONTAINS("Transform\tPosition\r\n\tFrame\tX pixels\tY pixels\tZ pixels\t\r\n", text.c_str());
+    // y and z keyed, x not: separated Y Position and Z Position, no X at all.
+    STRCMP_CONTAINS("Transform\tY Position\r\n\tFrame\t\t\r\n\t0\t0\t\r\n\t1\t0.35\t\r\n", text.c_str());
+    STRCMP_CONTAINS("\t6\t7\t\r\n\r\nTransform\tZ Position\r\n\tFrame\t\t\r\n\t0\t1\t\r\n", text.c_str());
+    CHECK(text.find("X Position") == std::string::npos);
+    CHECK(text.find("Transform\tPosition") == std::string::npos);
     STRCMP_CONTAINS("\r\n\r\n\r\nEnd of Keyframe Data\r\n", text.c_str());
+}
+
+namespace {
+
+ExportRequest request_on_axes(const std::vector<int>& axes) {
+    ExportRequest r = fixture_request(false);
+    std::vector<double> from, to;
+    for (std::size_t c = 0; c < axes.size(); ++c) {
+        from.push_back(100.0 * static_cast<double>(c + 1));
+        to.push_back(100.0 * static_cast<double>(c + 1) + 50);
+    }
+    r.curve = apply_timing({0.05, 0.15, 0.3, 0.3, 0.15, 0.05}, KeyValues{from, to}, 30, 0).value();
+    r.axes = axes;
+    return r;
+}
+
+}  // namespace
+
+// Issue 20: one channel used to write Position with the other coordinate 0, so the layer jumped
+// to the top (or left) edge of the comp. A coordinate not keyed is not written: the keyed ones
+// go into separated X / Y / Z Position; Position (X and Y together) only when both are keyed.
+TEST(Golden, AfterEffectsLeavesACoordinateNotKeyedAlone) {
+    struct Case {
+        std::vector<int> axes;
+        std::vector<std::string> blocks;  // "Transform\t<name>" blocks, in order
+    };
+    const std::vector<Case> cases{
+        {{0}, {"X Position"}},
+        {{1}, {"Y Position"}},
+        {{2}, {"Z Position"}},
+        {{0, 2}, {"X Position", "Z Position"}},
+        {{0, 1}, {"Position"}},
+        {{1, 0, 2}, {"Position"}},
+    };
+    for (const Case& c : cases) {
+        auto text = render_export("ae", request_on_axes(c.axes));
+        CHECK(text.ok());
+        std::vector<std::string> blocks;
+        for (const std::string& line : lines_of(*text))
+            if (line.rfind("Transform\t", 0) == 0) blocks.push_back(line.substr(10, line.find('\r') - 10));
+        CHECK_EQUAL_TEXT(c.blocks.size(), blocks.size(), text->c_str());
+        for (std::size_t i = 0; i < c.blocks.size() && i < blocks.size(); ++i)
+            CHECK_EQUAL_TEXT(c.blocks[i], blocks[i], text->c_str());
+        if (c.blocks[0] != "Position") {
+            CHECK_TEXT(text->find("pixels") == std::string::npos, text->c_str());
+            // Each block: its own value column, the channel's values (the first key, then the last).
+            for (std::size_t a = 0; a < c.axes.size(); ++a) {
+                const std::string v0 = std::to_string(100 * (a + 1)), v1 = std::to_string(100 * (a + 1) + 50);
+                STRCMP_CONTAINS(("\tFrame\t\t\r\n\t0\t" + v0 + "\t\r\n").c_str(), text->c_str());
+                STRCMP_CONTAINS(("\t6\t" + v1 + "\t\r\n").c_str(), text->c_str());
+            }
+        }
+    }
+    // X and Y keyed: both columns are ours, none is a made-up 0.
+    auto xy = render_export("ae", request_on_axes({0, 1}));
+    STRCMP_CONTAINS("\tFrame\tX pixels\tY pixels\t\r\n\t0\t100\t200\t\r\n", xy->c_str());
 }
 
 TEST(Golden, BlenderScriptKeysLocation) {
