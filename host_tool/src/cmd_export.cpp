@@ -52,6 +52,10 @@ int run_export(const ExportArgs& a) {
         report_error("export", st.error().message);
         return kExitFailure;
     }
+    // On stderr, so `-o -` keeps standard output the file alone.
+    const double take_fps = d->derivation.value("take_fps", 0.0);
+    for (const std::string& warning : export_warnings(format->name, *req, take_fps, a.choices.fps.has_value()))
+        report_error("export", "warning: " + warning);
     if (a.output != "-") {
         fmt::print("{}: {} ({}), frames {}..{} at {:g} fps, {} channel(s)", a.output, format->name,
                    format->description, req->curve.start_frame, req->curve.start_frame + req->curve.frames(),

@@ -500,4 +500,30 @@ const std::vector<std::string>& maya_linear_units() {
     return units;
 }
 
+std::vector<std::string> export_warnings(const std::string& format, const ExportRequest& r, double take_fps,
+                                         bool fps_given) {
+    std::vector<std::string> out;
+    const double fps = r.curve.fps;
+    const double first = r.curve.frame(0), last = r.curve.frame(r.curve.frames());
+    const double seconds = (last - first) / fps;
+    constexpr double kBlenderFps = 24;  // Blender's factory-default scene rate
+    const bool seconds_based = format == "gltf" || format == "glb" || format == "mot" || format == "lw-envelope";
+    if (fps_given && take_fps > 0 && std::abs(fps - take_fps) > 1e-9) {
+        std::string w = fmt::format("--fps {:g} is not the take's {:g} fps: the keys are timed for a {:g} fps scene "
+                                    "(frames {}..{}, {:.4g} s)",
+                                    fps, take_fps, fps, frame_text(first), frame_text(last), seconds);
+        if (!seconds_based && std::abs(fps - kBlenderFps) > 1e-9)
+            w += fmt::format("; in Blender's default 24 fps scene those frames last {:.4g} s", (last - first) / kBlenderFps);
+        out.push_back(w);
+    }
+    if (seconds_based && std::abs(fps - kBlenderFps) > 1e-9) {
+        const auto at24 = [&](double f) { return frame_text(std::round(f / fps * kBlenderFps * 100) / 100); };
+        out.push_back(fmt::format("{} stores seconds, which a reader turns into frames at its own scene rate: in "
+                                  "Blender's default 24 fps scene these keys land on frames {}..{}, not {}..{}; set "
+                                  "the scene to {:g} fps before importing, or export with --fps 24",
+                                  format, at24(first), at24(last), frame_text(first), frame_text(last), fps));
+    }
+    return out;
+}
+
 }  // namespace easecam::host

@@ -47,6 +47,13 @@ Expected<std::string> render_export(const std::string& format, const ExportReque
 // The Maya linear units animImport accepts (short names), for --maya-linear-unit.
 const std::vector<std::string>& maya_linear_units();
 
+// What an operator must know before loading the file into a scene, one sentence each (no
+// "warning:" prefix): `fps_given` when --fps was given, `take_fps` the take's own rate (0 when
+// unknown). Says when --fps is not the take's rate, and, for formats that store seconds (gltf,
+// glb, mot, lw-envelope), on which frames Blender's default 24 fps scene puts the keys.
+std::vector<std::string> export_warnings(const std::string& format, const ExportRequest& req, double take_fps,
+                                         bool fps_given);
+
 // glTF 2.0 (export_gltf.cpp): embedded-buffer .gltf text or binary .glb bytes.
 Expected<std::string> render_gltf(const ExportRequest& req, bool binary);
 

@@ -53,6 +53,32 @@ int easecam_split(const std::string& args, std::string& out, std::string& err) {
 
 TEST_GROUP(Cli){};
 
+// Issue 20: a glTF of a 30 fps take imported into Blender's default 24 fps scene landed on other
+// frames with no word said. At export time a warning on stderr says when --fps is not the take's
+// rate and, for the formats that store seconds, where Blender's default 24 fps scene puts the keys.
+TEST(Cli, ExportWarnsWhereASceneRateMovesTheKeys) {
+    std::string out, err;
+    // The take plays 30 fps, its move 60 frames (2 s): a glTF of it lands on 0..48 at 24 fps.
+    CHECK_EQUAL(0, easecam_split("export " + kTake + " --from 0 --to 1 -o " + kOut + "/w.gltf", out, err));
+    STRCMP_CONTAINS("easecam export: warning: gltf stores seconds", err.c_str());
+    STRCMP_CONTAINS("in Blender's default 24 fps scene these keys land on frames 0..48, not 0..60", err.c_str());
+    STRCMP_CONTAINS("set the scene to 30 fps before importing, or export with --fps 24", err.c_str());
+    CHECK_TEXT(out.find("warning") == std::string::npos, out.c_str());
+    // --fps other than the take's: said for every format, with what 24 fps makes of it.
+    CHECK_EQUAL(0, easecam_split("export " + kTake + " --fps 25 --from 0 --to 1 --start 1001 -o " + kOut + "/w.py",
+                                 out, err));
+    STRCMP_CONTAINS("easecam export: warning: --fps 25 is not the take's 30 fps: the keys are timed for a 25 fps "
+                    "scene (frames 1001..1051, 2 s); in Blender's default 24 fps scene those frames last 2.083 s",
+                    err.c_str());
+    CHECK_EQUAL(0, easecam_split("export " + kTake + " --fps 24 --from 0 --to 1 --format glb -o -", out, err));
+    STRCMP_CONTAINS("easecam export: warning: --fps 24 is not the take's 30 fps", err.c_str());
+    CHECK_TEXT(err.find("stores seconds") == std::string::npos, err.c_str());  // 24 fps: Blender's frames are these
+    CHECK_EQUAL(0u, out.find("glTF"));  // stdout is the file alone
+    // The take's own rate into a format counting frames: nothing to say.
+    CHECK_EQUAL(0, easecam_split("export " + kTake + " --from 0 --to 1 -o " + kOut + "/w.chan", out, err));
+    CHECK_EQUAL_TEXT(std::string(), err, err.c_str());
+}
+
 // The Maya unit (issue 20): by default no linearUnit (values in the scene's unit); asked for,
 // written as given; anything else refused.
 TEST(Cli, ExportMayaLinearUnitIsTheScenesUnlessGiven) {
