@@ -385,6 +385,13 @@ TEST(Readers, BlenderScriptChangesNothingButTheChannelItKeys) {
                                log);
     CHECK_EQUAL_TEXT(0, rc, read_file(log).c_str());
     const json res = json::parse(read_file(results));
+    // The default script, made for the take's 30 fps, says so instead of changing the scene; the
+    // matching ones (24 fps) say nothing.
+    const std::string said = read_file(log);
+    const std::string warning = "easecam: warning: the scene plays 24 fps but these keys were made for 30 fps";
+    const auto at = said.find(warning);
+    CHECK_TEXT(at != std::string::npos, said.c_str());
+    CHECK_TEXT(at == std::string::npos || said.find("easecam: warning", at + 1) == std::string::npos, said.c_str());
 
     for (const Job& j : jobs) {
         const json& before = res.at(j.id).at("before");
