@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cctype>
 #include <cmath>
 #include <filesystem>
 #include <fmt/format.h>
@@ -192,12 +193,19 @@ std::string render_maya_anim(const ExportRequest& r) {
     const std::string unit = maya_time_unit(r.curve.fps);
     const bool seconds = unit == "sec";
     auto time_of = [&](int k) { return seconds ? g9(r.curve.seconds(k)) : frame_text(r.curve.frame(k)); };
+    // animImport starts from the scene's UI units and converts every linear key value from the
+    // file's linearUnit to centimetres (devkit animFileUtils.cpp, readClipboard/readAnimCurve):
+    // with no linearUnit line the values land as typed in whatever unit the scene works in.
+    const std::string& lu = r.maya_linear_unit;
     std::string out;
     out += "// " + summary_line(r) + "\n";
     out += "// Key times in timeUnit " + unit + (seconds ? " (seconds: no Maya time unit for this rate)" : " (scene frames)") +
-           "; values in linearUnit m, as given. Select the target object, then File > Import (animImport).\n";
+           "; values as given, " +
+           (lu.empty() ? std::string("in the scene's working unit (no linearUnit line; cm in a default scene)")
+                       : "in linearUnit " + lu + " (Maya converts them to the scene's unit)") +
+           ". Select the target object, then File > Import (animImport).\n";
     out += "animVersion 1.1;\nmayaVersion 2024;\n";
-    out += "timeUnit " + unit + ";\nlinearUnit m;\nangularUnit deg;\n";
+    out += "timeUnit " + unit + ";\n" + (lu.empty() ? std::string() : "linearUnit " + lu + ";\n") + "angularUnit deg;\n";
     out += "startTime " + time_of(0) + ";\nendTime " + time_of(r.curve.frames()) + ";\n";
     for (int c = 0; c < r.curve.channels(); ++c) {
         const int axis = r.axes[static_cast<std::size_t>(c)];
@@ -237,37 +245,61 @@ std::string render_usda(const ExportRequest& r) {
 }
 
 // ---- After Effects keyframe clipboard text (formats.md §7), CR LF, TAB separated ----------
+// Position holds X and Y (and Z on a 3D layer) together, so writing it with a component that is
+// not keyed would move the layer to 0 on that axis (the top or left edge). When X and Y are not
+// both keyed, each keyed component goes into its own separated property (X Position, Y Position,
+// Z Position: Position with Separate Dimensions on), one value column with no unit label, as
+// After Effects itself copies them; the components not keyed are not written at all.
 std::string render_ae(const ExportRequest& r) {
-    const bool three_d = std::find(r.axes.begin(), r.axes.end(), 2) != r.axes.end();
+    const auto keyed = [&](int axis) { return channel_of_axis(r, axis) >= 0; };
+    const bool three_d = keyed(2);
+    const bool together = keyed(0) && keyed(1);
     const std::string nl = "\r\n";
     std::string out = "Adobe After Effects 8.0 Keyframe Data" + nl + nl;
     out += "\tUnits Per Second\t" + g9(r.curve.fps) + nl;
     out += "\tSource Width\t" + std::to_string(r.ae_width) + nl;
     out += "\tSource Height\t" + std::to_string(r.ae_height) + nl;
     out += "\tSource Pixel Aspect Ratio\t1" + nl + "\tComp Pixel Aspect Ratio\t1" + nl + nl;
-    out += "Transform\tPosition" + nl;
-    out += std::string("\tFrame\tX pixels\tY pixels\t") + (three_d ? "Z pixels\t" : "") + nl;
-    for (int k = 0; k < r.curve.samples(); ++k) {
-        const auto t = translation_at(r, k);
-        out += "\t" + frame_text(r.curve.frame(k)) + "\t" + g9(t[0]) + "\t" + g9(t[1]) + "\t" +
-               (three_d ? g9(t[2]) + "\t" : "") + nl;
+    if (together) {
+        out += "Transform\tPosition" + nl;
+        out += std::string("\tFrame\tX pixels\tY pixels\t") + (three_d ? "Z pixels\t" : "") + nl;
+        for (int k = 0; k < r.curve.samples(); ++k) {
+            const auto t = translation_at(r, k);
+            out += "\t" + frame_text(r.curve.frame(k)) + "\t" + g9(t[0]) + "\t" + g9(t[1]) + "\t" +
+                   (three_d ? g9(t[2]) + "\t" : "") + nl;
+        }
+        out += nl;
+    } else {
+        for (int axis = 0; axis < 3; ++axis) {
+            const int c = channel_of_axis(r, axis);
+            if (c < 0) continue;
+            out += std::string("Transform\t") + static_cast<char>(std::toupper(axis_letter(axis))) + " Position" + nl;
+            out += "\tFrame\t\t" + nl;
+            for (int k = 0; k < r.curve.samples(); ++k)
+                out += "\t" + frame_text(r.curve.frame(k)) + "\t" +
+                       g9(r.curve.values[static_cast<std::size_t>(k)][static_cast<std::size_t>(c)]) + "\t" + nl;
+            out += nl;
+        }
     }
-    out += nl + nl + "End of Keyframe Data" + nl;
+    out += nl + "End of Keyframe Data" + nl;
     return out;
 }
 
 // ---- Blender bpy script (formats.md §8.1) -------------------------------------------------
+// The script is run inside the operator's shot, so it changes nothing but the channels it keys:
+// no scene rate, no frame range, no keys outside the frames it writes (docs/exports.md, "Into
+// an existing shot").
 std::string render_bpy(const ExportRequest& r) {
     std::string out;
     out += "# " + summary_line(r) + "\n";
     out += "# Run in Blender (Scripting > Run Script, or blender --python FILE): keys location of the\n"
            "# active object (an Empty named '" + r.node + "' is made when none is active). Times are\n"
-           "# scene frames; the scene frame rate is set to the curve's. Values go into location[x/y/z]\n"
-           "# as given (Blender is Z-up, metres).\n";
+           "# scene frames. On each keyed location channel only the keys inside the written frames are\n"
+           "# replaced; keys outside them, other channels and the scene (rate, frame range) stay as they\n"
+           "# are. A scene rate other than the curve's is reported, not changed. Values go into\n"
+           "# location[x/y/z] as given (Blender is Z-up, metres).\n";
     out += "import bpy\n\n";
-    const double fps = r.curve.fps;
-    const long fps_int = std::max(1L, std::lround(std::ceil(fps - 1e-9)));
-    out += "FPS, FPS_BASE = " + std::to_string(fps_int) + ", " + exact(static_cast<double>(fps_int) / fps) + "\n";
+    out += "FPS = " + exact(r.curve.fps) + "\n";
     out += "FRAME_START, FRAME_END = " + frame_text(r.curve.frame(0)) + ", " +
            frame_text(r.curve.frame(r.curve.frames())) + "\n";
     out += "CHANNELS = [\n";
@@ -293,8 +325,12 @@ std::string render_bpy(const ExportRequest& r) {
     out += "]\nFITTED = " + std::string(r.fit ? "True" : "False") + "\n";
     out += "NODE = \"" + r.node + "\"\n\n";
     out += R"PY(scene = bpy.context.scene
-scene.render.fps, scene.render.fps_base = FPS, FPS_BASE
-scene.frame_start, scene.frame_end = FRAME_START, FRAME_END
+scene_fps = scene.render.fps / scene.render.fps_base
+if abs(scene_fps - FPS) > 1e-6 * FPS:
+    print("easecam: warning: the scene plays %.6g fps but these keys were made for %.6g fps: frames "
+          "%g..%g last %.4g s here, not %.4g s (the scene rate is left as it is; export with --fps %.6g "
+          "to match it)" % (scene_fps, FPS, FRAME_START, FRAME_END, (FRAME_END - FRAME_START) / scene_fps,
+                            (FRAME_END - FRAME_START) / FPS, scene_fps))
 ob = bpy.context.view_layer.objects.active
 if ob is None:
     ob = bpy.data.objects.new(NODE, None)
@@ -305,13 +341,39 @@ if ob.animation_data is None:
 if ob.animation_data.action is None:
     ob.animation_data.action = bpy.data.actions.new(ob.name + "_easecam")
 action = ob.animation_data.action
+EPS = 1e-4
+
+
+def handles(kp):
+    return (kp.interpolation, kp.easing, kp.handle_left_type, tuple(kp.handle_left - kp.co),
+            kp.handle_right_type, tuple(kp.handle_right - kp.co))
+
+
 for index, keys in CHANNELS:
-    old = action.fcurves.find("location", index=index)
-    if old is not None:
-        action.fcurves.remove(old)
-    fc = action.fcurves.new(data_path="location", index=index, action_group="Object Transforms")
-    fc.keyframe_points.add(len(keys))
-    for kp, key in zip(fc.keyframe_points, keys):
+    first, last = keys[0][0], keys[-1][0]
+    fc = action.fcurves.find("location", index=index)
+    if fc is None:
+        fc = action.fcurves.new(data_path="location", index=index, action_group="Object Transforms")
+        fc.extrapolation = 'CONSTANT'
+    points = fc.keyframe_points
+    # The keys inside [first, last] make way. A user's key at either end lends the new end key
+    # its outer side (left of the first, right of the last: interpolation, easing, handle) so the
+    # motion into and out of the move stays what it was; an automatic handle is frozen where it
+    # was (FREE), as Blender would otherwise recompute it from the new in-between keys.
+    inside = [i for i, kp in enumerate(points) if first - EPS <= kp.co[0] <= last + EPS]
+    # Blender recomputes automatic handles from their neighbours (and, with auto smoothing, along
+    # the whole curve) when keys are added: the keys outside keep theirs exactly as they were.
+    skip = set(inside)
+    kept = {round(kp.co[0], 4): (tuple(kp.handle_left), tuple(kp.handle_right))
+            for i, kp in enumerate(points) if i not in skip}
+    at_first = next((handles(points[i]) for i in inside if abs(points[i].co[0] - first) <= EPS), None)
+    at_last = next((handles(points[i]) for i in inside if abs(points[i].co[0] - last) <= EPS), None)
+    for i in reversed(inside):
+        points.remove(points[i], fast=True)
+    base = len(points)
+    points.add(len(keys))
+    new = [points[base + j] for j in range(len(keys))]
+    for kp, key in zip(new, keys):
         kp.co = (key[0], key[1])
         if FITTED:
             kp.interpolation = 'BEZIER'
@@ -319,9 +381,21 @@ for index, keys in CHANNELS:
             kp.handle_left = (key[2], key[3])
             kp.handle_right = (key[4], key[5])
         else:
+            # Vector handles: not automatic, so they neither move with nor move the user's keys.
             kp.interpolation = 'LINEAR'
-    fc.extrapolation = 'CONSTANT'
+            kp.handle_left_type = kp.handle_right_type = 'VECTOR'
+    if at_first is not None:
+        new[0].handle_left_type = 'VECTOR' if at_first[2] == 'VECTOR' else 'FREE'
+        new[0].handle_left = (new[0].co[0] + at_first[3][0], new[0].co[1] + at_first[3][1])
+    if at_last is not None:
+        new[-1].interpolation, new[-1].easing = at_last[0], at_last[1]
+        new[-1].handle_right_type = 'VECTOR' if at_last[4] == 'VECTOR' else 'FREE'
+        new[-1].handle_right = (new[-1].co[0] + at_last[5][0], new[-1].co[1] + at_last[5][1])
     fc.update()
+    for kp in points:
+        old = kept.get(round(kp.co[0], 4))
+        if old is not None:
+            kp.handle_left, kp.handle_right = old
 )PY";
     return out;
 }
@@ -419,6 +493,37 @@ Expected<std::string> render_export(const std::string& format, const ExportReque
     if (format == "bpy") return render_bpy(req);
     if (format == "csv") return render_csv(req);
     return render_json(req);
+}
+
+const std::vector<std::string>& maya_linear_units() {
+    static const std::vector<std::string> units{"mm", "cm", "m", "km", "in", "ft", "yd", "mi"};
+    return units;
+}
+
+std::vector<std::string> export_warnings(const std::string& format, const ExportRequest& r, double take_fps,
+                                         bool fps_given) {
+    std::vector<std::string> out;
+    const double fps = r.curve.fps;
+    const double first = r.curve.frame(0), last = r.curve.frame(r.curve.frames());
+    const double seconds = (last - first) / fps;
+    constexpr double kBlenderFps = 24;  // Blender's factory-default scene rate
+    const bool seconds_based = format == "gltf" || format == "glb" || format == "mot" || format == "lw-envelope";
+    if (fps_given && take_fps > 0 && std::abs(fps - take_fps) > 1e-9) {
+        std::string w = fmt::format("--fps {:g} is not the take's {:g} fps: the keys are timed for a {:g} fps scene "
+                                    "(frames {}..{}, {:.4g} s)",
+                                    fps, take_fps, fps, frame_text(first), frame_text(last), seconds);
+        if (!seconds_based && std::abs(fps - kBlenderFps) > 1e-9)
+            w += fmt::format("; in Blender's default 24 fps scene those frames last {:.4g} s", (last - first) / kBlenderFps);
+        out.push_back(w);
+    }
+    if (seconds_based && std::abs(fps - kBlenderFps) > 1e-9) {
+        const auto at24 = [&](double f) { return frame_text(std::round(f / fps * kBlenderFps * 100) / 100); };
+        out.push_back(fmt::format("{} stores seconds, which a reader turns into frames at its own scene rate: in "
+                                  "Blender's default 24 fps scene these keys land on frames {}..{}, not {}..{}; set "
+                                  "the scene to {:g} fps before importing, or export with --fps 24",
+                                  format, at24(first), at24(last), frame_text(first), frame_text(last), fps));
+    }
+    return out;
 }
 
 }  // namespace easecam::host
