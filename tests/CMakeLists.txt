@@ -64,7 +64,7 @@ easecam_add_test(algo_accuracy_tests
 
 # Counts every malloc/operator new from engine set-up to teardown (algo/test_no_heap.cpp).
 easecam_add_test(algo_heap_tests
-  SOURCES algo/test_no_heap.cpp
+  SOURCES algo/test_no_heap.cpp algo/test_bands.cpp
   LIBS easecam_algo easecam_common easecam_test_support
   LABELS unit algo)
 

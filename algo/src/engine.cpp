@@ -235,7 +235,7 @@ void SpeedEngine::flow_to(int stop_level, Rect region, Rect window) {
         return;
     }
     estimate_patch_flow(ring_, config_.flow, levels_, stop_level, region, speed_cell_ / 2, window.x, window.y, patches_,
-                        flow_);
+                        flow_, runner_);
     // The locator reads a per-pixel field; window mode reads the grid, and flow() spreads it.
     if (stop_level > 0)
         spread_patch_flow(patches_, stop_level, region, flow_);

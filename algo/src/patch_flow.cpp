@@ -645,8 +645,69 @@ void spread_grid(const PatchGrid& g, const Box& box, ImageView<int32_t> u, Image
 
 }  // namespace
 
+namespace {
+
+// One level's patch fits, for a band of its grid's rows.
+struct LevelJob {
+    LevelFit fit;
+    const LevelImages* im;
+    PatchGrid* grid;
+    const PatchGrid* coarser;
+    const PatchGrid* before;
+    bool have_before;
+    int size;
+    int bands;
+};
+
+void fit_rows(const LevelJob& job, int j0, int j1) {
+    const LevelFit& c = job.fit;
+    PatchGrid& g = *job.grid;
+    for (int j = j0; j < j1; ++j)
+        for (int i = 0; i < g.cols; ++i) {
+            const int px = g.x0 + i * g.step, py = g.y0 + j * g.step;
+            const int32_t cx = g.centre_x_q8(i), cy = g.centre_y_q8(j);
+            PatchFit best;
+            bool any = false;
+            FlowQ8 tried[3];
+            int tried_count = 0;
+            auto offer = [&](FlowQ8 start) {
+                // Starts this close iterate to the same result: the first one stands for both.
+                for (int q = 0; q < tried_count; ++q)
+                    if (abs_i32(start.u_q8 - tried[q].u_q8) <= kSameStartQ8 &&
+                        abs_i32(start.v_q8 - tried[q].v_q8) <= kSameStartQ8)
+                        return;
+                tried[tried_count++] = start;
+                const PatchFit f = fit_patch(c, px, py, job.size, start.u_q8, start.v_q8);
+                if (!any || f.unc_q8 <= best.unc_q8) best = f;  // ties to the later start
+                any = true;
+            };
+            if (c.coarsest) {
+                offer({0, 0});
+                if (job.have_before) offer(job.before->sample(cx, cy));
+                offer(search_patch(*job.im, px, py, job.size));
+            } else {
+                if (job.have_before) offer(job.before->sample(cx, cy));
+                const FlowQ8 up = job.coarser->sample(cx / 2, cy / 2);
+                offer({2 * up.u_q8, 2 * up.v_q8});
+            }
+            const int k = g.index(i, j);
+            g.u_q8[k] = best.u_q8;
+            g.v_q8[k] = best.v_q8;
+            g.unc_q8[k] = best.unc_q8;
+        }
+}
+
+void fit_band(void* context, int band) {
+    const LevelJob& job = *static_cast<const LevelJob*>(context);
+    const int rows = job.grid->rows;
+    fit_rows(job, band * rows / job.bands, (band + 1) * rows / job.bands);
+}
+
+}  // namespace
+
 void estimate_patch_flow(const PyramidRing& ring, const FlowConfig& config, int levels, int stop_level, Rect region,
-                         int level0_patch, int anchor_x, int anchor_y, PatchPyramid& patches, FlowPyramid& flow) {
+                         int level0_patch, int anchor_x, int anchor_y, PatchPyramid& patches, FlowPyramid& flow,
+                         BandRunner* runner) {
     patches.next_frame();
     const Taps& taps_t = config.nbhd_n == 3 ? kTaps3 : kTaps5;
     const int coarsest = levels - 1;
@@ -666,50 +727,24 @@ void estimate_patch_flow(const PyramidRing& ring, const FlowConfig& config, int 
             layout(g, box, size, step, anchor_x, anchor_y);
         else
             layout(g, box, size, step, box.x0, box.y0);
-        const PatchGrid& coarser = patches.current(l + 1 < levels ? l + 1 : l);
         const PatchGrid& before = patches.previous(l);
-        const bool have_before = !first_flow && before.count() > 0 && l >= 1;
-        LevelFit c{&im,
-                   &config,
-                   &taps_t,
-                   l == coarsest ? config.iterations_coarsest : config.iterations,
-                   l == coarsest,
-                   l == coarsest ? 2 * kOneQ8 : kOneQ8,
-                   reliability_limit_q8(config, l)};
-        for (int j = 0; j < g.rows; ++j)
-            for (int i = 0; i < g.cols; ++i) {
-                const int px = g.x0 + i * g.step, py = g.y0 + j * g.step;
-                const int32_t cx = g.centre_x_q8(i), cy = g.centre_y_q8(j);
-                PatchFit best;
-                bool any = false;
-                FlowQ8 tried[3];
-                int tried_count = 0;
-                auto offer = [&](FlowQ8 start) {
-                    // Starts this close iterate to the same result: the first one stands for both.
-                    for (int q = 0; q < tried_count; ++q)
-                        if (abs_i32(start.u_q8 - tried[q].u_q8) <= kSameStartQ8 &&
-                            abs_i32(start.v_q8 - tried[q].v_q8) <= kSameStartQ8)
-                            return;
-                    tried[tried_count++] = start;
-                    const PatchFit f = fit_patch(c, px, py, size, start.u_q8, start.v_q8);
-                    if (!any || f.unc_q8 <= best.unc_q8) best = f;  // ties to the later start
-                    any = true;
-                };
-                if (l == coarsest) {
-                    offer({0, 0});
-                    if (have_before) offer(before.sample(cx, cy));
-                    offer(search_patch(im, px, py, size));
-                } else {
-                    if (have_before) offer(before.sample(cx, cy));
-                    const FlowQ8 up = coarser.sample(cx / 2, cy / 2);
-                    offer({2 * up.u_q8, 2 * up.v_q8});
-                }
-                const int k = g.index(i, j);
-                g.u_q8[k] = best.u_q8;
-                g.v_q8[k] = best.v_q8;
-                g.unc_q8[k] = best.unc_q8;
-            }
-        correct_grid(g, c.limit_q8, patches.scratch_u(), patches.scratch_v());
+        LevelJob job{{&im, &config, &taps_t, l == coarsest ? config.iterations_coarsest : config.iterations,
+                      l == coarsest, l == coarsest ? 2 * kOneQ8 : kOneQ8, reliability_limit_q8(config, l)},
+                     &im,
+                     &g,
+                     &patches.current(l + 1 < levels ? l + 1 : l),
+                     &before,
+                     !first_flow && before.count() > 0 && l >= 1,
+                     size,
+                     1};
+        const int bands = runner ? (runner->concurrency() < g.rows ? runner->concurrency() : g.rows) : 1;
+        if (bands > 1) {
+            job.bands = bands;
+            runner->run(bands, fit_band, &job);
+        } else {
+            fit_rows(job, 0, g.rows);
+        }
+        correct_grid(g, job.fit.limit_q8, patches.scratch_u(), patches.scratch_v());
     }
     flow.mark_computed();
 }

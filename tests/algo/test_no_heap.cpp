@@ -13,6 +13,7 @@
 
 #include "easecam/algo/analysis.h"
 #include "easecam/algo/engine.h"
+#include "easecam/common/band_workers.h"
 #include "easecam/common/y4m.h"
 #include "support/synth.h"
 
@@ -100,9 +101,22 @@ TEST(NoHeap, ThreeHundredFramesAllocateNothing) {
     const long per_frame = g_allocations.load() - after_setup;
     const algo::Status analysed = analyse_take(*engine, source, config, *analysis);
     const long analysis_allocs = g_allocations.load() - after_setup - per_frame;
+    // The same frames with worker threads lent to the engine (started before counting).
     g_armed = false;
-    std::printf("\n  set-up: %ld allocations; %d frames: %ld; whole-take analysis: %ld\n", after_setup, frames,
-                per_frame, analysis_allocs);
+    BandWorkers workers(2);
+    engine->set_band_runner(&workers);
+    engine->reset();
+    const long before_threads = g_allocations.load();
+    g_armed = true;
+    for (const auto& f : g.frames) {
+        FrameOutput o;
+        if (!engine->push(GrayFrame{f.data(), g.width, g.height, g.width}, o)) break;
+    }
+    const long threaded = g_allocations.load() - before_threads;
+    g_armed = false;
+    std::printf("\n  set-up: %ld allocations; %d frames: %ld; whole-take analysis: %ld; %d frames on 2 threads: %ld\n",
+                after_setup, frames, per_frame, analysis_allocs, frames, threaded);
+    CHECK_EQUAL(0L, threaded);
     CHECK(configured.is_ok());
     CHECK(analysed.is_ok());
     CHECK_EQUAL(304, frames);

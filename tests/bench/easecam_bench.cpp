@@ -29,6 +29,7 @@
 #include <CLI/CLI.hpp>
 
 #include "easecam/algo/engine.h"
+#include "easecam/common/band_workers.h"
 #include "easecam/common/y4m.h"
 #include "eval/dense_flow.h"
 #include "eval/machine.h"
@@ -116,9 +117,13 @@ void print_size(Size s, int reps, bool with_peers) {
     results.push_back({"easecam floor", {}, NAN, 0});
     results.push_back({"easecam window, dense", {}, NAN, 0});
     results.push_back({"easecam extract (whole take)", {}, NAN, 0});
+    results.push_back({"easecam window, 2 threads", {}, NAN, 0});
+    results.push_back({"easecam extract (whole take), 2 threads", {}, NAN, 0});
     constexpr std::size_t kFloorRow = 2;
     constexpr std::size_t kTakeRow = 4;
-    constexpr std::size_t kEngineRows = 5;  // the rows above: easecam's own v(t) against the exact speed
+    constexpr std::size_t kThreadsRow = 5;
+    constexpr std::size_t kEngineRows = 7;  // the rows above: easecam's own v(t) against the exact speed
+    BandWorkers two_threads(2);  // the caller's thread and one worker (easecam::BandWorkers)
     std::vector<std::unique_ptr<eval::PeerFlow>> peers;
     if (with_peers)
         for (eval::Peer p : eval::all_peers()) {
@@ -142,6 +147,10 @@ void print_size(Size s, int reps, bool with_peers) {
         runs.push_back(eval::engine_speeds(*engine, floor_cfg, source));
         runs.push_back(eval::engine_speeds(*engine, dense_cfg, source));
         runs.push_back(eval::take_speeds(*engine, window_cfg, source));
+        engine->set_band_runner(&two_threads);
+        runs.push_back(eval::engine_speeds(*engine, window_cfg, source));
+        runs.push_back(eval::take_speeds(*engine, window_cfg, source));
+        engine->set_band_runner(nullptr);
         for (auto& peer : peers) runs.push_back(eval::peer_speeds(*peer, source, g.width, g.height, true_window, cell));
         if (rep < 0) continue;
         for (std::size_t i = 0; i < results.size(); ++i) {
@@ -167,6 +176,10 @@ void print_size(Size s, int reps, bool with_peers) {
             std::printf("\neasecam floor / DIS ULTRAFAST: %.3f (same run)\n", median_ratio(results[kFloorRow], results[i]));
             std::printf("easecam extract (whole take) / DIS ULTRAFAST: %.3f (same run)\n",
                         median_ratio(results[kTakeRow], results[i]));
+            std::printf("easecam window, 2 threads / DIS ULTRAFAST: %.3f (same run; one thread: %.3f)\n",
+                        median_ratio(results[kThreadsRow], results[i]), median_ratio(results[0], results[i]));
+            std::printf("easecam extract (whole take), 2 threads / DIS ULTRAFAST: %.3f (same run)\n",
+                        median_ratio(results[kThreadsRow + 1], results[i]));
         }
 }
 
@@ -209,6 +222,8 @@ int main(int argc, char** argv) {
                 "setting at its cheapest (1 warping iteration a level, 3x3x3 neighbourhood, no illumination term, "
                 "16x16 window; not a usable setting). easecam extract (whole take): analyse_take() as `easecam "
                 "extract` runs it (automatic marker: the search pass and the tracking pass), its time over the "
-                "take's frames.\n");
+                "take's frames. 2 threads: the same with the engine's bands on two threads (the caller's and one "
+                "worker, easecam::BandWorkers; the outputs are the same bit for bit), on a machine with the cores "
+                "listed above.\n");
     return 0;
 }

@@ -11,6 +11,7 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "easecam/algo/band_runner.h"
 #include "easecam/algo/config.h"
 #include "easecam/algo/flow.h"
 #include "easecam/algo/image.h"
@@ -55,6 +56,11 @@ public:
     // Score 0 until the ring is full. Per-frame path.
     Status push_locate(const GrayFrame& frame, int32_t& score_q8, PointQ8& position);
 
+    // Lends the engine threads (not owned; nullptr, the default, runs everything on the
+    // caller's thread). The patch evaluation cuts each level's patches into bands for it; the
+    // outputs are the same bit for bit with or without. Set-up, not the per-frame path.
+    void set_band_runner(BandRunner* runner) { runner_ = runner; }
+
     // Places the marker now (a fixed marker given after configure, or from the locator).
     void place_marker(PointQ8 marker);
 
@@ -81,7 +87,8 @@ private:
     int levels_ = 1;
     int speed_cell_ = 1;
     bool patch_mode_ = false;  // FlowEvaluation::kPatch in force (see configure)
-    bool spread_pending_ = false;  // level 0's patch grid not yet spread over flow_ (flow())
+    bool spread_pending_ = false;
+    BandRunner* runner_ = nullptr;  // level 0's patch grid not yet spread over flow_ (flow())
     int32_t pushed_ = 0;
     bool marker_placed_ = false;
     PointQ8 marker_{};

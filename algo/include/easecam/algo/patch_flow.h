@@ -9,6 +9,7 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "easecam/algo/band_runner.h"
 #include "easecam/algo/capacity.h"
 #include "easecam/algo/config.h"
 #include "easecam/algo/flow.h"
@@ -100,9 +101,11 @@ private:
 // Computes the flow at the centre frame of `ring` on levels levels-1 down to stop_level, per
 // patch, covering `region` (full-resolution coordinates), into `patches`' current grids. Level
 // 0's patches are `level0_patch` px (kMinPatch..kMaxPatch) and as far apart, aligned so that
-// one starts at (anchor_x, anchor_y) (the speed window's corner).
+// one starts at (anchor_x, anchor_y) (the speed window's corner). With a runner, each level's
+// patch rows are cut into bands that it may run in parallel (the same result bit for bit).
 void estimate_patch_flow(const PyramidRing& ring, const FlowConfig& config, int levels, int stop_level, Rect region,
-                         int level0_patch, int anchor_x, int anchor_y, PatchPyramid& patches, FlowPyramid& flow);
+                         int level0_patch, int anchor_x, int anchor_y, PatchPyramid& patches, FlowPyramid& flow,
+                         BandRunner* runner = nullptr);
 // Spreads the current grid of `level` over `flow`'s plane of that level inside `region`
 // (PatchGrid::sample at every pixel), for the readers of a per-pixel field.
 void spread_patch_flow(const PatchPyramid& patches, int level, Rect region, FlowPyramid& flow);
