@@ -7,6 +7,12 @@ BandWorkers::BandWorkers(int threads) : threads_(threads < 1 ? 1 : threads > kMa
     for (int i = 1; i < threads_; ++i) pool_.emplace_back([this] { work(); });
 }
 
+int BandWorkers::resolve(int requested) {
+    if (requested > 0) return requested > kMaxThreads ? kMaxThreads : requested;
+    const unsigned cores = std::thread::hardware_concurrency();  // 0 when unknown
+    return cores == 0 ? 1 : cores > static_cast<unsigned>(kAutoThreads) ? kAutoThreads : static_cast<int>(cores);
+}
+
 BandWorkers::~BandWorkers() {
     {
         std::lock_guard<std::mutex> lock(mutex_);

@@ -353,6 +353,17 @@ const Entry kEntries[] = {
          const auto& t = c.analysis.engine.tracker;
          return t.marker_given ? q8_text(t.marker.x_q8) + "," + q8_text(t.marker.y_q8) : std::string("auto");
      }},
+    {"analysis.flow",
+     [](Config& c, std::string_view v) -> Status {
+         constexpr std::pair<const char*, algo::FlowEvaluation> kEvaluations[] = {
+             {"patch", algo::FlowEvaluation::kPatch}, {"dense", algo::FlowEvaluation::kDense}};
+         return one_of(v, kEvaluations, c.analysis.engine.flow.evaluation);
+     },
+     [](const Config& c) {
+         return std::string(c.analysis.engine.flow.evaluation == algo::FlowEvaluation::kDense ? "dense" : "patch");
+     }},
+    {"analysis.threads", [](Config& c, std::string_view v) { return int_in(v, 0, 16, c.analysis_threads); },
+     [](const Config& c) { return std::to_string(c.analysis_threads); }},
     {"button.backend", [](Config& c, std::string_view v) { return one_of(v, kButtonBackends, c.button.backend); },
      [](const Config& c) { return name_of(kButtonBackends, c.button.backend); }},
     {"button.chip", [](Config& c, std::string_view v) { return text(v, c.button.line.chip); },
@@ -450,6 +461,8 @@ constexpr KeyInfo kKeyInfo[] = {
     {"analysis.illumination", ConfigApply::kNextTake, "brightness model: none, uniform or affine"},
     {"analysis.offset", ConfigApply::kNextTake, "rest offset v0: auto or px/frame"},
     {"analysis.marker", ConfigApply::kNextTake, "marker start: auto or X,Y in pixels"},
+    {"analysis.flow", ConfigApply::kNextTake, "where the flow estimator is solved: patch or dense"},
+    {"analysis.threads", ConfigApply::kRestart, "threads for the flow, 0 (one per core, up to 4) to 16"},
     {"button.backend", ConfigApply::kRestart, "button: gpio, script or none"},
     {"button.chip", ConfigApply::kRestart, "button GPIO chip"},
     {"button.line", ConfigApply::kRestart, "button GPIO line, 0-1023"},

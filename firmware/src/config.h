@@ -46,6 +46,7 @@ struct Config {
         int long_press_ms = 1500; // a press held this long while idle rejects the last take
     } take;
     algo::AnalysisConfig analysis;  // engine width/height follow the camera
+    int analysis_threads = 0;       // analysis.threads: the engine's threads, 0 = one per core (up to 4)
     struct Button {
         ButtonBackend backend = ButtonBackend::kGpio;
         hal::GpioLineOptions line{"gpiochip0", 17, true, true};

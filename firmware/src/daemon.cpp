@@ -173,10 +173,13 @@ Status Daemon::init() {
     if (!signal_fd_) return errno_error("cannot create", "signalfd");
     ::signal(SIGPIPE, SIG_IGN);
 
+    // After the signal mask: the engine's threads inherit it, so signals reach signal_fd_ only.
+    band_workers_ = std::make_unique<BandWorkers>(BandWorkers::resolve(config_.analysis_threads));
     engine_ = std::make_unique<algo::SpeedEngine>();
+    engine_->set_band_runner(band_workers_.get());
     analysis_ = std::make_unique<algo::TakeAnalysis>();
-    EC_DEBUG("speed engine: %zu bytes, take analysis: %zu bytes", algo::SpeedEngine::footprint_bytes(),
-             sizeof(algo::TakeAnalysis));
+    EC_DEBUG("speed engine: %zu bytes on %d threads, take analysis: %zu bytes", algo::SpeedEngine::footprint_bytes(),
+             band_workers_->concurrency(), sizeof(algo::TakeAnalysis));
 
     // LED first, so that every error after this can be shown.
     switch (config_.led.backend) {

@@ -19,6 +19,7 @@
 #include "config.h"
 #include "device_link.h"
 #include "easecam/algo/analysis.h"
+#include "easecam/common/band_workers.h"
 #include "easecam/common/fd.h"
 #include "easecam/common/take_store.h"
 #include "easecam/hal/button.h"
@@ -147,6 +148,9 @@ private:
     std::optional<store::TakeStore> store_;
     std::string store_error_;
 
+    // The engine's threads (analysis.threads), started once; declared before the engine that
+    // borrows them, so they outlive it.
+    std::unique_ptr<BandWorkers> band_workers_;
     // Allocated once at start-up: the engine is several MB.
     std::unique_ptr<algo::SpeedEngine> engine_;
     std::unique_ptr<algo::TakeAnalysis> analysis_;

@@ -6,6 +6,7 @@
 #include "commands.h"
 #include "easecam/algo/analysis.h"
 #include "easecam/common/analysis_json.h"
+#include "easecam/common/band_workers.h"
 #include "easecam/common/y4m.h"
 #include "engine_options.h"
 #include "host_io.h"
@@ -89,6 +90,8 @@ int run_extract(const ExtractArgs& args) {
     }
     auto engine = std::make_unique<algo::SpeedEngine>();
     auto analysis = std::make_unique<algo::TakeAnalysis>();
+    BandWorkers workers(BandWorkers::resolve(args.engine.threads));
+    engine->set_band_runner(&workers);
     if (algo::Status s = algo::analyse_take(*engine, source.value(), config.value(), *analysis); !s) {
         const std::string detail = source->last_error().empty() ? "" : " (" + source->last_error() + ")";
         std::fprintf(stderr, "easecam extract: %s%s\n", s.message(), detail.c_str());

@@ -55,6 +55,10 @@ void add_engine_options(CLI::App& cmd, EngineOptions& o) {
                    "Where the flow estimator is solved: patch (once per speed cell and coarse patch) or dense "
                    "(at every pixel, the reference)")
         ->capture_default_str();
+    cmd.add_option("--threads", o.threads,
+                   "Threads for the flow (0 = one per core, up to 4); the result is the same for any count")
+        ->capture_default_str()
+        ->check(CLI::Range(0, 16));
 }
 
 Expected<algo::AnalysisConfig> make_analysis_config(const EngineOptions& o, int width, int height) {

@@ -25,10 +25,11 @@ struct EngineOptions {
     bool no_illumination = false;
     std::string illumination = "affine";
     std::string flow = "patch";  // where the estimator is evaluated: patch or dense
+    int threads = 0;             // threads for the engine's bands; 0 = one per core (BandWorkers::resolve)
 };
 
 // Adds --ts, --te, --offset, --marker, --window, --nbhd, --levels, --speed-cell, --full-frame,
-// --no-illumination to a command.
+// --illumination, --no-illumination, --flow and --threads to a command.
 void add_engine_options(CLI::App& cmd, EngineOptions& o);
 
 // Turns the options into an analysis configuration for frames of the given size.

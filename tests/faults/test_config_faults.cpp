@@ -41,6 +41,8 @@ const std::map<std::string, std::vector<std::string>> kBadValues = {
     {"analysis.illumination", {"bright", ""}},
     {"analysis.offset", {"-1", "1001", "nan", "inf", "x", ""}},
     {"analysis.marker", {"10", "-1,5", "a,b", "1e999,1", "5,", ""}},
+    {"analysis.flow", {"sparse", "Patch", "", "patch,dense"}},
+    {"analysis.threads", {"-1", "17", "two", "1.5", ""}},
     {"button.backend", {"gpiod", ""}},
     {"button.chip", {""}},
     {"button.line", {"-1", "1024", "x"}},

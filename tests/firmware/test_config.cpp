@@ -160,6 +160,22 @@ TEST(FirmwareConfig, ApplySettingIsTheOneSetter) {
     CHECK_FALSE(c.analysis.offset_given);
 }
 
+TEST(FirmwareConfig, FlowEvaluationAndThreads) {
+    Config c;
+    CHECK(c.analysis.engine.flow.evaluation == algo::FlowEvaluation::kPatch);
+    CHECK_EQUAL(0, c.analysis_threads);
+    auto parsed = parse_config("[analysis]\nflow = dense\nthreads = 3\n", "t.conf");
+    CHECK_TRUE_TEXT(parsed.ok(), parsed.ok() ? "" : parsed.error().message.c_str());
+    CHECK(parsed->analysis.engine.flow.evaluation == algo::FlowEvaluation::kDense);
+    CHECK_EQUAL(3, parsed->analysis_threads);
+    // The take's stored config says both.
+    const nlohmann::json j = config_to_json(parsed.value());
+    CHECK_EQUAL(std::string("dense"), j["analysis.flow"].get<std::string>());
+    CHECK_EQUAL(std::string("3"), j["analysis.threads"].get<std::string>());
+    CHECK(config_apply("analysis.threads") == ConfigApply::kRestart);
+    CHECK(config_apply("analysis.flow") == ConfigApply::kNextTake);
+}
+
 TEST(FirmwareConfig, EveryKeyIsDocumented) {
     std::ifstream in(std::string(EASECAM_SOURCE_DIR) + "/docs/configuration.md");
     CHECK_TRUE_TEXT(in.good(), "docs/configuration.md is missing");

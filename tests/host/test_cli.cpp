@@ -176,3 +176,25 @@ TEST(Cli, FromARecordedGestureToAnimationFiles) {
     const auto gltf = nlohmann::json::parse(slurp(dir + "/move.gltf"));
     CHECK_EQUAL(std::string("translation"), gltf["animations"][0]["channels"][0]["target"]["path"].get<std::string>());
 }
+
+// `extract --threads N` changes where the flow runs, never what it gives: one thread and three
+// threads (and the default, one per core) print the same analysis byte for byte; a count out of
+// range is bad usage.
+TEST(Cli, ExtractThreadsGiveTheSameAnalysis) {
+    const std::string dir = kOut + "/threads";
+    std::filesystem::create_directories(dir);
+    const int synth = std::system((std::string(EASECAM_SYNTH_TOOL) + " -o " + dir + "/g.y4m --truth " + dir +
+                                   "/truth.json --ease inout --frames 12,30,12 >" + dir + "/synth.log 2>&1")
+                                      .c_str());
+    CHECK_EQUAL(0, WEXITSTATUS(synth));
+    CHECK_EQUAL(0, easecam("extract " + dir + "/g.y4m --json --threads 1 -o " + dir + "/one.json"));
+    CHECK_EQUAL(0, easecam("extract " + dir + "/g.y4m --json --threads 3 -o " + dir + "/three.json"));
+    CHECK_EQUAL(0, easecam("extract " + dir + "/g.y4m --json -o " + dir + "/auto.json"));
+    const std::string one = slurp(dir + "/one.json");
+    CHECK(one.find("\"speed\"") != std::string::npos);
+    CHECK_EQUAL(one, slurp(dir + "/three.json"));
+    CHECK_EQUAL(one, slurp(dir + "/auto.json"));
+    std::string out;
+    CHECK_EQUAL(2, easecam("extract " + dir + "/g.y4m --threads 17", &out));
+    STRCMP_CONTAINS("--threads", out.c_str());
+}

@@ -23,6 +23,9 @@ public:
     BandWorkers& operator=(const BandWorkers&) = delete;
 
     static constexpr int kMaxThreads = 16;
+    // `requested` threads, or for 0 one per core of this machine up to kAutoThreads.
+    static int resolve(int requested);
+    static constexpr int kAutoThreads = 4;
 
     void run(int bands, Job job, void* context) override;
     int concurrency() const override { return threads_; }
