@@ -211,24 +211,23 @@ void warp_region_vec(ImageView<const int16_t> img, int pad, int rx, int ry, int3
     static_assert(kCubic.w[0][1] == 1024, "the weights sum to 1024 (make_cubic_weights)");
     int16_t tmp[n + 3][kRowStride];
     int16_t edge[kRowStride + 3];  // the last load reads lanes 11..18
-    const I16x8 w01 = pairs(wx[0], wx[1]), w23 = pairs(wx[2], wx[3]);
     const I32x4 half = splat(512), less_bias = splat(-kBias);
+    const Weights4 wx4 = weights4(wx);
     for (int r = 0; r < n + 3; ++r) {
         const int16_t* row =
             row_span<kRowStride + 3>(img.row(clampi(ry + oy - 1 + r, 0, img.height - 1)), c0, img.width, pad, edge);
         for (int b = 0; b < kRowStride / 8; ++b) {
-            const int16_t* q = row + 8 * b;
-            const I32x4 even = shift_right<10>(add(add(madd_pairs(load(q), w01), madd_pairs(load(q + 2), w23)), half));
-            const I32x4 odd = shift_right<10>(add(add(madd_pairs(load(q + 1), w01), madd_pairs(load(q + 3), w23)), half));
-            store(tmp[r] + 8 * b, narrow(add(zip_lo(even, odd), less_bias), add(zip_hi(even, odd), less_bias)));
+            const I32x8 h = shift_right<10>(add(fir4_along(row + 8 * b, wx4), half));
+            store(tmp[r] + 8 * b, narrow(add(h.lo, less_bias), add(h.hi, less_bias)));
         }
     }
-    const I16x8 v01 = pairs(wy[0], wy[1]), v23 = pairs(wy[2], wy[3]);
+    // Copies: the vector stores may alias the weight table, which would make every row reload it.
+    const int16_t wy0 = wy[0], wy1 = wy[1], wy2 = wy[2], wy3 = wy[3];
     for (int Y = 0; Y < n; ++Y)
         for (int b = 0; b < kRowStride / 8; ++b) {
             const I16x8 a0 = load(tmp[Y] + 8 * b), a1 = load(tmp[Y + 1] + 8 * b);
             const I16x8 a2 = load(tmp[Y + 2] + 8 * b), a3 = load(tmp[Y + 3] + 8 * b);
-            store(out[Y] + 8 * b, narrow(shift_right<10>(add(add(dot_pairs(a0, a1, v01), dot_pairs(a2, a3, v23)), half))));
+            store(out[Y] + 8 * b, narrow(shift_right<10>(add(add(dot_pairs(a0, a1, wy0, wy1), dot_pairs(a2, a3, wy2, wy3)), half))));
         }
 }
 
@@ -401,27 +400,18 @@ void patch_sums_reference_t(const LevelImages& im, int px, int py, int32_t u_q8,
 }
 
 // The 5-tap prefilter and derivative (kTaps5) of eight lanes, along a row (outputs x = 0..7 from
-// r[x - 2 + 2] .. r[x + 2 + 2], i.e. r points at the tap of x - 2) or across five rows.
-inline simd::I32x8 interleave(simd::I32x4 even, simd::I32x4 odd) { return {simd::zip_lo(even, odd), simd::zip_hi(even, odd)}; }
-inline simd::I32x8 pre5_along(const int16_t* r) {
-    using namespace simd;
-    const I16x8 w01 = pairs(9, 64), w23 = pairs(110, 64), w4 = pairs(9, 0);
-    auto at = [&](const int16_t* q) { return add(add(madd_pairs(load(q), w01), madd_pairs(load(q + 2), w23)), madd_pairs(load(q + 4), w4)); };
-    return interleave(at(r), at(r + 1));
-}
-inline simd::I32x8 der5_along(const int16_t* r) {
-    using namespace simd;
-    const I16x8 w01 = pairs(-28, -72), w34 = pairs(72, 28);
-    auto at = [&](const int16_t* q) { return add(madd_pairs(load(q), w01), madd_pairs(load(q + 3), w34)); };
-    return interleave(at(r), at(r + 1));
-}
+// r[x] .. r[x + 4]) or across five rows.
+static_assert(kTaps5.p[0] == 9 && kTaps5.p[1] == 64 && kTaps5.p[2] == 110 && kTaps5.d[3] == 72 && kTaps5.d[4] == 28,
+              "the taps written out below");
+inline simd::I32x8 pre5_along(const int16_t* r) { return simd::fir_along<9, 64, 110, 64, 9>(r); }
+inline simd::I32x8 der5_along(const int16_t* r) { return simd::fir_along<-28, -72, 0, 72, 28>(r); }
 inline simd::I32x8 pre5_across(simd::I16x8 r0, simd::I16x8 r1, simd::I16x8 r2, simd::I16x8 r3, simd::I16x8 r4) {
     using namespace simd;
-    return add(add(dot_pairs(r0, r4, pairs(9, 9)), dot_pairs(r1, r3, pairs(64, 64))), dot_pairs(r2, r2, pairs(110, 0)));
+    return add(add(dot_pairs(r0, r4, 9, 9), dot_pairs(r1, r3, 64, 64)), scale(r2, 110));
 }
 inline simd::I32x8 der5_across(simd::I16x8 r0, simd::I16x8 r1, simd::I16x8 r3, simd::I16x8 r4) {
     using namespace simd;
-    return add(dot_pairs(r4, r0, pairs(28, -28)), dot_pairs(r3, r1, pairs(72, -72)));
+    return add(dot_pairs(r4, r0, 28, -28), dot_pairs(r3, r1, 72, -72));
 }
 
 // patch_sums_reference_t on the vector unit, bit for bit: the same filters, with values less
@@ -449,8 +439,8 @@ void patch_sums_t(const LevelImages& im, int px, int py, int32_t u_q8, int32_t v
                 sa = pre5_across(f0, f1, f2, f3, f4);
                 ta = der5_across(f0, f1, f3, f4);
             } else {
-                sa = add(dot_pairs(f1, f3, pairs(64, 64)), dot_pairs(f2, f2, pairs(128, 0)));
-                ta = dot_pairs(f3, f1, pairs(128, -128));
+                sa = add(dot_pairs(f1, f3, 64, 64), scale(f2, 128));
+                ta = dot_pairs(f3, f1, 128, -128);
             }
             store(s[Y] + b, narrow(shift_right<8>(add(sa, round8))));  // (sa + 128) >> 8, less kBias
             store(t[Y] + b, narrow(round_shift_sym<8>(ta)));

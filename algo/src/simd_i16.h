@@ -8,6 +8,7 @@
 // Internal to algo/src.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 
 #if defined(__SSE2__)
@@ -168,8 +169,85 @@ struct I32x8 {
 };
 inline I32x8 add(I32x8 a, I32x8 b) { return {add(a.lo, b.lo), add(a.hi, b.hi)}; }
 inline I32x8 add(I32x8 a, I32x4 b) { return {add(a.lo, b), add(a.hi, b)}; }
-// lane i = a[i] * w0 + b[i] * w1, with w = pairs(w0, w1)
-inline I32x8 dot_pairs(I16x8 a, I16x8 b, I16x8 w) { return {madd_pairs(zip_lo(a, b), w), madd_pairs(zip_hi(a, b), w)}; }
+// Weighted sums of int16 lanes into int32 lanes, exact (no result the callers produce leaves
+// int32). NEON multiplies lanes by a scalar and accumulates (smull/smlal); SSE2 and the scalar
+// reference multiply interleaved pairs and add them (pmaddwd), which needs the inputs zipped.
+#if defined(EASECAM_SIMD_NEON)
+// lane i = a[i] * wa + b[i] * wb
+inline I32x8 dot_pairs(I16x8 a, I16x8 b, int16_t wa, int16_t wb) {
+    return {vmlal_n_s16(vmull_n_s16(vget_low_s16(a.v), wa), vget_low_s16(b.v), wb),
+            vmlal_high_n_s16(vmull_high_n_s16(a.v, wa), b.v, wb)};
+}
+// lane i = a[i] * w
+inline I32x8 scale(I16x8 a, int16_t w) { return {vmull_n_s16(vget_low_s16(a.v), w), vmull_high_n_s16(a.v, w)}; }
+// lane x = sum over k of w[k] * r[x + k], x = 0..7 (reads r[0] .. r[7 + taps - 1]); zero taps
+// cost nothing. Unrolled at compile time.
+template <std::size_t k, int16_t... w>
+inline I32x8 fir_from(const int16_t* r, I32x8 acc) {
+    constexpr int16_t taps[] = {w...};
+    if constexpr (k >= sizeof...(w)) {
+        return acc;
+    } else if constexpr (taps[k] == 0) {
+        return fir_from<k + 1, w...>(r, acc);
+    } else {
+        const int16x8_t q = vld1q_s16(r + k);
+        return fir_from<k + 1, w...>(r, {{vmlal_n_s16(acc.lo.v, vget_low_s16(q), taps[k])},
+                                         {vmlal_high_n_s16(acc.hi.v, q, taps[k])}});
+    }
+}
+template <int16_t... w>
+inline I32x8 fir_along(const int16_t* r) {
+    return fir_from<0, w...>(r, {{vdupq_n_s32(0)}, {vdupq_n_s32(0)}});
+}
+// fir_along with four weights known at run time (weights4 once, fir4_along per block)
+struct Weights4 {
+    int16_t w[4];
+};
+inline Weights4 weights4(const int16_t* w) { return {{w[0], w[1], w[2], w[3]}}; }
+inline I32x8 fir4_along(const int16_t* r, Weights4 w) {
+    I32x8 acc{{vdupq_n_s32(0)}, {vdupq_n_s32(0)}};
+    for (int k = 0; k < 4; ++k) {
+        const int16x8_t q = vld1q_s16(r + k);
+        acc = {{vmlal_n_s16(acc.lo.v, vget_low_s16(q), w.w[k])}, {vmlal_high_n_s16(acc.hi.v, q, w.w[k])}};
+    }
+    return acc;
+}
+#else
+inline I32x8 dot_pairs(I16x8 a, I16x8 b, int16_t wa, int16_t wb) {
+    const I16x8 w = pairs(wa, wb);
+    return {madd_pairs(zip_lo(a, b), w), madd_pairs(zip_hi(a, b), w)};
+}
+inline I32x8 scale(I16x8 a, int16_t w) { return dot_pairs(a, a, w, 0); }
+// Even outputs (x = 0, 2, 4, 6) from adjacent taps taken two at a time, a zero tap skipped; the
+// odd ones are the same from r + 1. Unrolled at compile time.
+template <std::size_t k, int16_t... w>
+inline I32x4 fir_even_from(const int16_t* r) {
+    constexpr int16_t taps[] = {w...};
+    constexpr std::size_t n = sizeof...(w);
+    if constexpr (k >= n) {
+        return splat(0);
+    } else if constexpr (taps[k] == 0) {
+        return fir_even_from<k + 1, w...>(r);
+    } else {
+        constexpr int16_t next = k + 1 < n ? taps[k + 1 < n ? k + 1 : k] : int16_t{0};
+        return add(madd_pairs(load(r + k), pairs(taps[k], next)), fir_even_from<k + 2, w...>(r));
+    }
+}
+template <int16_t... w>
+inline I32x8 fir_along(const int16_t* r) {
+    const I32x4 even = fir_even_from<0, w...>(r), odd = fir_even_from<0, w...>(r + 1);
+    return {zip_lo(even, odd), zip_hi(even, odd)};
+}
+struct Weights4 {
+    I16x8 w01, w23;
+};
+inline Weights4 weights4(const int16_t* w) { return {pairs(w[0], w[1]), pairs(w[2], w[3])}; }
+inline I32x8 fir4_along(const int16_t* r, Weights4 w) {
+    const I32x4 even = add(madd_pairs(load(r), w.w01), madd_pairs(load(r + 2), w.w23));
+    const I32x4 odd = add(madd_pairs(load(r + 1), w.w01), madd_pairs(load(r + 3), w.w23));
+    return {zip_lo(even, odd), zip_hi(even, odd)};
+}
+#endif
 // kernels::round_shift_sym32 lane by lane: v / 2^kBits rounded half away from zero
 template <int kBits>
 inline I32x4 round_shift_sym(I32x4 v) {
