@@ -10,3 +10,12 @@ target_compile_options(easecam_algo PRIVATE -fno-exceptions -fno-rtti -fno-threa
 target_compile_options(easecam_algo PRIVATE $<$<NOT:$<CONFIG:Debug>>:-O3>)
 easecam_target_warnings(easecam_algo)
 set_target_properties(easecam_algo PROPERTIES POSITION_INDEPENDENT_CODE ON)
+
+# The capacity: the largest frame an engine holds, which sizes every buffer of algo/ at compile
+# time (algo/include/easecam/algo/capacity.h). PUBLIC, so the whole build agrees. A board build
+# picks its camera size: -DEASECAM_CAPACITY=160x120 makes an engine of under 512 KiB.
+set(EASECAM_CAPACITY "640x480" CACHE STRING "Largest frame the engine holds, WxH, both even")
+if(NOT EASECAM_CAPACITY MATCHES "^([0-9]+)x([0-9]+)$")
+  message(FATAL_ERROR "EASECAM_CAPACITY '${EASECAM_CAPACITY}': expected WxH, e.g. 320x240")
+endif()
+target_compile_definitions(easecam_algo PUBLIC EASECAM_MAX_WIDTH=${CMAKE_MATCH_1} EASECAM_MAX_HEIGHT=${CMAKE_MATCH_2})

@@ -68,6 +68,19 @@ easecam_add_test(algo_heap_tests
   LIBS easecam_algo easecam_common easecam_test_support
   LABELS unit algo)
 
+# The engine's footprint per capacity (tests/footprint/): one executable per capacity, headers
+# only, each compiled as a board build of that capacity would be.
+foreach(capacity 160x120 320x240 640x480)
+  string(REPLACE "x" ";" wh ${capacity})
+  list(GET wh 0 cap_w)
+  list(GET wh 1 cap_h)
+  easecam_add_test(footprint_tests_${capacity}
+    SOURCES footprint/test_footprint.cpp
+    LABELS unit algo)
+  target_include_directories(footprint_tests_${capacity} PRIVATE ${PROJECT_SOURCE_DIR}/algo/include)
+  target_compile_definitions(footprint_tests_${capacity} PRIVATE EASECAM_MAX_WIDTH=${cap_w} EASECAM_MAX_HEIGHT=${cap_h})
+endforeach()
+
 # scripts/check-algo-purity.sh held to its word (label purity): it passes on algo/ as it is and
 # fails on a float planted in SpeedEngine::push; integer NEON and Highway pass, float SIMD fails.
 # Native, unsanitized builds only: the script checks the sources (compiled for aarch64 by

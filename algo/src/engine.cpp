@@ -41,6 +41,16 @@ int64_t reliability_weight(int32_t unc_q8) {
 
 }  // namespace
 
+bool uses_patch_flow(const EngineConfig& config) {
+    // Patches serve even cells of 2 x kMinPatch..2 x kMaxPatch px that fit the window; other
+    // cells (1 = the paper's per-pixel rule) need the per-pixel evaluation.
+    int window_w = 0, window_h = 0;
+    resolve_window_size(config, window_w, window_h);
+    const int cell = resolve_speed_cell(config);
+    return config.flow.evaluation == FlowEvaluation::kPatch && cell >= 2 * kMinPatch && cell <= 2 * kMaxPatch &&
+           cell % 2 == 0 && cell < window_w && cell < window_h;
+}
+
 Status SpeedEngine::configure(const EngineConfig& config) {
     if (Status s = validate(config); !s) return s;
     config_ = config;
@@ -48,12 +58,14 @@ Status SpeedEngine::configure(const EngineConfig& config) {
     levels_ = resolve_levels(config_);
     speed_cell_ = resolve_speed_cell(config_);
     if (levels_ < 2) return {StatusCode::kInvalidArgument, "the engine needs at least 2 pyramid levels"};
-    flow_.shape(config_.width, config_.height, levels_);
-    // Patches serve even cells of 2 x kMinPatch..2 x kMaxPatch px that fit the window; other
-    // cells (1 = the paper's per-pixel rule) need the per-pixel evaluation.
-    patch_mode_ = config_.flow.evaluation == FlowEvaluation::kPatch && speed_cell_ >= 2 * kMinPatch &&
-                  speed_cell_ <= 2 * kMaxPatch && speed_cell_ % 2 == 0 && speed_cell_ < window_w_ &&
-                  speed_cell_ < window_h_;
+    patch_mode_ = uses_patch_flow(config_);
+    if (!patch_mode_ && dense_ == nullptr)
+        return {StatusCode::kInvalidArgument,
+                "this configuration needs the dense evaluation (--flow dense, or a speed cell other than 8-16 px), "
+                "and the engine has no storage for it"};
+    static_assert(kLocatorLevel == 1, "locator_flow_ is sized for level 1");
+    locator_flow_.shape(config_.width, config_.height);
+    if (dense_) dense_->flow.shape(config_.width, config_.height, levels_);
     locator_.configure(kLocatorLevel, window_w_, window_h_,
                        reliability_limit_q8(config_.flow, kLocatorLevel));
     reset();
@@ -62,7 +74,8 @@ Status SpeedEngine::configure(const EngineConfig& config) {
 
 void SpeedEngine::reset() {
     ring_.reset();
-    flow_.clear();
+    if (dense_) dense_->flow.clear();
+    locator_flow_.clear();
     patches_.clear();
     spread_pending_ = false;
     pushed_ = 0;
@@ -90,7 +103,6 @@ Rect SpeedEngine::window_at(PointQ8 m) const {
 }
 
 int32_t SpeedEngine::window_speed(const Rect& win, FlowQ8& marker_flow, int32_t& reliable_permille) {
-    const FlowField f = flow_.level(0);
     // The kTopSpeeds fastest cells, kept sorted by speed, descending (insertion into a tiny
     // array), with their mean flow and centre: the marker follows the cells that give v(t).
     struct Cell {
@@ -163,6 +175,7 @@ int32_t SpeedEngine::window_speed(const Rect& win, FlowQ8& marker_flow, int32_t&
                 reliable += g.unc_q8[g.index(i, j)] <= limit;
             }
     } else {
+    const FlowField f = dense_->flow.level(0);
     for (int y = win.y; y < win.y + win.h; ++y)
         for (int x = win.x; x < win.x + win.w; ++x)
             if (f.uncertainty_q8.at(x, y) <= limit) ++reliable;
@@ -231,24 +244,30 @@ int32_t SpeedEngine::window_speed(const Rect& win, FlowQ8& marker_flow, int32_t&
 void SpeedEngine::flow_to(int stop_level, Rect region, Rect window) {
     spread_pending_ = false;
     if (!patch_mode_) {
-        estimate_flow(ring_, config_.flow, levels_, stop_level, region, flow_, work_);
+        estimate_flow(ring_, config_.flow, levels_, stop_level, region, dense_->flow, dense_->work);
         return;
     }
     estimate_patch_flow(ring_, config_.flow, levels_, stop_level, region, speed_cell_ / 2, window.x, window.y, patches_,
-                        flow_, runner_);
+                        runner_);
     // The locator reads a per-pixel field; window mode reads the grid, and flow() spreads it.
-    if (stop_level > 0)
-        spread_patch_flow(patches_, stop_level, region, flow_);
+    if (stop_level == kLocatorLevel)
+        spread_patch_flow(patches_, stop_level, region, locator_flow_.u(), locator_flow_.v(),
+                          locator_flow_.uncertainty());
     else
         spread_pending_ = true;
 }
 
+FlowField SpeedEngine::located_flow() const {
+    return patch_mode_ ? locator_flow_.field() : dense_->flow.level(kLocatorLevel);
+}
+
 FlowField SpeedEngine::flow() {
+    if (dense_ == nullptr) return {};
     if (spread_pending_) {
-        spread_patch_flow(patches_, 0, region_, flow_);
+        spread_patch_flow(patches_, 0, region_, dense_->flow.u(0), dense_->flow.v(0), dense_->flow.uncertainty(0));
         spread_pending_ = false;
     }
-    return flow_.level(0);
+    return dense_->flow.level(0);
 }
 
 Status SpeedEngine::push_locate(const GrayFrame& frame, int32_t& score_q8, PointQ8& position) {
@@ -261,7 +280,7 @@ Status SpeedEngine::push_locate(const GrayFrame& frame, int32_t& score_q8, Point
     if (!ring_.full()) return Status::ok();
     region_ = {0, 0, config_.width, config_.height};
     flow_to(locator_.level(), region_, region_);
-    const LocatorResult r = locator_.evaluate(flow_.level(locator_.level()));
+    const LocatorResult r = locator_.evaluate(located_flow());
     score_q8 = r.score_q8;
     position = r.position;
     return Status::ok();
@@ -283,7 +302,7 @@ Status SpeedEngine::push(const GrayFrame& frame, FrameOutput& out) {
     if (!marker_placed_) {
         region_ = full;
         flow_to(locator_.level(), full, full);
-        const LocatorResult r = locator_.evaluate(flow_.level(locator_.level()));
+        const LocatorResult r = locator_.evaluate(located_flow());
         if (r.score_q8 >= kPlaceScoreQ8) place_marker(r.position);
         out.marker = marker_;
         out.window = window_at(marker_);

@@ -696,12 +696,10 @@ void fit_band(void* context, int band) {
 }  // namespace
 
 void estimate_patch_flow(const PyramidRing& ring, const FlowConfig& config, int levels, int stop_level, Rect region,
-                         int level0_patch, int anchor_x, int anchor_y, PatchPyramid& patches, FlowPyramid& flow,
-                         BandRunner* runner) {
+                         int level0_patch, int anchor_x, int anchor_y, PatchPyramid& patches, BandRunner* runner) {
     patches.next_frame();
     const Taps& taps_t = config.nbhd_n == 3 ? kTaps3 : kTaps5;
     const int coarsest = levels - 1;
-    const bool first_flow = !flow.has_previous();
     for (int l = coarsest; l >= stop_level; --l) {
         LevelImages im;
         for (int k = -2; k <= 2; ++k) im.frame[k + 2] = ring.at(k).level(l);
@@ -724,7 +722,7 @@ void estimate_patch_flow(const PyramidRing& ring, const FlowConfig& config, int 
                      &g,
                      &patches.current(l + 1 < levels ? l + 1 : l),
                      &before,
-                     !first_flow && before.count() > 0 && l >= 1,
+                     before.count() > 0 && l >= 1,  // none after PatchPyramid::clear()
                      size,
                      1};
         const int bands = runner ? (runner->concurrency() < g.rows ? runner->concurrency() : g.rows) : 1;
@@ -736,13 +734,11 @@ void estimate_patch_flow(const PyramidRing& ring, const FlowConfig& config, int 
         }
         correct_grid(g, job.fit.limit_q8, patches.scratch_u(), patches.scratch_v());
     }
-    flow.mark_computed();
 }
 
-void spread_patch_flow(const PatchPyramid& patches, int level, Rect region, FlowPyramid& flow) {
-    const ImageView<int32_t> u = flow.u(level);
-    spread_grid(patches.current(level), level_box(region, level, 0, u.width, u.height, false), u, flow.v(level),
-                flow.uncertainty(level));
+void spread_patch_flow(const PatchPyramid& patches, int level, Rect region, ImageView<int32_t> u,
+                       ImageView<int32_t> v, ImageView<int32_t> uncertainty) {
+    spread_grid(patches.current(level), level_box(region, level, 0, u.width, u.height, false), u, v, uncertainty);
 }
 
 namespace detail {

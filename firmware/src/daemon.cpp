@@ -358,6 +358,12 @@ Status Daemon::begin_take(int64_t) {
     info.fps_den = format_.fps_den;
     info.chroma = media::Chroma::kMono;
     if (Status s = w->start_frames(info); !s) return s;
+    // The dense evaluation's storage, the first time a take's settings need it (analysis.flow
+    // = dense or a speed cell the patches do not serve); kept for the next takes.
+    if (!algo::uses_patch_flow(take_config_.engine) && !dense_storage_) {
+        dense_storage_ = std::make_unique<algo::DenseFlowStorage>();
+        engine_->set_dense_storage(dense_storage_.get());
+    }
     if (algo::Status s = engine_->configure(take_config_.engine); !s) return make_error(s.message());
     writer_.emplace(std::move(w.value()));
 

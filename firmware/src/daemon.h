@@ -151,6 +151,8 @@ private:
     // The engine's threads (analysis.threads), started once; declared before the engine that
     // borrows them, so they outlive it.
     std::unique_ptr<BandWorkers> band_workers_;
+    // The dense evaluation's storage, made when a take first needs it (outlives the engine).
+    std::unique_ptr<algo::DenseFlowStorage> dense_storage_;
     // Allocated once at start-up: the engine is several MB.
     std::unique_ptr<algo::SpeedEngine> engine_;
     std::unique_ptr<algo::TakeAnalysis> analysis_;

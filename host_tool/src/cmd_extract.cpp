@@ -92,6 +92,12 @@ int run_extract(const ExtractArgs& args) {
     auto analysis = std::make_unique<algo::TakeAnalysis>();
     BandWorkers workers(BandWorkers::resolve(args.engine.threads));
     engine->set_band_runner(&workers);
+    // The dense evaluation's storage (25 MB at the default capacity) only where it is used.
+    std::unique_ptr<algo::DenseFlowStorage> dense;
+    if (!algo::uses_patch_flow(config->engine)) {
+        dense = std::make_unique<algo::DenseFlowStorage>();
+        engine->set_dense_storage(dense.get());
+    }
     if (algo::Status s = algo::analyse_take(*engine, source.value(), config.value(), *analysis); !s) {
         const std::string detail = source->last_error().empty() ? "" : " (" + source->last_error() + ")";
         std::fprintf(stderr, "easecam extract: %s%s\n", s.message(), detail.c_str());

@@ -9,6 +9,7 @@
 #include "easecam/algo/engine.h"
 #include "easecam/common/band_workers.h"
 #include "support/synth.h"
+#include "support/engine_with_dense.h"
 
 #include <CppUTest/TestHarness.h>
 
@@ -34,7 +35,7 @@ struct Run {
 };
 
 Run run_engine(const synth::Gesture& g, FlowEvaluation evaluation, BandRunner* runner) {
-    auto engine = std::make_unique<SpeedEngine>();
+    test::EngineWithDense engine;
     EngineConfig config;
     config.width = g.width;
     config.height = g.height;

@@ -12,6 +12,7 @@
 #include "easecam/algo/fixed_point.h"
 #include "easecam/common/y4m.h"
 #include "support/synth.h"
+#include "support/engine_with_dense.h"
 
 #include <CppUTest/TestHarness.h>
 
@@ -28,7 +29,7 @@ double median(std::vector<double> v) {
 // Median relative speed error of a rigid translation at `speed` px/frame (30 degrees off the x
 // axis), measured in the window at the image centre.
 double translation_error(double speed, const synth::Illumination& light, Illumination model) {
-    auto engine = std::make_unique<SpeedEngine>();
+    test::EngineWithDense engine;
     std::vector<double> errors;
     for (uint32_t seed = 1; seed <= 3; ++seed) {
         synth::TranslationSpec spec;
@@ -63,7 +64,7 @@ struct GestureResult {
 
 // The whole take analysis on a rendered take, scored with the paper's alignment `align`.
 GestureResult run_rendered(const synth::Gesture& g, synth::Align align) {
-    auto engine = std::make_unique<SpeedEngine>();
+    test::EngineWithDense engine;
     auto analysis = std::make_unique<TakeAnalysis>();
     media::MemoryFrameSource source(g.width, g.height);
     for (const auto& f : g.frames) source.add(f);

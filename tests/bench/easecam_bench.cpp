@@ -36,6 +36,7 @@
 #include "eval/peer_flow.h"
 #include "eval/speed_runs.h"
 #include "support/synth.h"
+#include "support/engine_with_dense.h"
 
 namespace {
 
@@ -94,7 +95,7 @@ double median_ratio(const MethodResult& a, const MethodResult& b) {
 
 void print_size(Size s, int reps, bool with_peers) {
     const synth::Gesture g = bench_gesture(s);
-    auto engine = std::make_unique<algo::SpeedEngine>();
+    test::EngineWithDense engine;
 
     algo::EngineConfig window_cfg;
     window_cfg.width = s.width;
@@ -197,9 +198,11 @@ int main(int argc, char** argv) {
     CLI11_PARSE(app, argc, argv);
 
     std::printf("# easecam_bench\n\nmachine: %s\n", eval::machine_summary().c_str());
-    std::printf("engine footprint: %zu bytes (SpeedEngine::footprint_bytes(); static, sized by the %dx%d "
-                "capacity, the same at every frame size)\n",
-                algo::SpeedEngine::footprint_bytes(), algo::kMaxWidth, algo::kMaxHeight);
+    std::printf("engine footprint: %zu bytes (SpeedEngine::footprint_bytes(); static, sized by this build's %dx%d "
+                "capacity, the same at every frame size; the dense evaluation's storage, %zu bytes more, is the "
+                "caller's and only for the dense rows; per capacity: ctest -R footprint_tests -V)\n",
+                algo::SpeedEngine::footprint_bytes(), algo::kMaxWidth, algo::kMaxHeight,
+                sizeof(algo::DenseFlowStorage));
     const bool with_peers = !no_peers && eval::peers_available();
     if (!with_peers)
         std::printf("peers: SKIPPED: %s\n",

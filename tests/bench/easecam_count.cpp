@@ -28,6 +28,7 @@
 #include "easecam/common/y4m.h"
 #include "eval/dense_flow.h"
 #include "eval/peer_flow.h"
+#include "support/engine_with_dense.h"
 
 #if __has_include(<valgrind/callgrind.h>)
 #include <valgrind/callgrind.h>
@@ -72,7 +73,7 @@ Span counted_span(int first, int n, int limit) {
 }
 
 int count_window(const synth::Gesture& g, int limit, const std::string& flow) {
-    auto engine = std::make_unique<algo::SpeedEngine>();
+    test::EngineWithDense engine;
     algo::EngineConfig cfg;
     if (flow == "patch") cfg.flow.evaluation = algo::FlowEvaluation::kPatch;
     if (flow == "dense") cfg.flow.evaluation = algo::FlowEvaluation::kDense;

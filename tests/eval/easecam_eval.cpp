@@ -32,6 +32,7 @@
 #include "eval/pendulum_eval.h"
 #include "eval/peer_flow.h"
 #include "eval/synthetic_eval.h"
+#include "support/engine_with_dense.h"
 
 namespace {
 
@@ -518,7 +519,7 @@ int run(const Options& opt) {
     const bool with_peers = !opt.no_peers && peers_available();
     Report rep;
     if (!with_peers) rep.skip(opt.no_peers ? "peers: --no-peers given" : "peers: " + peers_unavailable_reason());
-    auto engine = std::make_unique<algo::SpeedEngine>();
+    test::EngineWithDense engine;
     const std::set<std::string> want(opt.sections.begin(), opt.sections.end());
     if (want.count("synthetic")) section_synthetic(rep, *engine, with_peers);
     if (want.count("flow")) section_flow(rep, opt, *engine, with_peers);

@@ -14,6 +14,7 @@
 #include "eval/media_cache.h"
 #include "eval/pendulum_eval.h"
 #include "eval/synthetic_eval.h"
+#include "support/engine_with_dense.h"
 
 #include <CppUTest/TestHarness.h>
 
@@ -40,8 +41,8 @@ bool skip_without(const std::string& path) {
 }  // namespace
 
 TEST_GROUP(EvalSubset) {
-    std::unique_ptr<algo::SpeedEngine> engine;
-    void setup() override { engine = std::make_unique<algo::SpeedEngine>(); }
+    std::unique_ptr<test::EngineWithDense> engine;
+    void setup() override { engine = std::make_unique<test::EngineWithDense>(); }
     void teardown() override { engine.reset(); }
 };
 
@@ -50,7 +51,7 @@ TEST(EvalSubset, YosemiteFlowAgainstGroundTruth) {
     if (skip_without(dir + "/correct_yos.flo")) TEST_EXIT;
     auto frames = eval::cache_image_sequence(dir + "/yos%d.tif", 7, 5, cache_dir(), "flow-Yosemite");
     CHECK_TEXT(frames.ok(), frames.ok() ? "" : frames.error().message.c_str());
-    auto r = eval::evaluate_flow_case({"Yosemite", frames->path, dir + "/correct_yos.flo", true, ""}, *engine, false, 1);
+    auto r = eval::evaluate_flow_case({"Yosemite", frames->path, dir + "/correct_yos.flo", true, ""}, **engine, false, 1);
     CHECK_TEXT(r.ok(), r.ok() ? "" : r.error().message.c_str());
     CHECK_EQUAL(20721L, r->masked_pixels);  // the sky, as SOURCE.md counts it
     CHECK(r->window_placed);
@@ -76,7 +77,7 @@ TEST(EvalSubset, PendulumHalfSwingsFollowTheLaw) {
     // Half size (320x176) and the first 116 frames (two half swings and the turning point after them) keep this to seconds.
     auto y4m = eval::cache_video(mp4, cache_dir(), "pendulum-test", true);
     CHECK_TEXT(y4m.ok(), y4m.ok() ? "" : y4m.error().message.c_str());
-    auto r = eval::evaluate_pendulum(y4m->path, *engine, false, 116);
+    auto r = eval::evaluate_pendulum(y4m->path, **engine, false, 116);
     CHECK_TEXT(r.ok(), r.ok() ? "" : r.error().message.c_str());
     const eval::PendulumMethod& ours = r->methods.at(0);
     CHECK(ours.r_zero_offset.size() >= 2);
@@ -94,7 +95,7 @@ TEST(EvalSubset, PendulumHalfSwingsFollowTheLaw) {
 TEST(EvalSubset, RenderedGestureSpeedAndTiming) {
     eval::SyntheticCase c = eval::synthetic_suite().front();  // ease-in-out at 160x120
     c.spec.rest_before = c.spec.rest_after = 10;
-    const eval::SyntheticResult r = eval::evaluate_synthetic(c, *engine, false);
+    const eval::SyntheticResult r = eval::evaluate_synthetic(c, **engine, false);
     const eval::SyntheticMethod& ours = r.methods.at(0);
     std::printf("\nrendered %s: speed error %.2f %%, r %.4f (true segment), %.4f (automatic)\n", r.description.c_str(),
                 100 * ours.speed_error, ours.r_true_segment, ours.r_auto_segment);

@@ -4,7 +4,8 @@
 // Set-up (configure) may be called any time; push() is the per-frame path: it allocates
 // nothing, makes no OS call and uses no floating point. All storage is inside the object, sized
 // by capacity.h, so create one engine per stream at start-up (static storage or one heap
-// allocation by the caller) and reuse it.
+// allocation by the caller) and reuse it. The dense evaluation's storage is the caller's too,
+// lent only where a configuration needs it (set_dense_storage, uses_patch_flow).
 #pragma once
 
 #include <array>
@@ -37,11 +38,19 @@ struct FrameOutput {
     int32_t reliable_permille = 0;  // share of reliable vectors in the window, 0..1000
 };
 
+// Whether a configuration's flow is evaluated per patch (FlowEvaluation::kPatch with a speed cell
+// of 8..16 px, even, inside the window); otherwise the engine needs DenseFlowStorage.
+bool uses_patch_flow(const EngineConfig& config);
+
 class SpeedEngine {
 public:
     SpeedEngine() = default;
     SpeedEngine(const SpeedEngine&) = delete;
     SpeedEngine& operator=(const SpeedEngine&) = delete;
+
+    // Lends the dense evaluation its storage (not owned; nullptr: none). Needed before
+    // configure() for a configuration that does not use_patch_flow(), and by flow(). Set-up.
+    void set_dense_storage(DenseFlowStorage* storage) { dense_ = storage; }
 
     // Validates and applies a configuration, then resets. Not the per-frame path.
     Status configure(const EngineConfig& config);
@@ -65,13 +74,15 @@ public:
     void place_marker(PointQ8 marker);
 
     const EngineConfig& config() const { return config_; }
-    // Flow at full resolution of the last reported frame (valid inside last_region()). With
-    // the patch evaluation the per-pixel field is made from the patch grid on the first call
-    // after a frame (the per-frame path does not need it). Not the per-frame path.
+    // Flow at full resolution of the last reported frame (valid inside last_region()), in the
+    // dense storage's level-0 planes: empty (0 x 0) without dense storage. With the patch
+    // evaluation it is spread from the patch grid on the first call after a frame (the
+    // per-frame path does not need it). Not the per-frame path.
     FlowField flow();
     Rect last_region() const { return region_; }
 
-    // Bytes of state held by one engine object (all of it static; see docs/memory.md).
+    // Bytes of state held by one engine object (all of it static; docs/performance.md,
+    // "Footprint"); the dense evaluation's storage is the caller's and not counted.
     static constexpr std::size_t footprint_bytes();
 
 private:
@@ -95,10 +106,13 @@ private:
     FlowQ8 hand_flow_{};  // the hand's mean flow at the last frame (zero at rest), the prediction
     int32_t moving_frames_ = 0;  // consecutive frames up to the last with the hand above the gate speed
     Rect region_{};
+    // The flow the locator reads (level kLocatorLevel); where it is taken from (dense or patches).
+    FlowField located_flow() const;
+
     PyramidRing ring_;
-    FlowPyramid flow_;
-    FlowWorkspace work_;
     PatchPyramid patches_;
+    LevelFlow<1> locator_flow_;  // the patch evaluation's flow at the locator's level
+    DenseFlowStorage* dense_ = nullptr;
     Locator locator_;
 };
 

@@ -76,6 +76,43 @@ struct FlowWorkspace {
     std::array<std::array<int64_t, kTerms>, kMaxWidth> column_sums;  // [column][term]
 };
 
+// The dense evaluation's storage (FlowConfig::evaluation = kDense, or a speed cell the patches do
+// not serve): its per-pixel flow on every level and its scratch planes, most of an engine's
+// bytes at any capacity. The caller owns it and lends it (SpeedEngine::set_dense_storage), so an
+// engine that only evaluates per patch carries none of it.
+struct DenseFlowStorage {
+    FlowPyramid flow;
+    FlowWorkspace work;
+};
+
+// The flow planes of one pyramid level, sized for that level of the capacity.
+template <int kLevel>
+class LevelFlow {
+public:
+    // The level's size for frames of width x height.
+    void shape(int width, int height) {
+        w_ = width;
+        h_ = height;
+        for (int l = 0; l < kLevel; ++l) {
+            w_ = (w_ + 1) / 2;
+            h_ = (h_ + 1) / 2;
+        }
+    }
+    void clear() {
+        u_.fill(0);
+        v_.fill(0);
+        unc_.fill(kUnreliable);
+    }
+    FlowField field() const { return {{u_.data(), w_, h_, w_}, {v_.data(), w_, h_, w_}, {unc_.data(), w_, h_, w_}}; }
+    ImageView<int32_t> u() { return {u_.data(), w_, h_, w_}; }
+    ImageView<int32_t> v() { return {v_.data(), w_, h_, w_}; }
+    ImageView<int32_t> uncertainty() { return {unc_.data(), w_, h_, w_}; }
+
+private:
+    std::array<int32_t, level_capacity_pixels(kLevel)> u_{}, v_{}, unc_{};
+    int w_ = 0, h_ = 0;
+};
+
 namespace detail {
 
 // Box sums of derivative products over one pixel's neighbourhood (f, fx, fy, ft in pixel_q7),

@@ -104,11 +104,12 @@ private:
 // one starts at (anchor_x, anchor_y) (the speed window's corner). With a runner, each level's
 // patch rows are cut into bands that it may run in parallel (the same result bit for bit).
 void estimate_patch_flow(const PyramidRing& ring, const FlowConfig& config, int levels, int stop_level, Rect region,
-                         int level0_patch, int anchor_x, int anchor_y, PatchPyramid& patches, FlowPyramid& flow,
+                         int level0_patch, int anchor_x, int anchor_y, PatchPyramid& patches,
                          BandRunner* runner = nullptr);
-// Spreads the current grid of `level` over `flow`'s plane of that level inside `region`
+// Spreads the current grid of `level` over that level's planes inside `region`
 // (PatchGrid::sample at every pixel), for the readers of a per-pixel field.
-void spread_patch_flow(const PatchPyramid& patches, int level, Rect region, FlowPyramid& flow);
+void spread_patch_flow(const PatchPyramid& patches, int level, Rect region, ImageView<int32_t> u,
+                       ImageView<int32_t> v, ImageView<int32_t> uncertainty);
 
 namespace detail {
 
