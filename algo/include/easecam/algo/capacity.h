@@ -1,6 +1,7 @@
 // Compile-time capacities of the engine. Every buffer in algo/ is sized from these; nothing is
-// allocated at run time. Override with -DEASECAM_MAX_WIDTH=... etc. (the whole project must
-// agree, so set them in CMake, never per file). docs/memory.md lists what they cost.
+// allocated at run time. Set the frame capacity for the whole build with CMake's
+// EASECAM_CAPACITY=WxH (algo/CMakeLists.txt; never per file: the whole project must agree).
+// docs/performance.md, "Footprint", lists what each capacity costs.
 #pragma once
 
 #ifndef EASECAM_MAX_WIDTH
