@@ -211,15 +211,14 @@ void warp_region_vec(ImageView<const int16_t> img, int pad, int rx, int ry, int3
     static_assert(kCubic.w[0][1] == 1024, "the weights sum to 1024 (make_cubic_weights)");
     int16_t tmp[n + 3][kRowStride];
     int16_t edge[kRowStride + 3];  // the last load reads lanes 11..18
-    const I32x4 half = splat(512), less_bias = splat(-kBias);
+    // (h + 512) >> 10, less kBias: kBias x 1024 subtracted before the shift (a multiple of 1024)
+    const I32x4 less_bias_q10 = splat(-kBias * 1024);
     const Weights4 wx4 = weights4(wx);
     for (int r = 0; r < n + 3; ++r) {
         const int16_t* row =
             row_span<kRowStride + 3>(img.row(clampi(ry + oy - 1 + r, 0, img.height - 1)), c0, img.width, pad, edge);
-        for (int b = 0; b < kRowStride / 8; ++b) {
-            const I32x8 h = shift_right<10>(add(fir4_along(row + 8 * b, wx4), half));
-            store(tmp[r] + 8 * b, narrow(add(h.lo, less_bias), add(h.hi, less_bias)));
-        }
+        for (int b = 0; b < kRowStride / 8; ++b)
+            store(tmp[r] + 8 * b, round_shift_narrow<10>(add(fir4_along(row + 8 * b, wx4), less_bias_q10)));
     }
     // Copies: the vector stores may alias the weight table, which would make every row reload it.
     const int16_t wy0 = wy[0], wy1 = wy[1], wy2 = wy[2], wy3 = wy[3];
@@ -227,7 +226,7 @@ void warp_region_vec(ImageView<const int16_t> img, int pad, int rx, int ry, int3
         for (int b = 0; b < kRowStride / 8; ++b) {
             const I16x8 a0 = load(tmp[Y] + 8 * b), a1 = load(tmp[Y + 1] + 8 * b);
             const I16x8 a2 = load(tmp[Y + 2] + 8 * b), a3 = load(tmp[Y + 3] + 8 * b);
-            store(out[Y] + 8 * b, narrow(shift_right<10>(add(add(dot_pairs(a0, a1, wy0, wy1), dot_pairs(a2, a3, wy2, wy3)), half))));
+            store(out[Y] + 8 * b, round_shift_narrow<10>(add(dot_pairs(a0, a1, wy0, wy1), dot_pairs(a2, a3, wy2, wy3))));
         }
 }
 
@@ -258,10 +257,70 @@ constexpr int kPatchLanes = 8;
 static_assert(kMaxSide <= kPatchLanes, "a patch row is one vector of eight lanes");
 using PatchPlane = int32_t[kMaxSide][kPatchLanes];
 
+#if defined(EASECAM_SIMD_NEON)
+// accumulate_sums with widening multiply-accumulates, eight pixels of a row at a time: every
+// moment is a product of two int32 factors, one of them pre-multiplied by its position weights
+// (|fx| x 7 x 7 and f x 49 fit int32 easily: the ranges of kWarpedMin..kWarpedMax), so each sum
+// is exact and equals the scalar one bit for bit. Lanes past p are zeroed in every factor.
+template <int p>
+void accumulate_sums_wide(const PatchPlane& g, const PatchPlane& fa, const PatchPlane& fb, const PatchPlane& ft,
+                          int64_t* sums) {
+    using namespace simd;
+    using namespace detail;
+    static_assert(kPatchLanes == 8, "two vectors a row");
+    constexpr int kHalves = p > 4 ? 2 : 1;  // a row of four pixels is one vector
+    static_assert(int64_t{kWarpedMax} * 49 < INT32_MAX && int64_t{kWarpedMax - kWarpedMin} * 49 < INT32_MAX,
+                  "weighted factors fit int32");
+    int32_t xs[kPatchLanes], keep[kPatchLanes];
+    for (int x = 0; x < kPatchLanes; ++x) {
+        xs[x] = x < p ? 2 * x - (p - 1) : 0;
+        keep[x] = x < p ? -1 : 0;
+    }
+    // One accumulator a term (21 of the 32 vector registers), both halves of a row into it.
+    I64x2 acc[kTermCount];
+    for (auto& t : acc) t = zero64();
+    for (int y = 0; y < p; ++y) {
+        const I32x4 vy = splat(2 * y - (p - 1));
+        for (int h = 0; h < kHalves; ++h) {
+            const I32x4 xx = load(xs + 4 * h), m = load(keep + 4 * h);
+            const I32x4 f = bit_and(load(g[y] + 4 * h), m), a = bit_and(load(fa[y] + 4 * h), m);
+            const I32x4 b = bit_and(load(fb[y] + 4 * h), m), t = bit_and(load(ft[y] + 4 * h), m);
+            const I32x4 fx = mul(f, xx), fy = mul(f, vy);
+            auto mla = [&](int term, I32x4 u, I32x4 v) { acc[term] = mla_wide(acc[term], u, v); };
+            mla(kXX, a, a);
+            mla(kXY, a, b);
+            mla(kYY, b, b);
+            mla(kXF, a, f);
+            mla(kYF, b, f);
+            mla(kFF, f, f);
+            mla(kXT, a, t);
+            mla(kYT, b, t);
+            mla(kFT, f, t);
+            mla(kTT, t, t);
+            mla(kXFx, a, fx);
+            mla(kXFy, a, fy);
+            mla(kYFx, b, fx);
+            mla(kYFy, b, fy);
+            mla(kFFx, f, fx);
+            mla(kFFy, f, fy);
+            mla(kFTx, t, fx);
+            mla(kFTy, t, fy);
+            mla(kFFxx, fx, fx);
+            mla(kFFxy, fx, fy);
+            mla(kFFyy, fy, fy);
+        }
+    }
+    for (int k = 0; k < kTermCount; ++k) sums[k] = sum_lanes(acc[k]);
+}
+#endif
+
 template <int p>
 void accumulate_sums(const PatchPlane& g, const PatchPlane& fa, const PatchPlane& fb, const PatchPlane& ft,
                      int64_t* sums) {
     using namespace detail;
+#if defined(EASECAM_SIMD_NEON)
+    if constexpr (simd::kWideMultiplyAccumulate) return accumulate_sums_wide<p>(g, fa, fb, ft, sums);
+#endif
     for (int k = 0; k < kTermCount; ++k) sums[k] = 0;
     // Row by row: the products' row totals and x moments, then each row's y moments from its
     // totals (y' is constant along a row), so most moments cost one multiply a row, not a pixel.
@@ -429,7 +488,7 @@ void patch_sums_t(const LevelImages& im, int px, int py, int32_t u_q8, int32_t v
         if (k != 0) warp_region_vec<n>(im.frame[k + 2], im.pad, rx, ry, k * u_q8, k * v_q8, fr[k + 2]);
     // Temporal pass: s (less kBias) and t, every lane.
     RegionRows s, t;
-    const I32x4 round8 = splat(128), pixel_bias = splat(256 * kBias);
+    const I32x4 pixel_bias = splat(256 * kBias);
     for (int Y = 0; Y < n; ++Y)
         for (int b = 0; b < kRowStride; b += 8) {
             const I16x8 f1 = load(fr[1][Y] + b), f2 = load(fr[2][Y] + b), f3 = load(fr[3][Y] + b);
@@ -442,7 +501,7 @@ void patch_sums_t(const LevelImages& im, int px, int py, int32_t u_q8, int32_t v
                 sa = add(dot_pairs(f1, f3, 64, 64), scale(f2, 128));
                 ta = dot_pairs(f3, f1, 128, -128);
             }
-            store(s[Y] + b, narrow(shift_right<8>(add(sa, round8))));  // (sa + 128) >> 8, less kBias
+            store(s[Y] + b, round_shift_narrow<8>(sa));  // (sa + 128) >> 8, less kBias
             store(t[Y] + b, narrow(round_shift_sym<8>(ta)));
         }
     // Horizontal pass: the patch's columns (eight lanes; those past p unused), n rows.

@@ -54,6 +54,7 @@ inline I16x8 splat16(int16_t a) { return {_mm_set1_epi16(a)}; }
 inline I16x8 sub(I16x8 a, I16x8 b) { return {_mm_sub_epi16(a.v, b.v)}; }
 inline I32x4 sub(I32x4 a, I32x4 b) { return {_mm_sub_epi32(a.v, b.v)}; }
 inline I32x4 bit_xor(I32x4 a, I32x4 b) { return {_mm_xor_si128(a.v, b.v)}; }
+inline constexpr bool kWideMultiplyAccumulate = false;
 #elif defined(EASECAM_SIMD_NEON)
 inline constexpr const char* kBackend = "neon";
 struct I16x8 {
@@ -80,11 +81,26 @@ inline I16x8 zip_lo(I16x8 a, I16x8 b) { return {vzip1q_s16(a.v, b.v)}; }
 inline I16x8 zip_hi(I16x8 a, I16x8 b) { return {vzip2q_s16(a.v, b.v)}; }
 inline I32x4 zip_lo(I32x4 a, I32x4 b) { return {vzip1q_s32(a.v, b.v)}; }
 inline I32x4 zip_hi(I32x4 a, I32x4 b) { return {vzip2q_s32(a.v, b.v)}; }
-inline I16x8 narrow(I32x4 a, I32x4 b) { return {vcombine_s16(vqmovn_s32(a.v), vqmovn_s32(b.v))}; }
+inline I16x8 narrow(I32x4 a, I32x4 b) { return {vqmovn_high_s32(vqmovn_s32(a.v), b.v)}; }
 inline I16x8 splat16(int16_t a) { return {vdupq_n_s16(a)}; }
 inline I16x8 sub(I16x8 a, I16x8 b) { return {vsubq_s16(a.v, b.v)}; }
 inline I32x4 sub(I32x4 a, I32x4 b) { return {vsubq_s32(a.v, b.v)}; }
 inline I32x4 bit_xor(I32x4 a, I32x4 b) { return {veorq_s32(a.v, b.v)}; }
+// Widening int32 x int32 -> int64 multiply-accumulate (smlal): the sums of the normal equations
+// on the vector unit. SSE2 has no signed form of it, so there those sums stay scalar.
+inline constexpr bool kWideMultiplyAccumulate = true;
+struct I64x2 {
+    int64x2_t v;
+};
+inline I32x4 load(const int32_t* p) { return {vld1q_s32(p)}; }
+inline I32x4 mul(I32x4 a, I32x4 b) { return {vmulq_s32(a.v, b.v)}; }  // every product must fit int32
+inline I32x4 bit_and(I32x4 a, I32x4 b) { return {vandq_s32(a.v, b.v)}; }
+inline I64x2 zero64() { return {vdupq_n_s64(0)}; }
+// acc[0] += a[0] b[0] + a[2] b[2], acc[1] += a[1] b[1] + a[3] b[3], exact
+inline I64x2 mla_wide(I64x2 acc, I32x4 a, I32x4 b) {
+    return {vmlal_high_s32(vmlal_s32(acc.v, vget_low_s32(a.v), vget_low_s32(b.v)), a.v, b.v)};
+}
+inline int64_t sum_lanes(I64x2 a) { return vaddvq_s64(a.v); }
 #else
 inline constexpr const char* kBackend = "scalar";
 struct I16x8 {
@@ -159,6 +175,7 @@ inline I32x4 bit_xor(I32x4 a, I32x4 b) {
     for (int i = 0; i < 4; ++i) a.v[i] ^= b.v[i];
     return a;
 }
+inline constexpr bool kWideMultiplyAccumulate = false;
 #endif
 
 // Built from the operations above, the same on every backend.
@@ -249,18 +266,38 @@ inline I32x8 fir4_along(const int16_t* r, Weights4 w) {
 }
 #endif
 // kernels::round_shift_sym32 lane by lane: v / 2^kBits rounded half away from zero
+#if defined(EASECAM_SIMD_NEON)
+template <int kBits>
+inline I32x4 round_shift_sym(I32x4 v) {
+    // |v| shifted with rounding (vrshr adds 2^(kBits-1)), then v's sign put back
+    const int32x4_t m = vshrq_n_s32(v.v, 31);
+    const int32x4_t r = vrshrq_n_s32(vabsq_s32(v.v), kBits);
+    return {vsubq_s32(veorq_s32(r, m), m)};
+}
+#else
 template <int kBits>
 inline I32x4 round_shift_sym(I32x4 v) {
     const I32x4 m = shift_right<31>(v);
     const I32x4 r = shift_right<kBits>(add(sub(bit_xor(v, m), m), splat(int32_t{1} << (kBits - 1))));
     return sub(bit_xor(r, m), m);
 }
+#endif
 template <int kBits>
 inline I32x8 round_shift_sym(I32x8 v) { return {round_shift_sym<kBits>(v.lo), round_shift_sym<kBits>(v.hi)}; }
 template <int kBits>
 inline I32x8 shift_right(I32x8 v) { return {shift_right<kBits>(v.lo), shift_right<kBits>(v.hi)}; }
 // every lane must fit int16
 inline I16x8 narrow(I32x8 v) { return narrow(v.lo, v.hi); }
+// (v + 2^(kBits-1)) >> kBits (arithmetic) narrowed to int16: every result must fit
+template <int kBits>
+inline I16x8 round_shift_narrow(I32x8 v) {
+#if defined(EASECAM_SIMD_NEON)
+    return {vrshrn_high_n_s32(vrshrn_n_s32(v.lo.v, kBits), v.hi.v, kBits)};
+#else
+    const I32x4 half = splat(int32_t{1} << (kBits - 1));
+    return narrow(shift_right<kBits>(add(v.lo, half)), shift_right<kBits>(add(v.hi, half)));
+#endif
+}
 inline void store(int32_t* p, I32x8 a) {
     store(p, a.lo);
     store(p + 4, a.hi);
