@@ -592,6 +592,16 @@ PatchFit fit_patch(const LevelFit& c, int px, int py, int p, int32_t u_q8, int32
 FlowQ8 search_patch(const LevelImages& im, int px, int py, int p) {
     const ImageView<const int16_t> prev = im.frame[1], next = im.frame[3];
     const int w = prev.width, h = prev.height;
+    // Rows py - 2 .. py + p + 1 of both frames, columns px - 2 .. px + p + 1 (clamped as before).
+    constexpr int kSpan = kMaxSide + 4;
+    const int16_t* prev_rows[kSpan];
+    const int16_t* next_rows[kSpan];
+    int16_t prev_edge[kSpan][kSpan], next_edge[kSpan][kSpan];
+    for (int j = 0; j < p + 4; ++j) {
+        const int y = clampi(py + j - 2, 0, h - 1);
+        prev_rows[j] = row_span<kSpan>(prev.row(y), px - 2, w, im.pad, prev_edge[j]) + 2;
+        next_rows[j] = row_span<kSpan>(next.row(y), px - 2, w, im.pad, next_edge[j]) + 2;
+    }
     int32_t best = INT32_MAX;
     FlowQ8 found{};
     for (int dv = -2; dv <= 2; ++dv)
@@ -599,10 +609,10 @@ FlowQ8 search_patch(const LevelImages& im, int px, int py, int p) {
             int32_t diff[kMaxSide * kMaxSide];
             int32_t sum = 0;
             for (int y = 0; y < p; ++y) {
-                const int16_t* pr = prev.row(clampi(py + y - dv, 0, h - 1));
-                const int16_t* nr = next.row(clampi(py + y + dv, 0, h - 1));
+                const int16_t* pr = prev_rows[y - dv + 2] - du;
+                const int16_t* nr = next_rows[y + dv + 2] + du;
                 for (int x = 0; x < p; ++x) {
-                    const int32_t d = static_cast<int32_t>(nr[clampi(px + x + du, 0, w - 1)]) - pr[clampi(px + x - du, 0, w - 1)];
+                    const int32_t d = static_cast<int32_t>(nr[x]) - pr[x];
                     diff[y * p + x] = d;
                     sum += d;
                 }

@@ -12,20 +12,22 @@ constexpr int32_t kReduce[5] = {1, 4, 6, 4, 1};
 
 inline int clampi(int v, int lo, int hi) { return v < lo ? lo : (v > hi ? hi : v); }
 
-void reduce_level(ImageView<const int16_t> src, ImageView<int16_t> dst, ReduceRow& row) {
+void reduce_level(ImageView<const int16_t> src, ImageView<int16_t> dst, ReduceRow& scratch) {
+    int32_t* row = scratch.data() + 2;  // row[-2 .. src.width + 1]
+    const int last = src.width - 1;
     for (int y = 0; y < dst.height; ++y) {
         const int cy = 2 * y;
         const int16_t* r[5];
         for (int j = 0; j < 5; ++j) r[j] = src.row(clampi(cy + j - 2, 0, src.height - 1));
-        for (int x = 0; x < src.width; ++x) {
-            row[static_cast<std::size_t>(x)] = r[0][x] + 4 * r[1][x] + 6 * r[2][x] + 4 * r[3][x] + r[4][x];
-        }
+        for (int x = 0; x < src.width; ++x) row[x] = r[0][x] + 4 * r[1][x] + 6 * r[2][x] + 4 * r[3][x] + r[4][x];
+        // the edge columns again beyond either end: the clamped reads, without a clamp a tap
+        row[-2] = row[-1] = row[0];
+        row[last + 1] = row[last + 2] = row[last];
         int16_t* out = dst.row(y);
-        const int last = src.width - 1;
         for (int x = 0; x < dst.width; ++x) {
-            const int cx = 2 * x;
-            int32_t acc = 0;
-            for (int i = 0; i < 5; ++i) acc += kReduce[i] * row[static_cast<std::size_t>(clampi(cx + i - 2, 0, last))];
+            const int32_t* c = row + 2 * x;  // 2x + 2 <= src.width + 1 since dst.width = ceil(src.width / 2)
+            const int32_t acc = kReduce[0] * c[-2] + kReduce[1] * c[-1] + kReduce[2] * c[0] + kReduce[3] * c[1] +
+                                kReduce[4] * c[2];
             out[x] = static_cast<int16_t>((acc + 128) >> 8);
         }
     }

@@ -54,7 +54,8 @@ private:
 };
 
 // Scratch row used while reducing a level (vertical pass of the separable low-pass).
-using ReduceRow = std::array<int32_t, kMaxWidth>;
+// Two columns beyond each end hold the edge columns again, so the horizontal pass needs no clamps.
+using ReduceRow = std::array<int32_t, kMaxWidth + 4>;
 
 // One frame's pyramid. Level 0 is the frame in pixel_q7; level l+1 is level l low-passed with
 // the binomial [1 4 6 4 1]/16 in x and y (a close Gaussian, sigma ~1, that removes what the 2x
