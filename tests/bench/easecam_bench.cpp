@@ -140,7 +140,7 @@ void print_size(Size s, int reps, bool with_peers) {
         return eval::window_around(g.x[static_cast<std::size_t>(t)], g.y[static_cast<std::size_t>(t)], window_w,
                                    window_h, g.width, g.height);
     };
-    // A warm-up pass (caches, page faults of the 26 MB engine), then the timed repetitions.
+    // A warm-up pass (caches, page faults of the engine and its dense storage), then the timed repetitions.
     for (int rep = -1; rep < reps; ++rep) {
         std::vector<eval::SpeedRun> runs;
         runs.push_back(eval::engine_speeds(*engine, window_cfg, source));
