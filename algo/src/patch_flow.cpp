@@ -60,6 +60,10 @@ int32_t grid_coord_q8(int32_t pos_q8, int origin, int size, int step) {
     return static_cast<int32_t>(q < -(int64_t{1} << 30) ? -(int64_t{1} << 30) : (q > (int64_t{1} << 30) ? (int64_t{1} << 30) : q));
 }
 
+// The nearest patch's index along one axis: reliability does not interpolate (one unreliable
+// neighbour would make every pixel between look unreliable, or the other way round).
+int nearest(const GridPos& p) { return p.f < 128 ? p.i0 : p.i1; }
+
 int32_t bilinear(const int32_t* plane, int cols, const GridPos& x, const GridPos& y) {
     const int64_t a = plane[y.i0 * cols + x.i0], b = plane[y.i0 * cols + x.i1];
     const int64_t c = plane[y.i1 * cols + x.i0], d = plane[y.i1 * cols + x.i1];
@@ -73,12 +77,7 @@ int32_t bilinear(const int32_t* plane, int cols, const GridPos& x, const GridPos
 FlowQ8 PatchGrid::sample(int32_t x_q8, int32_t y_q8, int32_t* unc_q8_out) const {
     const GridPos gx = grid_pos(grid_coord_q8(x_q8, x0, size, step), cols);
     const GridPos gy = grid_pos(grid_coord_q8(y_q8, y0, size, step), rows);
-    if (unc_q8_out) {
-        // The nearest patch's index: reliability does not interpolate (one unreliable neighbour
-        // would make every pixel between look unreliable, or the other way round).
-        const int i = gx.f < 128 ? gx.i0 : gx.i1, j = gy.f < 128 ? gy.i0 : gy.i1;
-        *unc_q8_out = unc_q8[j * cols + i];
-    }
+    if (unc_q8_out) *unc_q8_out = unc_q8[nearest(gy) * cols + nearest(gx)];
     return {bilinear(u_q8, cols, gx, gy), bilinear(v_q8, cols, gx, gy)};
 }
 
@@ -319,7 +318,7 @@ void accumulate_sums(const PatchPlane& g, const PatchPlane& fa, const PatchPlane
                      int64_t* sums) {
     using namespace detail;
 #if defined(EASECAM_SIMD_NEON)
-    if constexpr (simd::kWideMultiplyAccumulate) return accumulate_sums_wide<p>(g, fa, fb, ft, sums);
+    return accumulate_sums_wide<p>(g, fa, fb, ft, sums);
 #endif
     for (int k = 0; k < kTermCount; ++k) sums[k] = 0;
     // Row by row: the products' row totals and x moments, then each row's y moments from its
@@ -692,12 +691,12 @@ void spread_grid(const PatchGrid& g, const Box& box, ImageView<int32_t> u, Image
     for (int x = box.x0; x < box.x1; ++x) cols[x - box.x0] = grid_pos(grid_coord_q8(x << kQ8, g.x0, g.size, g.step), g.cols);
     for (int y = box.y0; y < box.y1; ++y) {
         const GridPos gy = grid_pos(grid_coord_q8(y << kQ8, g.y0, g.size, g.step), g.rows);
-        const int j = gy.f < 128 ? gy.i0 : gy.i1;  // reliability does not interpolate (PatchGrid::sample)
+        const int j = nearest(gy);
         for (int x = box.x0; x < box.x1; ++x) {
             const GridPos& gx = cols[x - box.x0];
             u.at(x, y) = bilinear(g.u_q8, g.cols, gx, gy);
             v.at(x, y) = bilinear(g.v_q8, g.cols, gx, gy);
-            unc.at(x, y) = g.unc_q8[j * g.cols + (gx.f < 128 ? gx.i0 : gx.i1)];
+            unc.at(x, y) = g.unc_q8[j * g.cols + nearest(gx)];
         }
     }
 }

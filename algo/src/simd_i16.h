@@ -54,7 +54,6 @@ inline I16x8 splat16(int16_t a) { return {_mm_set1_epi16(a)}; }
 inline I16x8 sub(I16x8 a, I16x8 b) { return {_mm_sub_epi16(a.v, b.v)}; }
 inline I32x4 sub(I32x4 a, I32x4 b) { return {_mm_sub_epi32(a.v, b.v)}; }
 inline I32x4 bit_xor(I32x4 a, I32x4 b) { return {_mm_xor_si128(a.v, b.v)}; }
-inline constexpr bool kWideMultiplyAccumulate = false;
 #elif defined(EASECAM_SIMD_NEON)
 inline constexpr const char* kBackend = "neon";
 struct I16x8 {
@@ -66,29 +65,19 @@ struct I32x4 {
 inline I16x8 load(const int16_t* p) { return {vld1q_s16(p)}; }
 inline void store(int16_t* p, I16x8 a) { vst1q_s16(p, a.v); }
 inline void store(int32_t* p, I32x4 a) { vst1q_s32(p, a.v); }
-inline I16x8 pairs(int16_t a, int16_t b) {
-    const int16_t ab[8] = {a, b, a, b, a, b, a, b};
-    return {vld1q_s16(ab)};
-}
 inline I32x4 splat(int32_t a) { return {vdupq_n_s32(a)}; }
-inline I32x4 madd_pairs(I16x8 a, I16x8 b) {
-    return {vpaddq_s32(vmull_s16(vget_low_s16(a.v), vget_low_s16(b.v)), vmull_high_s16(a.v, b.v))};
-}
 inline I32x4 add(I32x4 a, I32x4 b) { return {vaddq_s32(a.v, b.v)}; }
 template <int kBits>
 inline I32x4 shift_right(I32x4 a) { return {vshrq_n_s32(a.v, kBits)}; }
-inline I16x8 zip_lo(I16x8 a, I16x8 b) { return {vzip1q_s16(a.v, b.v)}; }
-inline I16x8 zip_hi(I16x8 a, I16x8 b) { return {vzip2q_s16(a.v, b.v)}; }
-inline I32x4 zip_lo(I32x4 a, I32x4 b) { return {vzip1q_s32(a.v, b.v)}; }
-inline I32x4 zip_hi(I32x4 a, I32x4 b) { return {vzip2q_s32(a.v, b.v)}; }
 inline I16x8 narrow(I32x4 a, I32x4 b) { return {vqmovn_high_s32(vqmovn_s32(a.v), b.v)}; }
 inline I16x8 splat16(int16_t a) { return {vdupq_n_s16(a)}; }
 inline I16x8 sub(I16x8 a, I16x8 b) { return {vsubq_s16(a.v, b.v)}; }
 inline I32x4 sub(I32x4 a, I32x4 b) { return {vsubq_s32(a.v, b.v)}; }
 inline I32x4 bit_xor(I32x4 a, I32x4 b) { return {veorq_s32(a.v, b.v)}; }
-// Widening int32 x int32 -> int64 multiply-accumulate (smlal): the sums of the normal equations
-// on the vector unit. SSE2 has no signed form of it, so there those sums stay scalar.
-inline constexpr bool kWideMultiplyAccumulate = true;
+// NEON only: the pair products (pmaddwd) and zips of the other backends are not needed here,
+// since its filters multiply lanes by a scalar (below); and widening int32 x int32 -> int64
+// multiply-accumulate (smlal) for the sums of the normal equations, which SSE2 has no signed
+// form of (there those sums stay scalar).
 struct I64x2 {
     int64x2_t v;
 };
@@ -175,7 +164,6 @@ inline I32x4 bit_xor(I32x4 a, I32x4 b) {
     for (int i = 0; i < 4; ++i) a.v[i] ^= b.v[i];
     return a;
 }
-inline constexpr bool kWideMultiplyAccumulate = false;
 #endif
 
 // Built from the operations above, the same on every backend.

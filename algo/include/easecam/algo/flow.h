@@ -91,12 +91,8 @@ class LevelFlow {
 public:
     // The level's size for frames of width x height.
     void shape(int width, int height) {
-        w_ = width;
-        h_ = height;
-        for (int l = 0; l < kLevel; ++l) {
-            w_ = (w_ + 1) / 2;
-            h_ = (h_ + 1) / 2;
-        }
+        w_ = level_extent(width, kLevel);
+        h_ = level_extent(height, kLevel);
     }
     void clear() {
         u_.fill(0);

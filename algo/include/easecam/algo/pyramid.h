@@ -10,6 +10,12 @@
 
 namespace easecam::algo {
 
+// A frame side of `full` px at pyramid level l: halved l times, rounding up.
+constexpr int level_extent(int full, int l) {
+    for (int i = 0; i < l; ++i) full = (full + 1) / 2;
+    return full;
+}
+
 // Capacity of level l: ceil(kMax / 2^l), the size a kMax-sized frame has at that level.
 constexpr int level_capacity_w(int l) { return (kMaxWidth + (1 << l) - 1) >> l; }
 constexpr int level_capacity_h(int l) { return (kMaxHeight + (1 << l) - 1) >> l; }
@@ -34,8 +40,8 @@ public:
         levels_ = levels;
         std::size_t off = 0;
         for (int l = 0; l < levels; ++l) {
-            w_[l] = l == 0 ? width : (w_[l - 1] + 1) / 2;
-            h_[l] = l == 0 ? height : (h_[l - 1] + 1) / 2;
+            w_[l] = level_extent(width, l);
+            h_[l] = level_extent(height, l);
             off_[l] = off + kPad;
             off += static_cast<std::size_t>(level_capacity_w(l) + 2 * kPad) * level_capacity_h(l);
         }
