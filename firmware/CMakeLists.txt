@@ -6,7 +6,7 @@ find_package(nlohmann_json REQUIRED)
 find_package(Threads REQUIRED)
 pkg_check_modules(INIH REQUIRED IMPORTED_TARGET inih)
 
-# The serial protocol's device side (issue 4): firmware/link_server.cmake, easecam_link_server.
+# The serial protocol's device side (docs/protocol.md): firmware/link_server.cmake, easecam_link_server.
 include(${CMAKE_CURRENT_SOURCE_DIR}/link_server.cmake)
 
 file(GLOB EASECAM_FIRMWARE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)

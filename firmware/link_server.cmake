@@ -1,4 +1,4 @@
-# The link's device side (issue 4): LinkServer + StoreCatalog. Included by firmware/CMakeLists.txt
+# The link's device side (docs/protocol.md): LinkServer + StoreCatalog. Included by firmware/CMakeLists.txt
 # (easecamd links it) and by tests/CMakeLists.txt, whichever comes first.
 if(NOT TARGET easecam_link_server)
   add_library(easecam_link_server STATIC

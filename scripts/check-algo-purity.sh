@@ -7,7 +7,7 @@
 #     that instantiates the whole per-frame pipeline and the timing maths, compiles for aarch64
 #     with the library's flags, and its disassembly (aarch64-linux-gnu-objdump) holds no
 #     floating-point arithmetic, compare or conversion instruction. Vector registers are allowed:
-#     integer NEON (add v0.4s, sqdmulh, ld1, movi, dup, umov ...) passes (issue 17, point 3).
+#     integer NEON (add v0.4s, sqdmulh, ld1, movi, dup, umov ...) passes.
 #     The rule is fp_filter below. It covers all of algo/, set-up included: algo/ has no
 #     floating point anywhere, so nothing needs scoping by function.
 # Usage:

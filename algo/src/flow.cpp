@@ -1,8 +1,8 @@
-// Dense flow with an illumination term (SPEC §3.4), solved exactly in integers.
+// Dense flow with an illumination term (docs/algorithm.md, "Per frame"), solved exactly in integers.
 //
 // Per level, coarse to fine, and per warping iteration:
-//  1. warp the stack: frame t+k is sampled at x + k*d(x), d the current flow (bilinear, Q8
-//     positions), so only a small residual motion is left for the gradient constraint;
+//  1. warp the stack: frame t+k is sampled at x + k*d(x), d the current flow (Catmull-Rom
+//     cubic, Q8 positions), so only a small residual motion is left for the gradient constraint;
 //  2. derivatives of the warped stack with matched 5-tap filters (Farid & Simoncelli 2004):
 //     prefilter p = [9 64 110 64 9]/256 and derivative d = [-28 -72 0 72 28]/256, the integer
 //     forms of their 5-tap pair. A derivative taken with its matched prefilter in the other
@@ -10,7 +10,8 @@
 //     the gradient direction right for sub-pixel and high-frequency motion (central differences
 //     bias it). N = 3 uses the binomial pair [1 2 1]/4, [-1 0 1]/2 in time;
 //  3. per pixel, the normal equations of E = sum (fx*u + fy*v + ft - f*w)^2 over L x M pixels,
-//     solved exactly (Cramer's rule in 128-bit integers) for the increment (du, dv, w);
+//     solved exactly in 128-bit integers for the increment (du, dv, w): the illumination
+//     unknowns by a Schur complement, then the 2x2 system in closed form;
 //  4. reliability: the predicted standard error of (du, dv) from the residual and the smallest
 //     eigenvalue of the (u, v) normal matrix once w is eliminated; vectors above the limit are
 //     replaced by the mean of reliable neighbours (5x5), or keep the coarser estimate.

@@ -1,4 +1,4 @@
-// Rest offset, gesture segments and timing curves (SPEC §3 steps 5-6).
+// Rest offset, gesture segments and timing curves (docs/algorithm.md, "Per take").
 //
 // How p(i) is formed from speeds. The flow gives a velocity *at* frame t (the 5-frame stencil is
 // centred on t); the operator's p(i) is the fraction of the move made *between* frames ts+i-1

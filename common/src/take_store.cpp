@@ -170,7 +170,7 @@ std::vector<std::string_view> split_words(std::string_view line) {
 }
 
 // next-id holds "N\n". (Its newline once made every read fail, so that ids were recomputed from
-// the takes present and the id of a removed newest take came back: hardening, issue 7.)
+// the takes present and the id of a removed newest take came back: docs/reliability.md.)
 bool parse_next_id(std::string_view text, uint64_t& out) {
     const auto words = split_words(text.substr(0, text.find('\n')));
     return words.size() == 1 && parse_u64(words[0], out);

@@ -147,7 +147,7 @@ struct ConfigChange {
 //
 // The settings file that last started (SETTINGS.last-good, beside it) is kept too: a saved
 // change that passed every check can still fail at start (the hardware it names is gone), and
-// then easecamd starts with the last working settings instead of not at all (issue 16).
+// then easecamd starts with the last working settings instead of not at all.
 enum class SettingsSource {
     kSaved,        // the settings file
     kLastWorking,  // SETTINGS.last-good (none: no saved settings at all)

@@ -1,6 +1,7 @@
 // easecamd: one poll() loop over the camera, the button, the link, the analysis worker, signals
-// and timers, driving the take state machine. Hardware and simulation differ only in the
-// backends chosen by the configuration, and in the clock: the fast simulation runs on a virtual
+// and timers, driving the take state machine. Hardware and simulation differ in the
+// backends chosen by the configuration, in the clock, and where a recording's end or a button
+// script's time base needs it (docs/architecture.md): the fast simulation runs on a virtual
 // clock that jumps to the next frame or timer, so a recording plays as fast as it is analysed
 // and every run is the same.
 #pragma once

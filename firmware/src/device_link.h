@@ -1,7 +1,7 @@
-// The seam between easecamd and the serial protocol's device side (issue 4): the daemon reads the
+// The seam between easecamd and the serial protocol's device side (docs/protocol.md): the daemon reads the
 // link and hands the bytes to a LinkHandler; the handler answers through hal::Link and asks the
-// firmware for what it needs through DeviceControl. Until a protocol is plugged in
-// (make_link_handler), incoming bytes are read and dropped.
+// firmware for what it needs through DeviceControl. make_link_handler() gives the protocol's
+// handler (protocol_link.cpp); docs/architecture.md draws the chain.
 #pragma once
 
 #include <cstdint>
@@ -78,7 +78,7 @@ public:
     virtual void on_take_changed(store::TakeId /*id*/) {}
 };
 
-// The protocol's device side; the default one drops what it reads.
+// The protocol's device side: ProtocolLinkHandler over LinkServer (protocol_link.cpp).
 std::unique_ptr<LinkHandler> make_link_handler(DeviceControl& device, hal::Link& link);
 
 }  // namespace easecam::firmware

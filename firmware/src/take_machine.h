@@ -1,4 +1,4 @@
-// The take state machine (SPEC §4, issue 3): idle -> (short press) -> recording -> (press, the
+// The take state machine (docs/architecture.md): idle -> (short press) -> recording -> (press, the
 // maximum length, or the camera ending) -> analysing -> stored -> idle; a long press while idle
 // marks the last take rejected; camera and storage failures put it in a visible error state it
 // leaves by itself when the cause goes away.

@@ -1,4 +1,4 @@
-// Timing maths in integers (SPEC §3 steps 5-6): rest offset, segments, the timing curve.
+// Timing maths in integers (docs/algorithm.md, "Per take"): rest offset, segments, the timing curve.
 #include <cmath>
 #include <vector>
 

@@ -1,4 +1,4 @@
-// The take state machine under a fake clock: every transition of SPEC §4's day, long press,
+// The take state machine under a fake clock: every transition of a day on set, long press,
 // presses while busy, maximum length, short takes, camera loss and storage errors with recovery.
 // Also the LED patterns it shows.
 #include <string>

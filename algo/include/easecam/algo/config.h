@@ -8,7 +8,7 @@
 
 namespace easecam::algo {
 
-// How brightness may change besides motion (SPEC §3.4's w term and our extension).
+// How brightness may change besides motion (the paper's w term and our extension; docs/algorithm.md).
 enum class Illumination : uint8_t {
     kNone,     // brightness constancy: fx*u + fy*v + ft = 0
     kUniform,  // the paper: fx*u + fy*v + ft - f*w = 0, w constant over the neighbourhood

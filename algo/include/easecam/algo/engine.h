@@ -1,4 +1,4 @@
-// The per-frame pipeline (SPEC §3 steps 3-4): pyramid ring, derivatives over the 5-frame stack,
+// The per-frame pipeline (docs/algorithm.md, "Per frame"): pyramid ring, derivatives over the 5-frame stack,
 // flow with the illumination term, reliability correction, speed and marker tracking.
 //
 // Set-up (configure) may be called any time; push() is the per-frame path: it allocates

@@ -1,4 +1,4 @@
-// Timing maths of SPEC §3 steps 5-6 on a speed series, in integers: rest offset v0, the
+// Timing maths of docs/algorithm.md's "Per take" on a speed series, in integers: rest offset v0, the
 // offset-free speed V(t) = max(v(t) - v0, 0), gesture segments, and the timing curve p(i).
 #pragma once
 

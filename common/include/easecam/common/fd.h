@@ -66,7 +66,7 @@ Expected<UniqueFd> open_regular_file(const std::string& path, struct stat* st = 
 
 // Reads a whole regular file (open_regular_file) of at most `max_bytes`, refusing a larger one
 // before reading it (or, for a file that grows meanwhile, once past the limit): every reader of a file a user or a device
-// hands us goes through here with a limit fitting what it reads (issue 16, defect 8).
+// hands us goes through here with a limit fitting what it reads.
 Expected<std::string> read_regular_file(const std::string& path, std::size_t max_bytes);
 
 // The limit of the small text files nobody gave a tighter one (configuration, scripts,

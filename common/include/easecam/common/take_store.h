@@ -175,7 +175,7 @@ public:
     // The id the next take will get (never one used before in this store).
     TakeId next_id() const { return next_id_; }
 
-    // O(1) in a store open for writing (no walk of the store: hardening, issue 7's soak).
+    // O(1) in a store open for writing (no walk of the store: the soak's time per take).
     Expected<SpaceInfo> space() const;
     // An error ("storage full: ...") when a take of `bytes` would not fit.
     Status check_space(uint64_t bytes) const;

@@ -1,4 +1,4 @@
-// Status LED: on or off. Blink patterns are the firmware's (firmware/led_pattern.h).
+// Status LED: on or off. Blink patterns are the firmware's (firmware/src/led_pattern.h).
 #pragma once
 
 #include <string>
