@@ -6,11 +6,19 @@ find_package(nlohmann_json REQUIRED)
 find_package(Threads REQUIRED)
 pkg_check_modules(INIH REQUIRED IMPORTED_TARGET inih)
 
-# The serial protocol's device side (docs/protocol.md): firmware/link_server.cmake, easecam_link_server.
-include(${CMAKE_CURRENT_SOURCE_DIR}/link_server.cmake)
+# The link's device side (docs/protocol.md): LinkServer + StoreCatalog, a library of its own so
+# the protocol tests drive it without the daemon.
+set(EASECAM_LINK_SERVER_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/src/link_server.cpp
+    ${CMAKE_CURRENT_SOURCE_DIR}/src/take_catalog.cpp)
+add_library(easecam_link_server STATIC ${EASECAM_LINK_SERVER_SOURCES})
+target_include_directories(easecam_link_server PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(easecam_link_server PUBLIC easecam_common)
+# the firmware version HELLO and INFO report
+target_compile_definitions(easecam_link_server PUBLIC EASECAM_LINK_VERSION="${PROJECT_VERSION}")
+easecam_target_warnings(easecam_link_server)
 
 file(GLOB EASECAM_FIRMWARE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
-list(REMOVE_ITEM EASECAM_FIRMWARE_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/src/main.cpp)
+list(REMOVE_ITEM EASECAM_FIRMWARE_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/src/main.cpp ${EASECAM_LINK_SERVER_SOURCES})
 add_library(easecam_firmware STATIC ${EASECAM_FIRMWARE_SOURCES})
 target_include_directories(easecam_firmware PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(easecam_firmware PUBLIC easecam_hal easecam_common easecam_algo easecam_link_server nlohmann_json::nlohmann_json

@@ -140,7 +140,6 @@ easecam_add_test(protocol_unit_tests
   LIBS easecam_protocol_samples easecam_common
   LABELS unit protocol)
 target_compile_definitions(protocol_unit_tests PRIVATE EASECAM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
-include(${CMAKE_SOURCE_DIR}/firmware/link_server.cmake)
 easecam_add_test(protocol_device_tests
   SOURCES protocol/test_link_server.cpp protocol/fake_device.cpp
   LIBS easecam_link_server easecam_protocol_samples easecam_common

@@ -14,8 +14,6 @@
 #include "easecam/common/log.h"
 #include "easecam/common/y4m.h"
 #include "easecam/hal/gpio.h"
-#include "easecam/hal/libcamera_camera.h"
-#include "easecam/hal/v4l2_camera.h"
 #include "service.h"
 
 namespace easecam::firmware {
@@ -32,22 +30,7 @@ MachineConfig machine_config(const Config& c) {
     return m;
 }
 
-hal::RecordedCameraOptions recorded_options(const Config& c) {
-    hal::RecordedCameraOptions o;
-    o.path = c.camera.frames;
-    o.realtime = c.camera.realtime;
-    o.drop_frames = c.camera.drop;
-    o.stalls = c.camera.stall;
-    return o;
-}
-
 }  // namespace
-
-Expected<std::unique_ptr<hal::GpioButton>> Daemon::open_gpio_button(const Config::Button& button) const {
-    hal::GpioSys* gpio = run_.gpio ? run_.gpio : hal::system_gpio();
-    if (!gpio) return make_error("button.backend = gpio, but easecamd was built without libgpiod");
-    return hal::GpioButton::open(button.line, *gpio);
-}
 
 Status Daemon::try_inputs_of(const Config& next) const {
     const Config::Button& b = next.button;
@@ -55,12 +38,12 @@ Status Daemon::try_inputs_of(const Config& next) const {
     // The line this appliance holds already works (and cannot be requested twice).
     const bool held = now.backend == ButtonBackend::kGpio && now.line.chip == b.line.chip && now.line.offset == b.line.offset;
     if (b.backend == ButtonBackend::kGpio && !held)
-        if (auto t = open_gpio_button(b); !t) return t.error();
+        if (auto t = make_gpio_button(b, run_.gpio); !t) return t.error();
     if (b.backend == ButtonBackend::kScript && !b.script.empty())
         if (auto t = hal::ScriptedButton::load(b.script); !t) return t.error();
     const bool playing = config_.camera.backend == CameraBackend::kRecorded && config_.camera.frames == next.camera.frames;
     if (next.camera.backend == CameraBackend::kRecorded && !playing) {
-        hal::RecordedCamera camera(recorded_options(next), *clock_);
+        hal::RecordedCamera camera(recorded_options(next.camera), *clock_);
         if (auto f = camera.open({}); !f) return f.error();
     }
     return {};
@@ -182,59 +165,17 @@ Status Daemon::init() {
              band_workers_->concurrency(), sizeof(algo::TakeAnalysis));
 
     // LED first, so that every error after this can be shown.
-    switch (config_.led.backend) {
-        case LedBackend::kGpio: {
-            hal::GpioSys* gpio = run_.gpio ? run_.gpio : hal::system_gpio();
-            if (!gpio) {
-                EC_WARN("led: built without libgpiod; no status LED");
-                break;
-            }
-            auto led = hal::GpioLed::open(config_.led.line, *gpio);
-            if (!led) EC_WARN("led: %s; running without a status LED", led.error().message.c_str());
-            else led_ = std::move(led.value());
-            break;
-        }
-        case LedBackend::kSim: led_ = std::make_unique<hal::SimLed>(); break;
-        case LedBackend::kNone: break;
-    }
+    if (auto led = make_led(config_.led, run_.gpio); led) led_ = std::move(led.value());
     led_driver_ = LedDriver(led_.get());
 
-    if (config_.button.backend == ButtonBackend::kGpio) {
-        auto b = open_gpio_button(config_.button);
-        if (!b) return b.error();
-        if (b.value()->pressed_at_open())
-            EC_WARN("button: %s reads pressed at start-up (stuck, or wrong active_low?)", b.value()->describe().c_str());
-        button_ = std::move(b.value());
-    } else if (config_.button.backend == ButtonBackend::kScript) {
-        auto sb = std::make_unique<hal::ScriptedButton>(std::vector<hal::ScriptEvent>{}, "fifo");
-        if (!config_.button.script.empty()) {
-            auto loaded = hal::ScriptedButton::load(config_.button.script);
-            if (!loaded) return loaded.error();
-            *sb = std::move(loaded.value());
-        }
-        if (!config_.button.fifo.empty())
-            if (Status s = sb->open_fifo(config_.button.fifo); !s) return s;
-        script_ = sb.get();
-        button_ = std::move(sb);
-    }
+    auto button = make_button(config_.button, run_.gpio);
+    if (!button) return button.error();
+    button_ = std::move(button.value());
 
-    switch (config_.link.backend) {
-        case LinkBackend::kSerial: {
-            auto l = hal::SerialLink::open(config_.link.device, config_.link.baud);
-            if (!l) return l.error();
-            link_ = std::make_unique<hal::SerialLink>(std::move(l.value()));
-            break;
-        }
-        case LinkBackend::kPty: {
-            auto l = hal::PtyLink::create(config_.link.symlink);
-            if (!l) return l.error();
-            auto p = std::make_unique<hal::PtyLink>(std::move(l.value()));
-            pty_ = p.get();
-            link_ = std::move(p);
-            break;
-        }
-        case LinkBackend::kNone: break;
-    }
+    auto link = make_link(config_.link);
+    if (!link) return link.error();
+    link_ = std::move(link.value());
+    pty_ = dynamic_cast<hal::PtyLink*>(link_.get());
     if (link_) {
         handler_ = make_link_handler(*this, *link_);
         if (pty_)
@@ -243,26 +184,11 @@ Status Daemon::init() {
         else EC_INFO("link: %s", link_->describe().c_str());
     }
 
-    if (run_.camera_factory) {
-        camera_ = run_.camera_factory(*clock_);
-        camera_is_recording_ = true;
-    } else switch (config_.camera.backend) {
-        case CameraBackend::kV4l2:
-            camera_ = std::make_unique<hal::V4l2Camera>(
-                hal::V4l2Options{config_.camera.device, config_.camera.pixel_format, config_.camera.buffers});
-            break;
-        case CameraBackend::kLibcamera:
-            camera_ = hal::make_libcamera_camera({config_.camera.id, config_.camera.buffers});
-            if (!camera_) return make_error("camera.backend = libcamera, but easecamd was built without libcamera");
-            break;
-        case CameraBackend::kRecorded: {
-            auto rc = std::make_unique<hal::RecordedCamera>(recorded_options(config_), *clock_);
-            recorded_ = rc.get();
-            camera_is_recording_ = true;
-            camera_ = std::move(rc);
-            break;
-        }
-    }
+    auto camera = make_camera(config_.camera, *clock_, run_.camera_factory);
+    if (!camera) return camera.error();
+    camera_ = std::move(camera->camera);
+    camera_ends_with_file_ = camera->ends_with_file;
+    camera_plays_configured_file_ = camera->plays_configured_file;
 
     if (!inline_analysis_) {
         job_fd_.reset(::eventfd(0, EFD_NONBLOCK | EFD_CLOEXEC));
@@ -284,8 +210,7 @@ Status Daemon::init() {
     }
     if (Status s = open_store(); !s) machine_.fail(ErrorKind::kStorage, s.error().message, now);
     if (Status s = open_camera(); !s) {
-        const bool config_problem = recorded_ != nullptr;  // a file that cannot be played will not heal
-        if (config_problem) return s;
+        if (camera_plays_configured_file_) return s;  // a file that cannot be played will not heal
         machine_.fail(ErrorKind::kCamera, s.error().message, now);
     }
     if (Status s = stack_.save_last_working(); !s)
@@ -572,7 +497,7 @@ void Daemon::deliver_analysis() {
 
 int64_t Daemon::next_deadline_ns() const {
     int64_t d = std::min({machine_.next_deadline_ns(), debouncer_.next_deadline_ns(), led_driver_.next_change_ns()});
-    if (script_) d = std::min(d, script_->next_due_ns());
+    if (button_) d = std::min(d, button_->next_due_ns());
     if (camera_running_) d = std::min(d, camera_->next_due_ns());
     return d;
 }
@@ -593,7 +518,7 @@ void Daemon::read_button(int64_t now_ns) {
 
 // Without waiting: the button's edges, if its descriptor has any, acted on at once.
 void Daemon::serve_button_now() {
-    if (!button_ || script_ || button_->wait_fd() < 0) return;  // a script is read in step()
+    if (!button_ || button_->on_timeline() || button_->wait_fd() < 0) return;  // read in step()
     pollfd p{button_->wait_fd(), POLLIN, 0};
     if (::poll(&p, 1, 0) != 1 || !(p.revents & POLLIN)) return;
     read_button(clock_->now_ns());
@@ -601,7 +526,7 @@ void Daemon::serve_button_now() {
 }
 
 void Daemon::step(int64_t t_ns) {
-    if (script_) read_button(t_ns);
+    if (button_ && button_->on_timeline()) read_button(t_ns);
     hal::ButtonEdge e;
     while (debouncer_.poll(t_ns, e)) {
         EC_DEBUG("button: %s", e.pressed ? "pressed" : "released");
@@ -616,7 +541,7 @@ void Daemon::step(int64_t t_ns) {
 void Daemon::advance_to(int64_t t_ns) {
     for (;;) {
         int64_t next = std::min({machine_.next_deadline_ns(), debouncer_.next_deadline_ns(), led_driver_.next_change_ns()});
-        if (script_) next = std::min(next, script_->next_due_ns());
+        if (button_) next = std::min(next, button_->next_due_ns());
         if (next > t_ns) break;
         if (virtual_clock_) virtual_clock_->advance_to(next);
         step(next);
@@ -654,7 +579,7 @@ void Daemon::pump_camera(int64_t now_ns) {
         if (r.value() == hal::FrameResult::kEnded) {
             camera_->stop();
             camera_running_ = false;
-            const bool lost = !camera_is_recording_;
+            const bool lost = !camera_ends_with_file_;
             camera_finished_ = !lost;
             EC_INFO("camera: %s", camera_->end_reason().c_str());
             machine_.on_camera_ended(lost, camera_->end_reason(), clock_->now_ns());
@@ -675,8 +600,7 @@ void Daemon::pump_camera(int64_t now_ns) {
             deliver_analysis();
             return;
         }
-        if (script_ && !script_->has_time_base())
-            script_->set_time_base(frame.timestamp_ns, format_.frame_period_ns());
+        if (button_) button_->on_frame(frame.timestamp_ns, format_.frame_period_ns());
         // Everything due up to this frame's capture time happens first (button, timers).
         advance_to(std::max(frame.timestamp_ns, virtual_clock_ ? virtual_clock_->now_ns() : frame.timestamp_ns));
         machine_.on_frame(frame);
@@ -705,9 +629,9 @@ void Daemon::serve_link(short revents) {
 bool Daemon::simulation_done() const {
     if (!run_.sim || run_.stay) return false;
     const bool camera_done = camera_finished_ || !camera_running_;
-    const bool script_done = !script_ || script_->script_done() || !script_->has_time_base();
+    const bool schedule_done = !button_ || button_->schedule_done();
     const State s = machine_.state();
-    if (!camera_done || !script_done || s == State::kRecording || s == State::kAnalysing) return false;
+    if (!camera_done || !schedule_done || s == State::kRecording || s == State::kAnalysing) return false;
     if (debouncer_.next_deadline_ns() != hal::kNever) return false;
     return s == State::kError || machine_.next_deadline_ns() == hal::kNever;
 }
@@ -724,7 +648,7 @@ int Daemon::run() {
         const int64_t deadline = next_deadline_ns();
         // Inputs the fast simulation jumps to; the LED and error retries run in real time.
         int64_t input_deadline = std::min(debouncer_.next_deadline_ns(), machine_.next_input_deadline_ns());
-        if (script_) input_deadline = std::min(input_deadline, script_->next_due_ns());
+        if (button_) input_deadline = std::min(input_deadline, button_->next_due_ns());
         int timeout_ms = -1;
         if (camera_now) {
             timeout_ms = 0;

@@ -1,9 +1,8 @@
 // easecamd: one poll() loop over the camera, the button, the link, the analysis worker, signals
-// and timers, driving the take state machine. Hardware and simulation differ in the
-// backends chosen by the configuration, in the clock, and where a recording's end or a button
-// script's time base needs it (docs/architecture.md): the fast simulation runs on a virtual
-// clock that jumps to the next frame or timer, so a recording plays as fast as it is analysed
-// and every run is the same.
+// and timers, driving the take state machine (docs/architecture.md). Hardware and simulation
+// differ only in the backends chosen by the configuration (backends.h) and in the clock: the
+// fast simulation runs on a virtual clock that jumps to the next frame or timer, so a recording
+// plays as fast as it is analysed and every run is the same.
 #pragma once
 
 #include <array>
@@ -17,6 +16,7 @@
 #include <thread>
 #include <vector>
 
+#include "backends.h"
 #include "config.h"
 #include "device_link.h"
 #include "easecam/algo/analysis.h"
@@ -58,7 +58,7 @@ struct RunOptions {
     // Tests: builds the camera in place of camera.backend (fault injection: drops, stalls, wrong
     // frames, a device that vanishes). As for a recording, the end of its stream ends the
     // simulation; a failing next_frame() is the device lost. It gets the daemon's clock.
-    std::function<std::unique_ptr<hal::Camera>(const hal::Clock&)> camera_factory;
+    CameraFactory camera_factory;
 };
 
 class Daemon final : private TakeEffects, public DeviceControl {
@@ -102,7 +102,6 @@ private:
     void show(LedPattern pattern, int64_t now_ns) override;
     void state_changed(State state, ErrorKind error, const std::string& detail) override;
 
-    Expected<std::unique_ptr<hal::GpioButton>> open_gpio_button(const Config::Button& button) const;
     // Opens, and closes again, the button and recording a start with `next` would open that
     // are not open now: a change over the link that names one that cannot work is refused.
     Status try_inputs_of(const Config& next) const;
@@ -128,14 +127,13 @@ private:
     hal::ManualClock* virtual_clock_ = nullptr;  // the fast simulation's clock
 
     std::unique_ptr<hal::Camera> camera_;
-    hal::RecordedCamera* recorded_ = nullptr;
-    bool camera_is_recording_ = false;  // its end is the end of the recording, not a lost device
+    bool camera_ends_with_file_ = false;         // its end is the end of the file, not a lost device
+    bool camera_plays_configured_file_ = false;  // camera.frames: failing to open it will not heal
     hal::StreamFormat format_;
     bool camera_running_ = false;
     bool camera_finished_ = false;  // a recording played to its end
 
     std::unique_ptr<hal::Button> button_;
-    hal::ScriptedButton* script_ = nullptr;
     hal::Debouncer debouncer_;
 
     std::unique_ptr<hal::StatusLed> led_;

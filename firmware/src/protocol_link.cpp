@@ -1,6 +1,6 @@
 // The serial protocol's device side in easecamd: make_link_handler() answers the host
-// with firmware/link_server.h over the daemon's hal::Link, its takes from the daemon's store
-// (firmware/take_catalog.h). Output is queued in a fixed ring and written as the link takes it
+// with link_server.h over the daemon's hal::Link, its takes from the daemon's store
+// (take_catalog.h). Output is queued in a fixed ring and written as the link takes it
 // (the link never blocks the loop); a frame that does not fit is dropped, the host repeats.
 #include <fcntl.h>
 #include <unistd.h>

@@ -80,6 +80,34 @@ TEST(ButtonScript, TimelineMixesFramesAndSeconds) {
     CHECK_TRUE(b.script_done());
 }
 
+
+// What the daemon asks of any hal::Button: a script places its timeline from the first frame it
+// is shown (later frames move nothing) and is done once played; a real button has no schedule.
+TEST(ButtonScript, TimelineThroughTheButtonInterface) {
+    auto ev = parse_button_script("f2 press\n", "s");
+    ScriptedButton script(std::move(ev.value()));
+    Button& b = script;
+    CHECK_TRUE(b.on_timeline());
+    CHECK_EQUAL(kNever, b.next_due_ns());  // no frame yet: nothing comes by itself
+    CHECK_TRUE(b.schedule_done());
+    const int64_t t0 = 3 * kNsPerSecond, period = kNsPerSecond / 30;
+    b.on_frame(t0, period);
+    b.on_frame(t0 + period, period);  // not a new time base
+    CHECK_EQUAL(t0 + 2 * period, b.next_due_ns());
+    CHECK_FALSE(b.schedule_done());
+    ButtonEdge e[2];
+    CHECK_EQUAL(1u, b.read_edges(t0 + 2 * period, e).value());
+    CHECK_TRUE(b.schedule_done());
+
+    struct Plain final : Button {
+        std::string describe() const override { return "plain"; }
+        Expected<std::size_t> read_edges(int64_t, std::span<ButtonEdge>) override { return std::size_t{0}; }
+    } plain;
+    Button& p = plain;
+    CHECK_FALSE(p.on_timeline());
+    CHECK_TRUE(p.schedule_done());
+    CHECK_EQUAL(kNever, p.next_due_ns());
+}
 TEST(ButtonScript, FifoCommands) {
     ScratchDir dir("easecam-fifo");
     ScriptedButton b({});

@@ -1,4 +1,4 @@
-// The device side (firmware/link_server.h) against tests/protocol/vectors.txt: each request
+// The device side (firmware/src/link_server.h) against tests/protocol/vectors.txt: each request
 // vector fed to a LinkServer over the sample device produces exactly the reply vector; plus
 // hello, repeats, damage, limits, leases and the no-allocation rule.
 #include <cstdint>

@@ -28,6 +28,16 @@ public:
     virtual int64_t next_due_ns() const { return kNever; }
     // Edges that happened up to `now_ns`, oldest first; returns how many were written.
     virtual Expected<std::size_t> read_edges(int64_t now_ns, std::span<ButtonEdge> out) = 0;
+
+    // Edges on a timeline of the backend's own (a script): read at every step of the clock,
+    // not only when wait_fd() turns readable between frames.
+    virtual bool on_timeline() const { return false; }
+    // Each camera frame's capture time and the frame period: a timeline counted in frames
+    // (a script's `f45`) is placed from the first one.
+    virtual void on_frame(int64_t /*timestamp_ns*/, int64_t /*frame_period_ns*/) {}
+    // Nothing more is scheduled to come by itself (a script played to its end, or never
+    // started because no frame came). A physical button has no schedule.
+    virtual bool schedule_done() const { return true; }
 };
 
 // Integrating debouncer: a change of level counts once the raw line has been quiet for

@@ -54,6 +54,12 @@ public:
     Expected<std::size_t> read_edges(int64_t now_ns, std::span<ButtonEdge> out) override;
     // Every script event has been delivered (the FIFO never counts as unfinished).
     bool script_done() const { return next_ >= timeline_.size() && based_; }
+
+    bool on_timeline() const override { return true; }
+    void on_frame(int64_t timestamp_ns, int64_t frame_period_ns) override {
+        if (!based_) set_time_base(timestamp_ns, frame_period_ns);
+    }
+    bool schedule_done() const override { return script_done() || !based_; }
     std::size_t script_size() const { return events_.size(); }
 
 private:
