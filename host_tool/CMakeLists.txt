@@ -8,6 +8,8 @@ find_package(TinyGLTF REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo cairo-svg cairo-png)
 pkg_check_modules(LIBSERIALPORT REQUIRED IMPORTED_TARGET libserialport)
+# `easecam extract` decodes MP4/MOV/MKV through Debian's FFmpeg libraries (video_decoder.cpp).
+pkg_check_modules(FFMPEG REQUIRED IMPORTED_TARGET libavformat libavcodec libavutil libswscale)
 
 file(GLOB EASECAM_HOST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 list(REMOVE_ITEM EASECAM_HOST_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/src/main.cpp)
@@ -15,7 +17,7 @@ add_library(easecam_host STATIC ${EASECAM_HOST_SOURCES} ${CMAKE_CURRENT_SOURCE_D
 target_include_directories(easecam_host PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(easecam_host PUBLIC easecam_common easecam_algo CLI11::CLI11
                       nlohmann_json::nlohmann_json Eigen3::Eigen fmt::fmt
-                      TinyGLTF::TinyGLTF PkgConfig::CAIRO PkgConfig::LIBSERIALPORT)
+                      TinyGLTF::TinyGLTF PkgConfig::CAIRO PkgConfig::LIBSERIALPORT PkgConfig::FFMPEG)
 easecam_target_warnings(easecam_host)
 
 add_executable(easecam src/main.cpp)

@@ -3,7 +3,9 @@
 # Usage: scripts/install-deps.sh [--with-interop] [--with-opencv] [--with-eval] [--with-cross]
 #        [--with-board] [--with-kernel] [--with-fuzz]
 #   default:        compiler, CMake, CppUTest, Eigen, CLI11, nlohmann-json, fmt, tinygltf, cairo,
-#                   aarch64 g++, zlib, libserialport (host tool), the firmware's hardware
+#                   aarch64 g++, zlib, libserialport and FFmpeg's libavformat/libavcodec/
+#                   libavutil/libswscale (host tool: extract reads MP4/MOV/MKV) with the ffmpeg
+#                   CLI (its test encodes clips with it), the firmware's hardware
 #                   libraries (libinih, libgpiod, libcamera, libsystemd), Google Highway (the
 #                   SIMD layer; the purity test compiles samples with it) and valgrind
 #                   (callgrind counts instructions: scripts/count-instructions.sh)
@@ -23,6 +25,7 @@ set -euo pipefail
 base=(build-essential cmake ninja-build pkg-config git
       libcpputest-dev libeigen3-dev libcli11-dev nlohmann-json3-dev libfmt-dev libserialport-dev
       libtinygltf-dev libcairo2-dev fonts-dejavu-core
+      libavformat-dev libavcodec-dev libavutil-dev libswscale-dev ffmpeg
       g++-aarch64-linux-gnu binutils-aarch64-linux-gnu
       zlib1g-dev libinih-dev libgpiod-dev libcamera-dev libsystemd-dev
       libhwy-dev valgrind)
@@ -45,7 +48,7 @@ for arg in "$@"; do
     --with-board) want+=("${board[@]}") ;;
     --with-kernel) want+=("${kernel[@]}") ;;
     --with-fuzz) want+=("${fuzz[@]}") ;;
-    -h|--help) sed -n '2,20p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,22p' "$0"; exit 0 ;;
     *) echo "install-deps: unknown option '$arg' (see --help)" >&2; exit 2 ;;
   esac
 done
