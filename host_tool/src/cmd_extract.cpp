@@ -1,16 +1,26 @@
-// easecam extract VIDEO.y4m: the offline analysis, the same algo/ code the appliance runs.
+// easecam extract VIDEO: the offline analysis, the same algo/ code the appliance runs, on a Y4M
+// (the built-in reader) or an MP4/MOV/MKV/WebM/AVI through FFmpeg (video_decoder.h).
+#include <strings.h>
+#include <unistd.h>
+
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
+#include <filesystem>
 #include <memory>
+#include <optional>
 
 #include "commands.h"
 #include "easecam/algo/analysis.h"
 #include "easecam/common/analysis_json.h"
 #include "easecam/common/band_workers.h"
+#include "easecam/common/fd.h"
 #include "easecam/common/y4m.h"
 #include "engine_options.h"
 #include "host_io.h"
 #include "text_format.h"
+#include "video_decoder.h"
 
 namespace easecam::host {
 
@@ -20,13 +30,25 @@ struct ExtractArgs {
     std::string video;
     bool json = false;
     std::string output;
+    std::string scale = "auto";  // "auto" or WxH
+    std::optional<double> fps;
     EngineOptions engine;
 };
 
-void print_summary(std::FILE* out, const std::string& path, const media::Y4mInfo& info,
-                   const algo::TakeAnalysis& a) {
-    std::fprintf(out, "%s: %dx%d, %.3f fps, %d frames (%.2f s)\n", path.c_str(), info.width, info.height,
-                 info.fps(), a.frames, a.frames / info.fps());
+// What the summary and the JSON say about the input besides the analysis.
+struct InputFacts {
+    StreamFacts stream;
+    std::optional<VideoInfo> video;  // set when FFmpeg decoded it
+    double fps() const { return stream.fps; }
+};
+
+void print_summary(std::FILE* out, const std::string& path, const InputFacts& info, const algo::TakeAnalysis& a) {
+    std::fprintf(out, "%s: %dx%d, %.3f fps, %d frames (%.2f s)\n", path.c_str(), info.stream.width,
+                 info.stream.height, info.fps(), a.frames, a.frames / info.fps());
+    if (const auto& v = info.video)
+        std::fprintf(out, "video: %s in %s, %dx%d as stored, %s rate%s\n", v->codec.c_str(), v->container.c_str(),
+                     v->source_width, v->source_height, v->fps_from.c_str(),
+                     v->variable_frame_rate ? " (the frame rate varies)" : "");
     if (a.marker_automatic) {
         if (a.marker_frame >= 0)
             std::fprintf(out, "marker: placed automatically at (%.1f, %.1f), motion starts near frame %d\n",
@@ -54,7 +76,7 @@ void print_summary(std::FILE* out, const std::string& path, const media::Y4mInfo
     std::fprintf(out, "\n");
 }
 
-std::string summary_text(const std::string& path, const media::Y4mInfo& info, const algo::TakeAnalysis& a) {
+std::string summary_text(const std::string& path, const InputFacts& info, const algo::TakeAnalysis& a) {
     char* buf = nullptr;
     std::size_t len = 0;
     std::FILE* f = ::open_memstream(&buf, &len);
@@ -66,26 +88,35 @@ std::string summary_text(const std::string& path, const media::Y4mInfo& info, co
     return text;
 }
 
-int run_extract(const ExtractArgs& args) {
-    auto source = media::Y4mFileSource::open(args.video);
-    if (!source) {
-        std::fprintf(stderr, "easecam extract: %s\n", source.error().message.c_str());
-        return kExitUsage;
-    }
-    const media::Y4mInfo info = source->info();
-    auto config = make_analysis_config(args.engine, info.width, info.height);
+// The JSON of `extract --json`; a video FFmpeg decoded adds a "video" object (a Y4M's output
+// stays the appliance's analysis.json, key for key).
+nlohmann::json extract_json(const algo::TakeAnalysis& a, const algo::EngineConfig& engine, const InputFacts& facts) {
+    nlohmann::json j = analysis_to_json(a, engine, facts.stream);
+    if (const auto& v = facts.video)
+        j["video"] = {{"container", v->container},         {"codec", v->codec},
+                      {"width", v->source_width},          {"height", v->source_height},
+                      {"scaled", v->scaled()},             {"fps_from", v->fps_from},
+                      {"variable_frame_rate", v->variable_frame_rate}, {"rotation", v->rotation_deg},
+                      {"interlaced", v->interlaced}};
+    return j;
+}
+
+// Runs the analysis on an opened source (a Y4mFileSource or a VideoFileSource) and writes it.
+template <class Source>
+int analyse_and_write(const ExtractArgs& args, Source& source, const InputFacts& facts) {
+    auto config = make_analysis_config(args.engine, facts.stream.width, facts.stream.height);
     if (!config) {
         std::fprintf(stderr, "easecam extract: %s\n", config.error().message.c_str());
         return kExitUsage;
     }
-    if (source->frame_count() < algo::kStackFrames) {
+    if (source.frame_count() < algo::kStackFrames) {
         std::fprintf(stderr, "easecam extract: '%s' has %d frames; at least %d are needed\n", args.video.c_str(),
-                     source->frame_count(), algo::kStackFrames);
+                     source.frame_count(), algo::kStackFrames);
         return kExitUsage;
     }
-    if (config->segment_given && config->segment.te >= source->frame_count()) {
+    if (config->segment_given && config->segment.te >= source.frame_count()) {
         std::fprintf(stderr, "easecam extract: --te %d is past the last frame (%d)\n", config->segment.te,
-                     source->frame_count() - 1);
+                     source.frame_count() - 1);
         return kExitUsage;
     }
     auto engine = std::make_unique<algo::SpeedEngine>();
@@ -98,16 +129,15 @@ int run_extract(const ExtractArgs& args) {
         dense = std::make_unique<algo::DenseFlowStorage>();
         engine->set_dense_storage(dense.get());
     }
-    if (algo::Status s = algo::analyse_take(*engine, source.value(), config.value(), *analysis); !s) {
-        const std::string detail = source->last_error().empty() ? "" : " (" + source->last_error() + ")";
+    if (algo::Status s = algo::analyse_take(*engine, source, config.value(), *analysis); !s) {
+        const std::string detail = source.last_error().empty() ? "" : " (" + source.last_error() + ")";
         std::fprintf(stderr, "easecam extract: %s%s\n", s.message(), detail.c_str());
         // A corrupt or truncated file is bad input like any other (2); an I/O error is not (1).
-        const bool io = s.code() == algo::StatusCode::kSourceFailed && !source->last_error_is_bad_data();
+        const bool io = s.code() == algo::StatusCode::kSourceFailed && !source.last_error_is_bad_data();
         return io ? kExitFailure : kExitUsage;
     }
-    const StreamFacts facts{info.fps(), info.width, info.height};
-    const std::string text = args.json ? analysis_to_json(*analysis, config->engine, facts).dump() + "\n"
-                                       : summary_text(args.video, info, *analysis);
+    const std::string text = args.json ? extract_json(*analysis, config->engine, facts).dump() + "\n"
+                                       : summary_text(args.video, facts, *analysis);
     // -o goes through the host's one writer: a regular file replaced whole, a device or FIFO
     // written in place (never replaced by a file).
     if (Status st = write_output(args.output.empty() ? "-" : args.output, text); !st) {
@@ -117,15 +147,99 @@ int run_extract(const ExtractArgs& args) {
     return kExitOk;
 }
 
+// A Y4M by its signature or its .y4m name (whose errors then speak of Y4M); anything else goes
+// to FFmpeg. Only a regular file is read at all: /dev/zero or a FIFO is refused at once, as
+// for every other input.
+Expected<bool> is_y4m_file(const std::string& path) {
+    auto fd = open_regular_file(path);
+    if (!fd) return fd.error();
+    const std::string ext = std::filesystem::path(path).extension().string();
+    if (ext.size() == 4 && ::strncasecmp(ext.c_str(), ".y4m", 4) == 0) return true;
+    char head[9] = {};
+    const ssize_t n = ::read(fd->get(), head, sizeof head);
+    if (n < 0) return errno_error("cannot read", path);
+    if (n == 0) return make_error("'" + path + "' is empty");
+    return n == sizeof head && std::memcmp(head, "YUV4MPEG2", sizeof head) == 0;
+}
+
+Expected<VideoOpenOptions> video_options(const ExtractArgs& args) {
+    VideoOpenOptions o;
+    o.fps = args.fps;
+    if (args.scale != "auto") {
+        int wh[2];
+        if (!parse_dims(args.scale, wh, 2))
+            return make_error("--scale must be 'auto' or WxH in pixels, not '" + args.scale + "'");
+        if (wh[0] > o.max_width || wh[1] > o.max_height)
+            return make_error("--scale " + args.scale + " is larger than this build's capacity of " +
+                              std::to_string(o.max_width) + "x" + std::to_string(o.max_height) +
+                              " (EASECAM_CAPACITY); leave --scale out to fit the frames into it automatically");
+        o.scale_to = {wh[0], wh[1]};
+    }
+    return o;
+}
+
+int run_video(const ExtractArgs& args, VideoOpenOptions options) {
+    auto source = VideoFileSource::open(args.video, options);
+    if (!source) {
+        std::fprintf(stderr, "easecam extract: %s\n", source.error().message.c_str());
+        return kExitUsage;
+    }
+    const VideoInfo& v = source->info();
+    for (const std::string& w : v.warnings) std::fprintf(stderr, "easecam extract: warning: %s\n", w.c_str());
+    const InputFacts facts{{v.fps(), v.width, v.height}, v};
+    return analyse_and_write(args, source.value(), facts);
+}
+
+int run_extract(const ExtractArgs& args) {
+    if (args.fps && !(std::isfinite(*args.fps) && *args.fps > 0 && *args.fps <= 1000)) {
+        std::fprintf(stderr, "easecam extract: --fps must be a rate above 0 and at most 1000, not %g\n", *args.fps);
+        return kExitUsage;
+    }
+    auto options = video_options(args);
+    if (!options) {
+        std::fprintf(stderr, "easecam extract: %s\n", options.error().message.c_str());
+        return kExitUsage;
+    }
+    auto y4m = is_y4m_file(args.video);
+    if (!y4m) {
+        std::fprintf(stderr, "easecam extract: %s\n", y4m.error().message.c_str());
+        return kExitUsage;
+    }
+    if (!*y4m) return run_video(args, *options);
+    auto source = media::Y4mFileSource::open(args.video);
+    if (!source) {
+        std::fprintf(stderr, "easecam extract: %s\n", source.error().message.c_str());
+        return kExitUsage;
+    }
+    const media::Y4mInfo info = source->info();
+    // A Y4M to scale (--scale, or larger than the capacity) goes through FFmpeg's Y4M demuxer,
+    // which has the scaler; one that fits stays on the built-in reader, bit for bit the appliance's.
+    if (options->scale_to || info.width > options->max_width || info.height > options->max_height) {
+        options->formats += ",yuv4mpegpipe";
+        return run_video(args, *options);
+    }
+    const InputFacts facts{{args.fps.value_or(info.fps()), info.width, info.height}, std::nullopt};
+    return analyse_and_write(args, source.value(), facts);
+}
+
 }  // namespace
 
 void register_extract(CLI::App& app, CommandResult& result) {
     auto args = std::make_shared<ExtractArgs>();
-    CLI::App* cmd = app.add_subcommand("extract", "Analyse a gesture video (Y4M) offline: speed, marker, segment, timing curve");
-    cmd->add_option("video", args->video, "YUV4MPEG2 file (8-bit mono, or the luma of 4:2:0/4:2:2/4:4:4)")->required();
+    CLI::App* cmd = app.add_subcommand(
+        "extract", "Analyse a gesture video (Y4M, MP4, MOV, MKV) offline: speed, marker, segment, timing curve");
+    cmd->add_option("video", args->video,
+                    "YUV4MPEG2 file (8-bit mono, or the luma of 4:2:0/4:2:2/4:4:4), or MP4/MOV/MKV/WebM/AVI "
+                    "(decoded by FFmpeg)")
+        ->required();
     cmd->add_flag("--json", args->json, "Print one JSON object instead of the summary (keys in docs/cli.md)");
     cmd->add_option("-o,--output", args->output, "Write to FILE instead of standard output")
         ->check(non_empty_name("output file"));
+    cmd->add_option("--scale", args->scale,
+                    "Analyse the frames at WxH pixels; 'auto' (default) fits frames larger than this build's "
+                    "capacity into it, keeping the aspect")
+        ->capture_default_str();
+    cmd->add_option("--fps", args->fps, "Frame rate of the recording, instead of the one the file states");
     add_engine_options(*cmd, args->engine);
     cmd->callback([args, &result] { result.exit_code = run_extract(*args); });
 }
