@@ -186,6 +186,15 @@ target_compile_definitions(host_cli_tests PRIVATE EASECAM_SOURCE_DIR="${PROJECT_
                            EASECAM_SYNTH_TOOL="$<TARGET_FILE:easecam_synth>")
 add_dependencies(host_cli_tests easecam easecam_synth)
 
+# `easecam extract` on clips Debian's ffmpeg encodes (MP4, MOV, MKV) and on bad videos.
+easecam_add_test(host_video_tests
+  SOURCES host/test_extract_video.cpp protocol/process.cpp
+  LIBS easecam_test_support nlohmann_json::nlohmann_json
+  LABELS host video)
+target_compile_definitions(host_video_tests PRIVATE EASECAM_BINARY="$<TARGET_FILE:easecam>"
+                           EASECAM_SYNTH_TOOL="$<TARGET_FILE:easecam_synth>")
+add_dependencies(host_video_tests easecam easecam_synth)
+
 easecam_add_test(export_golden_tests
   SOURCES interop/test_golden.cpp
   LIBS easecam_host
