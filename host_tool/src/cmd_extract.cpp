@@ -169,6 +169,8 @@ Expected<VideoOpenOptions> video_options(const ExtractArgs& args) {
         int wh[2];
         if (!parse_dims(args.scale, wh, 2))
             return make_error("--scale must be 'auto' or WxH in pixels, not '" + args.scale + "'");
+        if (wh[0] < 16 || wh[1] < 12)
+            return make_error("--scale " + args.scale + " is smaller than the engine's least frame, 16x12");
         if (wh[0] > o.max_width || wh[1] > o.max_height)
             return make_error("--scale " + args.scale + " is larger than this build's capacity of " +
                               std::to_string(o.max_width) + "x" + std::to_string(o.max_height) +
@@ -193,6 +195,13 @@ int run_video(const ExtractArgs& args, VideoOpenOptions options) {
 int run_extract(const ExtractArgs& args) {
     if (args.fps && !(std::isfinite(*args.fps) && *args.fps > 0 && *args.fps <= 1000)) {
         std::fprintf(stderr, "easecam extract: --fps must be a rate above 0 and at most 1000, not %g\n", *args.fps);
+        return kExitUsage;
+    }
+    // `-o` naming the video itself would replace the recording with its analysis.
+    std::error_code ec;
+    if (!args.output.empty() && args.output != "-" && std::filesystem::equivalent(args.output, args.video, ec)) {
+        std::fprintf(stderr, "easecam extract: -o '%s' is the input video; refusing to write over it\n",
+                     args.output.c_str());
         return kExitUsage;
     }
     auto options = video_options(args);

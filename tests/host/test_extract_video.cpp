@@ -203,6 +203,10 @@ TEST(ExtractVideo, LargeFramesAreFittedAndTheRateCanBeGiven) {
     const RunResult too_big = extract(*dir, {big, "--scale", "1280x960"});
     CHECK_EQUAL_TEXT(2, too_big.status, too_big.err.c_str());
     STRCMP_CONTAINS("--scale 1280x960 is larger than this build's capacity of 640x480", too_big.err.c_str());
+    const RunResult tiny = extract(*dir, {big, "--scale", "8x8"});
+    CHECK_EQUAL_TEXT(2, tiny.status, tiny.err.c_str());
+    STRCMP_CONTAINS("--scale 8x8 is smaller than the engine's least frame, 16x12", tiny.err.c_str());
+    CHECK_TEXT(tiny.err.find("warning") == std::string::npos, tiny.err.c_str());
     const RunResult bad_rate = extract(*dir, {big, "--fps", "0"});
     CHECK_EQUAL_TEXT(2, bad_rate.status, bad_rate.err.c_str());
     STRCMP_CONTAINS("--fps must be a rate above 0", bad_rate.err.c_str());
@@ -285,4 +289,9 @@ TEST(ExtractVideo, BadVideosAreRefusedWithTheReason) {
         CHECK_TEXT(s < 20, name.c_str());
     }
     CHECK_TRUE(slurp(*dir / "notes.mp4") == "these are my notes, not a video\n");
+    // `-o` naming the input would have replaced the recording with its JSON.
+    const RunResult over = extract(*dir, {mp4, "--json", "-o", mp4});
+    CHECK_EQUAL_TEXT(2, over.status, over.err.c_str());
+    STRCMP_CONTAINS("is the input video; refusing to write over it", over.err.c_str());
+    CHECK_TRUE(slurp(mp4) == bytes);
 }
