@@ -212,7 +212,8 @@ TEST(ExtractVideo, LargeFramesAreFittedAndTheRateCanBeGiven) {
     STRCMP_CONTAINS("--fps must be a rate above 0", bad_rate.err.c_str());
 }
 
-// Phones: a rotation in the file's display matrix, and frame intervals that vary.
+// Phones: a rotation in the file's display matrix, and frame intervals that vary; and
+// interlaced video from a camcorder.
 TEST(ExtractVideo, RotationAndAVaryingRateAreSaid) {
     if (!ready) return;
     const std::string rotated = *dir / "rotated.mp4", vfr = *dir / "vfr.mkv";
@@ -241,6 +242,14 @@ TEST(ExtractVideo, RotationAndAVaryingRateAreSaid) {
     const json got = json::parse(v.out);
     CHECK_TRUE(got["video"]["variable_frame_rate"].get<bool>());
     STRCMP_EQUAL("timestamps", got["video"]["fps_from"].get<std::string>().c_str());
+    // Interlaced H.264 (top field first): analysed, with a word on deinterlacing.
+    const std::string interlaced = *dir / "interlaced.mp4";
+    CHECK_TRUE(ffmpeg(*dir, {"-i", y4m, "-threads", "1", "-c:v", "libx264", "-preset", "fast", "-pix_fmt", "yuv420p",
+                             "-flags", "+ildct+ilme", "-x264opts", "tff=1", interlaced}));
+    const RunResult il = extract(*dir, {interlaced, "--json"});
+    CHECK_EQUAL_TEXT(0, il.status, il.err.c_str());
+    STRCMP_CONTAINS("warning: the video is interlaced", il.err.c_str());
+    CHECK_TRUE(json::parse(il.out)["video"]["interlaced"].get<bool>());
     CHECK(got["fps"].get<double>() > 25 && got["fps"].get<double>() < 27);  // 70 frames over 2.67 s
 }
 
