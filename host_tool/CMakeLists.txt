@@ -1,5 +1,7 @@
 # host_tool/: the operator's program `easecam`. The commands live in a library so the tests can
 # call them in-process; main.cpp only wires CLI11 to them.
+# Everything installed from here is the host package's (component host; board/CMakeLists.txt).
+set(CMAKE_INSTALL_DEFAULT_COMPONENT_NAME host)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(Eigen3 REQUIRED NO_MODULE)
@@ -23,3 +25,9 @@ target_link_libraries(easecam PRIVATE easecam_host)
 easecam_target_warnings(easecam)
 target_compile_definitions(easecam PRIVATE EASECAM_VERSION="${PROJECT_VERSION}")
 install(TARGETS easecam RUNTIME DESTINATION bin)
+
+# --- packaging (docs/packaging.md) ---
+# Man pages, shell completion and docs beside the binary, in install component host; an
+# install() of host_tool/ without a COMPONENT lands there too (the default set at the top).
+include(EasecamHostPackage)
+easecam_host_package_files(easecam)

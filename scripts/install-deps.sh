@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Installs every Debian package easecam needs to build, test and run.
 # Usage: scripts/install-deps.sh [--with-interop] [--with-opencv] [--with-eval] [--with-cross]
-#        [--with-board] [--with-kernel] [--with-fuzz]
+#        [--with-board] [--with-kernel] [--with-fuzz] [--with-package]
 #   default:        compiler, CMake, CppUTest, Eigen, CLI11, nlohmann-json, fmt, tinygltf, cairo,
 #                   aarch64 g++, zlib, libserialport (host tool), the firmware's hardware
 #                   libraries (libinih, libgpiod, libcamera, libsystemd), Google Highway (the
@@ -16,6 +16,8 @@
 #   --with-board:   the board files' checks (systemd-analyze, udevadm, shellcheck, dpkg-shlibdeps)
 #   --with-kernel:  the kernel-in-the-loop tier (qemu-system-x86, busybox-static, kmod, cpio)
 #   --with-fuzz:    clang and libFuzzer with its sanitizer runtimes (scripts/fuzz.sh)
+#   --with-package: the host package (scripts/package-host.sh): help2man (man pages at build
+#                   time), mmdebstrap (its install test's clean chroot), zsh (the completion test)
 #   --all:          everything above but --with-cross and --with-kernel
 # Safe to run again: packages already present are skipped, so a second run costs a second.
 set -euo pipefail
@@ -32,6 +34,7 @@ interop=(blender python3-numpy assimp-utils nodejs npm)
 board=(systemd udev shellcheck dpkg-dev)
 kernel=(qemu-system-x86 busybox-static kmod cpio xz-utils file)
 fuzz=(clang libclang-rt-14-dev)  # libclang-rt holds libFuzzer (-fsanitize=fuzzer)
+package=(help2man mmdebstrap zsh dpkg-dev)
 
 want=("${base[@]}")
 with_cross=""
@@ -40,12 +43,13 @@ for arg in "$@"; do
     --with-opencv) want+=("${opencv[@]}") ;;
     --with-interop) want+=("${interop[@]}") ;;
     --with-eval) want+=("${eval_tools[@]}") ;;
-    --all) want+=("${opencv[@]}" "${interop[@]}" "${eval_tools[@]}" "${board[@]}" "${fuzz[@]}") ;;
+    --all) want+=("${opencv[@]}" "${interop[@]}" "${eval_tools[@]}" "${board[@]}" "${fuzz[@]}" "${package[@]}") ;;
     --with-cross) with_cross=1 ;;
     --with-board) want+=("${board[@]}") ;;
     --with-kernel) want+=("${kernel[@]}") ;;
     --with-fuzz) want+=("${fuzz[@]}") ;;
-    -h|--help) sed -n '2,20p' "$0"; exit 0 ;;
+    --with-package) want+=("${package[@]}") ;;
+    -h|--help) sed -n '2,22p' "$0"; exit 0 ;;
     *) echo "install-deps: unknown option '$arg' (see --help)" >&2; exit 2 ;;
   esac
 done

@@ -186,6 +186,17 @@ target_compile_definitions(host_cli_tests PRIVATE EASECAM_SOURCE_DIR="${PROJECT_
                            EASECAM_SYNTH_TOOL="$<TARGET_FILE:easecam_synth>")
 add_dependencies(host_cli_tests easecam easecam_synth)
 
+# The shell completion the host package installs (docs/packaging.md).
+if(TARGET easecam_package_files AND NOT CMAKE_CROSSCOMPILING)
+  easecam_add_test(host_completion_tests
+    SOURCES host/test_completion.cpp
+    LIBS easecam_test_support
+    LABELS host cli package)
+  target_compile_definitions(host_completion_tests PRIVATE EASECAM_BINARY="$<TARGET_FILE:easecam>"
+                             EASECAM_COMPLETION_DIR="$<TARGET_FILE_DIR:easecam>/package")
+  add_dependencies(host_completion_tests easecam easecam_package_files)
+endif()
+
 easecam_add_test(export_golden_tests
   SOURCES interop/test_golden.cpp
   LIBS easecam_host
