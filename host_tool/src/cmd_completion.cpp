@@ -127,8 +127,8 @@ std::string bash_script(const std::vector<LevelSpec>& levels) {
             if (opt.choices.empty())
                 for (const auto& n : opt.names) free_values.push_back(n);
             else
-                values += "                " + join(opt.names, "|") + ") COMPREPLY=($(compgen -W \"" + join(opt.choices) +
-                          "\" -- \"$cur\")); return 0 ;;\n";
+                values += "                " + join(opt.names, "|") + ") mapfile -t COMPREPLY < <(compgen -W \"" + join(opt.choices) +
+                          "\" -- \"$cur\"); return 0 ;;\n";
         }
         // A value without a list of choices: file names (complete -o default), never an option.
         if (!free_values.empty()) values += "                " + join(free_values, "|") + ") return 0 ;;\n";
@@ -137,9 +137,9 @@ std::string bash_script(const std::vector<LevelSpec>& levels) {
     }
     s += "    esac\n"
          "    if [[ $cur == -* ]]; then\n"
-         "        COMPREPLY=($(compgen -W \"$opts\" -- \"$cur\"))\n"
+         "        mapfile -t COMPREPLY < <(compgen -W \"$opts\" -- \"$cur\")\n"
          "    elif [[ -n $cmds ]]; then\n"
-         "        COMPREPLY=($(compgen -W \"$cmds\" -- \"$cur\"))\n"
+         "        mapfile -t COMPREPLY < <(compgen -W \"$cmds\" -- \"$cur\")\n"
          "    fi\n"
          "}\n"
          "complete -o default -F _easecam easecam\n";

@@ -124,3 +124,12 @@ TEST(Completion, ZshOffersCommandsOptionsAndChoices) {
     CHECK(zsh("easecam config ").find("get:Print every key") != std::string::npos);
     STRCMP_EQUAL("FILES\n", zsh("easecam extract ").c_str());
 }
+
+TEST(Completion, BashScriptPassesShellcheck) {
+    if (run_process({"/bin/sh", "-c", "command -v shellcheck"}, 10).exit_code != 0) {
+        std::printf("\nSKIPPED: shellcheck missing (scripts/install-deps.sh --with-board)\n");
+        return;
+    }
+    const auto r = run_process({"/usr/bin/env", "shellcheck", "-s", "bash", kBash}, 60);
+    CHECK_EQUAL_TEXT(0, r.exit_code, r.out.c_str());
+}
