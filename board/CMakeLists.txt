@@ -11,8 +11,8 @@ set(EASECAM_BOARD_DIR ${CMAKE_CURRENT_SOURCE_DIR})
 set(EASECAM_LIBDIR_ROOT lib)
 set(EASECAM_ETC /etc)
 
-# The binaries are installed again here under a component (their own install() rules have
-# none): a package holds only what its component names.
+# easecamd is installed again here under a component (its own install() rule has none): a
+# package holds only what its component names. host_tool/ installs into component host itself.
 if(TARGET easecamd)
   install(TARGETS easecamd RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT board)
   install(FILES systemd/easecamd.service systemd/easecam-gadget.service
@@ -32,7 +32,6 @@ if(TARGET easecamd)
   list(APPEND EASECAM_PACKAGES board)
 endif()
 if(TARGET easecam)
-  install(TARGETS easecam RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT host)
   install(FILES udev/70-easecam.rules DESTINATION ${EASECAM_LIBDIR_ROOT}/udev/rules.d COMPONENT host)
   list(APPEND EASECAM_PACKAGES host)
 endif()
@@ -78,8 +77,19 @@ timing curve and serves the takes over a USB CDC-ACM gadget link.")
   set(CPACK_DEBIAN_HOST_PACKAGE_NAME easecam)
   set(CPACK_COMPONENT_HOST_DESCRIPTION "easecam host tool: pulls timing curves from the easecam appliance
 Lists and pulls takes over USB serial, turns speed into timing curves and exports them
-to animation packages; includes the udev rule that names the appliance /dev/easecam.")
+to animation packages (glTF, Blender, Maya, AE, USD, ...). With a man page per
+command, bash and zsh completion, and the udev rule naming the appliance /dev/easecam.")
   set(CPACK_DEBIAN_HOST_PACKAGE_CONTROL_EXTRA ${CMAKE_CURRENT_BINARY_DIR}/deb-easecam/postinst)
+  set(CPACK_DEBIAN_HOST_PACKAGE_SECTION graphics)
+  set(CPACK_DEBIAN_HOST_PACKAGE_SUGGESTS "blender")
+  # Stripped binaries in the packages; a native build with debug info keeps it in
+  # <package>-dbgsym_<version>_<arch>.ddeb (found by build id): CPackDeb splits and strips
+  # then, which it cannot once CPACK_STRIP_FILES has stripped at install. A cross build's
+  # objcopy is the build host's, so it strips only (docs/packaging.md).
+  if(NOT CMAKE_CROSSCOMPILING AND (CMAKE_BUILD_TYPE MATCHES "^(RelWithDebInfo|Debug)$" OR CMAKE_CXX_FLAGS MATCHES "(^| )-g"))
+    set(CPACK_STRIP_FILES OFF)
+    set(CPACK_DEBIAN_DEBUGINFO_PACKAGE ON)
+  endif()
   include(CPack)
 endif()
 
