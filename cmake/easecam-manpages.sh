@@ -51,8 +51,9 @@ for name in "${all[@]}"; do see_also+=".BR $name (1)"$'\n'; done
 # The program's own line, "easecam: what it does", names the main page.
 page easecam "$("$bin" --help | sed -n '1s/^easecam: //p')" "$see_also"
 
-# Replace the folder whole: a command that went away takes its page with it.
-rm -rf "$out"
-mkdir -p "$(dirname "$out")"
-mv "$work/pages" "$out"
+# Replace the pages, not the folder: a command that went away takes its page with it, and
+# nothing but pages is ever removed.
+mkdir -p "$out"
+rm -f "$out"/*.1.gz
+mv "$work"/pages/*.1.gz "$out"/
 echo "easecam-manpages: $((${#all[@]} + 1)) pages in $out"
