@@ -102,6 +102,24 @@ std::vector<std::string> descend_patterns(const std::vector<LevelSpec>& levels) 
     return patterns;
 }
 
+// The arms of a level's `case "$prev"`, one per option with choices and one for all options
+// with a free value (choices empty): after any of them the word is a value, never an option.
+// `arm(pattern, choices)` writes one arm in the shell's syntax.
+template <typename Arm>
+std::string value_arms(const LevelSpec& level, Arm arm) {
+    std::string arms;
+    std::vector<std::string> free_value_names;
+    for (const auto& opt : level.options) {
+        if (!opt.takes_value) continue;
+        if (opt.choices.empty())
+            free_value_names.insert(free_value_names.end(), opt.names.begin(), opt.names.end());
+        else
+            arms += arm(join(opt.names, "|"), opt.choices);
+    }
+    if (!free_value_names.empty()) arms += arm(join(free_value_names, "|"), {});
+    return arms;
+}
+
 std::string bash_script(const std::vector<LevelSpec>& levels) {
     std::string s =
         "# bash completion for easecam, made by `easecam completion bash` from its own command line\n"
@@ -119,19 +137,14 @@ std::string bash_script(const std::vector<LevelSpec>& levels) {
         std::vector<std::string> options, commands = level.positional_choices;
         for (const auto& [name, description] : level.commands) commands.push_back(name);
         s += "        \"" + level.path + "\")\n";
-        std::string values;
-        std::vector<std::string> free_values;
-        for (const auto& opt : level.options) {
+        for (const auto& opt : level.options)
             for (const auto& n : opt.names) options.push_back(n);
-            if (!opt.takes_value) continue;
-            if (opt.choices.empty())
-                for (const auto& n : opt.names) free_values.push_back(n);
-            else
-                values += "                " + join(opt.names, "|") + ") mapfile -t COMPREPLY < <(compgen -W \"" + join(opt.choices) +
-                          "\" -- \"$cur\"); return 0 ;;\n";
-        }
-        // A value without a list of choices: file names (complete -o default), never an option.
-        if (!free_values.empty()) values += "                " + join(free_values, "|") + ") return 0 ;;\n";
+        // A free value: nothing here, so complete -o default offers file names.
+        const std::string values = value_arms(level, [](const std::string& pattern, const std::vector<std::string>& choices) {
+            return "                " + pattern + ") " +
+                   (choices.empty() ? "" : "mapfile -t COMPREPLY < <(compgen -W \"" + join(choices) + "\" -- \"$cur\"); ") +
+                   "return 0 ;;\n";
+        });
         if (!values.empty()) s += "            case \"$prev\" in\n" + values + "            esac\n";
         s += "            opts=\"" + join(options) + "\" cmds=\"" + join(commands) + "\" ;;\n";
     }
@@ -171,17 +184,11 @@ std::string zsh_script(const std::vector<LevelSpec>& levels) {
         for (const auto& choice : level.positional_choices) commands.push_back(zsh_entry(choice, choice));
         for (const auto& [name, description] : level.commands) commands.push_back(zsh_entry(name, description));
         s += "    (\"" + level.path + "\")\n";
-        std::string values;
-        std::vector<std::string> free_values;
-        for (const auto& opt : level.options) {
+        for (const auto& opt : level.options)
             for (const auto& n : opt.names) options.push_back(zsh_entry(n, opt.description));
-            if (!opt.takes_value) continue;
-            if (opt.choices.empty())
-                for (const auto& n : opt.names) free_values.push_back(n);
-            else
-                values += "        (" + join(opt.names, "|") + ") compadd -- " + join(opt.choices) + "; return ;;\n";
-        }
-        if (!free_values.empty()) values += "        (" + join(free_values, "|") + ") _files; return ;;\n";
+        const std::string values = value_arms(level, [](const std::string& pattern, const std::vector<std::string>& choices) {
+            return "        (" + pattern + ") " + (choices.empty() ? "_files" : "compadd -- " + join(choices)) + "; return ;;\n";
+        });
         if (!values.empty()) s += "      case \"$prev\" in\n" + values + "      esac\n";
         s += "      opts=(" + join(options) + ")\n      cmds=(" + join(commands) + ") ;;\n";
     }
