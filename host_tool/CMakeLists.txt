@@ -23,3 +23,25 @@ target_link_libraries(easecam PRIVATE easecam_host)
 easecam_target_warnings(easecam)
 target_compile_definitions(easecam PRIVATE EASECAM_VERSION="${PROJECT_VERSION}")
 install(TARGETS easecam RUNTIME DESTINATION bin)
+
+# The Blender add-on (host_tool/blender/): zipped as Blender's "Install add-on" takes it, one
+# package folder at the top of the archive.
+file(GLOB EASECAM_BLENDER_ADDON_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/blender/easecam_timing/*.py)
+set(EASECAM_BLENDER_ADDON_ZIP ${CMAKE_BINARY_DIR}/easecam_blender_addon.zip)
+set(EASECAM_BLENDER_ADDON_FILES)
+foreach(source IN LISTS EASECAM_BLENDER_ADDON_SOURCES)
+  get_filename_component(name ${source} NAME)
+  list(APPEND EASECAM_BLENDER_ADDON_FILES easecam_timing/${name})
+endforeach()
+add_custom_command(OUTPUT ${EASECAM_BLENDER_ADDON_ZIP}
+  COMMAND ${CMAKE_COMMAND} -E rm -f ${EASECAM_BLENDER_ADDON_ZIP}
+  COMMAND ${CMAKE_COMMAND} -E tar cf ${EASECAM_BLENDER_ADDON_ZIP} --format=zip -- ${EASECAM_BLENDER_ADDON_FILES}
+  WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/blender
+  DEPENDS ${EASECAM_BLENDER_ADDON_SOURCES}
+  COMMENT "Zipping the Blender add-on into easecam_blender_addon.zip"
+  VERBATIM)
+add_custom_target(easecam_blender_addon ALL DEPENDS ${EASECAM_BLENDER_ADDON_ZIP})
+# Where the zip is, for the add-on's test (tests/interop/test_blender_addon.cpp).
+set_target_properties(easecam_blender_addon PROPERTIES EASECAM_ZIP ${EASECAM_BLENDER_ADDON_ZIP})
+install(FILES ${EASECAM_BLENDER_ADDON_ZIP} ${CMAKE_CURRENT_SOURCE_DIR}/blender/README.md
+        DESTINATION share/easecam/blender)
