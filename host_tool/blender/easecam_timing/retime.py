@@ -35,7 +35,9 @@ def selected_spans(fcurve):
 
 def _freeze(kp, side):
     """Keeps one side's handle where it is: automatic and aligned handles follow their
-    neighbours (or the other side), which are about to change, so they become FREE."""
+    neighbours (or the other side), which are about to change, so they become FREE. This also
+    keeps the keys outside: Blender's auto smoothing solves each run of automatic keys up to
+    the first fixed handle, and this one is fixed where the old solution had it."""
     kind = getattr(kp, "handle_%s_type" % side)
     if kind in ("AUTO", "AUTO_CLAMPED", "ALIGNED"):
         where = tuple(getattr(kp, "handle_" + side))
@@ -68,14 +70,6 @@ def _new_keys(span, curve, mode):
     return handles[1:-1], first_out, last_in
 
 
-def _side(kp, side):
-    """A handle to put back after update(): None for a vector handle, which Blender recomputes
-    from its own neighbour and nothing else."""
-    if getattr(kp, "handle_%s_type" % side) == "VECTOR":
-        return None
-    return tuple(getattr(kp, "handle_" + side))
-
-
 def retime_fcurve(fcurve, spans, curves, mode):
     """Retimes the given spans of one F-curve; `curves[frames]` is the take's curve for a span of
     that many frames. Returns (keys removed, keys added)."""
@@ -101,10 +95,6 @@ def retime_fcurve(fcurve, spans, curves, mode):
         else:
             a.handle_right_type = b.handle_left_type = "FREE"
             a.handle_right, b.handle_left = first_out, last_in
-    # Every key but the replaced ones keeps its handles exactly: Blender recomputes automatic
-    # handles from the neighbours (with auto smoothing along the whole curve) in update().
-    restore = {round(kp.co[0], 4): (_side(kp, "left"), _side(kp, "right"))
-               for i, kp in enumerate(points) if i not in between}
     for i in sorted(between, reverse=True):
         points.remove(points[i], fast=True)
     added = 0
@@ -124,11 +114,8 @@ def retime_fcurve(fcurve, spans, curves, mode):
                 kp.handle_left_type = kp.handle_right_type = "FREE"
                 kp.handle_left, kp.handle_right = left, right
         added += len(inner)
-    fcurve.update()  # sorts the keys by frame
-    for kp in points:
-        left, right = restore.get(round(kp.co[0], 4), (None, None))
-        if left is not None:
-            kp.handle_left = left
-        if right is not None:
-            kp.handle_right = right
+    # Sorts the keys and recomputes automatic handles. The ends' outer sides are FREE or VECTOR
+    # now, so the keys outside keep the handles they had (auto smoothing included): the frozen
+    # handle is where the old solution put it (tests/interop/blender_addon.py checks it).
+    fcurve.update()
     return len(between), added
