@@ -198,6 +198,17 @@ easecam_add_test(export_reader_tests
   LIBS easecam_host
   LABELS interop host)
 target_compile_definitions(export_reader_tests PRIVATE EASECAM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# The Blender add-on (host_tool/blender/) installed from its zip and run in headless Blender,
+# compared with `easecam apply`; skips loudly without Blender.
+easecam_add_test(blender_addon_tests
+  SOURCES interop/test_blender_addon.cpp
+  LIBS easecam_test_support nlohmann_json::nlohmann_json
+  LABELS interop host)
+target_compile_definitions(blender_addon_tests PRIVATE EASECAM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                           EASECAM_BINARY="$<TARGET_FILE:easecam>"
+                           EASECAM_BLENDER_ADDON_ZIP="$<TARGET_PROPERTY:easecam_blender_addon,EASECAM_ZIP>")
+add_dependencies(blender_addon_tests easecam easecam_blender_addon)
 endif()  # TARGET easecam_host
 if(TARGET easecam)
   easecam_add_test(sim_tests
