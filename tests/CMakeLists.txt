@@ -209,6 +209,10 @@ target_compile_definitions(blender_addon_tests PRIVATE EASECAM_SOURCE_DIR="${PRO
                            EASECAM_BINARY="$<TARGET_FILE:easecam>"
                            EASECAM_BLENDER_ADDON_ZIP="$<TARGET_PROPERTY:easecam_blender_addon,EASECAM_ZIP>")
 add_dependencies(blender_addon_tests easecam easecam_blender_addon)
+if(TARGET easecamd)  # the simulated appliance, for "newest take from the appliance"
+  target_compile_definitions(blender_addon_tests PRIVATE EASECAM_DAEMON="$<TARGET_FILE:easecamd>")
+  add_dependencies(blender_addon_tests easecamd)
+endif()
 endif()  # TARGET easecam_host
 if(TARGET easecam)
   easecam_add_test(sim_tests

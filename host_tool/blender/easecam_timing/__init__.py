@@ -114,7 +114,10 @@ class EASECAM_OT_apply_timing(bpy.types.Operator):
         library = bpy.path.abspath(prefs.library) if prefs and prefs.library else ""
         port = prefs.port.strip() if prefs else ""
         if self.source == "PULL":
+            # From here on the pulled take is the operator's take: redoing it (F9, another mode)
+            # retimes with the same take instead of pulling again.
             self.take = easecam_cli.pull_newest(binary, library, port)
+            self.source = "TAKE"
         take = _take_argument(self.take)
         if not take:
             raise easecam_cli.EasecamError("give a take: a take id (take-000001) or a take folder, analysis "
