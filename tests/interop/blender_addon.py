@@ -3,7 +3,8 @@
 # before and after, in ONE Blender run.
 # Usage: blender -b --factory-startup --python-exit-code 1 --python blender_addon.py -- IN.json OUT.json
 # IN:  {"zip", "easecam", "frames": [f ...], "runs": [{"id", "take", "mode", "tolerance",
-#       "source" (TAKE|PULL), "easecam" (optional: another binary), "then" (optional: a second run
+#       "source" (TAKE|PULL), "easecam" (optional: another binary), "twin" (optional: a second
+#       selected object shares the action), "then" (optional: a second run
 #       on the same shot after selecting only the first span's end keys again)}]}
 # OUT: {"blender": version, "addon": bl_info version, "menus": [menu ids with the entry],
 #       id: {"result": operator result or null, "error": the report raised or null,
@@ -29,7 +30,8 @@ CHANNELS = [
 SMOOTHING = "CONT_ACCEL"
 
 
-def build_shot():
+def build_shot(twin=False):
+    """With `twin`, a second selected object shares the shot's action."""
     bpy.ops.wm.read_homefile(use_empty=True)
     scene = bpy.context.scene
     scene.render.fps, scene.render.fps_base = 24, 1.0
@@ -55,6 +57,12 @@ def build_shot():
         for kp in fc.keyframe_points:
             kp.select_control_point = kp.co[0] in selected
             kp.select_left_handle = kp.select_right_handle = False
+    if twin:
+        other = bpy.data.objects.new("Twin", None)
+        scene.collection.objects.link(other)
+        other.animation_data_create()
+        other.animation_data.action = ob.animation_data.action
+        other.select_set(True)
     return scene, ob
 
 
@@ -103,7 +111,7 @@ def main():
     frames = manifest["frames"]
     for run in manifest["runs"]:
         prefs = bpy.context.preferences.addons["easecam_timing"].preferences
-        scene, ob = build_shot()
+        scene, ob = build_shot(run.get("twin", False))
         before = state(scene, ob, frames)
         result, error = operate(run, prefs, manifest["easecam"])
         if result is not None and "then" in run:

@@ -232,6 +232,8 @@ TEST(BlenderAddon, RetimesTheSelectedPairsToEasecamApplyAndNothingElse) {
     ScratchDir dir("easecam-blender-addon");
     const json runs = json::array({
         {{"id", "baked"}, {"take", kTake}, {"mode", "BAKED"}},
+        // Two selected objects sharing the action: each F-curve is retimed once.
+        {{"id", "shared_action"}, {"take", kTake}, {"mode", "BAKED"}, {"twin", true}},
         {{"id", "bezier"}, {"take", kTake}, {"mode", "BEZIER"}, {"tolerance", kFitTolerance}},
         // The same spans retimed again (ends selected, the first run's in-betweens not): replaced.
         {{"id", "rerun"}, {"take", kTake}, {"mode", "BAKED"}, {"then", {{"mode", "BEZIER"}}}},
@@ -244,6 +246,7 @@ TEST(BlenderAddon, RetimesTheSelectedPairsToEasecamApplyAndNothingElse) {
     std::map<std::string, Expected> want;
     for (const Span& s : kSpans) want[s.channel] = easecam_apply(kTake, s);
     check_retimed("baked", res.at("baked"), want, false);
+    check_retimed("shared_action", res.at("shared_action"), want, false);
     check_retimed("bezier", res.at("bezier"), want, true);
     check_retimed("rerun", res.at("rerun"), want, true);
     // Retiming a retimed span replaces its in-betweens: the same keys as retiming it once.

@@ -131,8 +131,8 @@ class EASECAM_OT_apply_timing(bpy.types.Operator):
         removed = added = channels = 0
         by_fcurve = {}
         for s in spans:
-            by_fcurve.setdefault(s.fcurve, []).append(s)
-        for fcurve, its in by_fcurve.items():
+            by_fcurve.setdefault(s.fcurve.as_pointer(), (s.fcurve, []))[1].append(s)
+        for fcurve, its in by_fcurve.values():
             r, a = retime.retime_fcurve(fcurve, its, curves, self.mode)
             removed, added, channels = removed + r, added + a, channels + 1
         name = next(iter(curves.values())).name
@@ -146,10 +146,13 @@ class EASECAM_OT_apply_timing(bpy.types.Operator):
         if not objects:
             raise easecam_cli.EasecamError("select the objects whose keys to retime")
         spans, locked = [], 0
+        # Objects may share an action: each of its F-curves is retimed once.
+        actions = {}
         for ob in objects:
             action = ob.animation_data.action if ob.animation_data else None
-            if action is None:
-                continue
+            if action is not None:
+                actions.setdefault(action.as_pointer(), action)
+        for action in actions.values():
             for fcurve in action.fcurves:
                 found = retime.selected_spans(fcurve)
                 if found and fcurve.lock:
