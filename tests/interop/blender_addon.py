@@ -4,7 +4,7 @@
 # Usage: blender -b --factory-startup --python-exit-code 1 --python blender_addon.py -- IN.json OUT.json
 # IN:  {"zip", "easecam", "frames": [f ...], "runs": [{"id", "take", "mode", "tolerance",
 #       "source" (TAKE|PULL), "easecam" (optional: another binary), "twin" (optional: a second
-#       selected object shares the action), "then" (optional: a second run
+#       selected object shares the action), "lock" (optional: channels to lock), "then" (optional: a second run
 #       on the same shot after selecting only the first span's end keys again)}]}
 # OUT: {"blender": version, "addon": bl_info version, "menus": [menu ids with the entry],
 #       id: {"result": operator result or null, "error": the report raised or null,
@@ -112,6 +112,8 @@ def main():
     for run in manifest["runs"]:
         prefs = bpy.context.preferences.addons["easecam_timing"].preferences
         scene, ob = build_shot(run.get("twin", False))
+        for fc in ob.animation_data.action.fcurves:
+            fc.lock = "%s[%d]" % (fc.data_path, fc.array_index) in run.get("lock", [])
         before = state(scene, ob, frames)
         result, error = operate(run, prefs, manifest["easecam"])
         if result is not None and "then" in run:

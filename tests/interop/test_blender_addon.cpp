@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <set>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
@@ -152,14 +153,16 @@ json run_blender(const std::string& blender, const ScratchDir& dir, const json& 
 }
 
 // A run that worked: inside each span easecam apply's values (and with `bezier` its fitted keys),
-// outside it everything as before, also after a later update of the handles.
-void check_retimed(const std::string& id, const json& got, const std::map<std::string, Expected>& want, bool bezier) {
+// outside it everything as before, also after a later update of the handles. The `untouched`
+// channels (locked ones) stay as they were, spans and all.
+void check_retimed(const std::string& id, const json& got, const std::map<std::string, Expected>& want, bool bezier,
+                   const std::set<std::string>& untouched = {}) {
     CHECK_TEXT(got["error"].is_null(), (id + ": " + got["error"].dump()).c_str());
     CHECK_TEXT(got["result"] == json::array({"FINISHED"}), (id + ": " + got["result"].dump()).c_str());
     const std::vector<int> frames = shot_frames();
     for (const auto& [channel, keys_before] : got["before"]["fcurves"].items()) {
         const json& keys_after = got["after"]["fcurves"][channel];
-        const Span* s = span_of(channel);
+        const Span* s = untouched.count(channel) ? nullptr : span_of(channel);
         // Keys outside the span exactly as they were; the span's ends keep their frame, value
         // and outer side (left of the first, right of the last).
         std::vector<json> outside_before, outside_after;
@@ -234,6 +237,8 @@ TEST(BlenderAddon, RetimesTheSelectedPairsToEasecamApplyAndNothingElse) {
         {{"id", "baked"}, {"take", kTake}, {"mode", "BAKED"}},
         // Two selected objects sharing the action: each F-curve is retimed once.
         {{"id", "shared_action"}, {"take", kTake}, {"mode", "BAKED"}, {"twin", true}},
+        // A locked channel is left alone, the others are retimed.
+        {{"id", "locked"}, {"take", kTake}, {"mode", "BAKED"}, {"lock", {"rotation_euler[2]"}}},
         {{"id", "bezier"}, {"take", kTake}, {"mode", "BEZIER"}, {"tolerance", kFitTolerance}},
         // The same spans retimed again (ends selected, the first run's in-betweens not): replaced.
         {{"id", "rerun"}, {"take", kTake}, {"mode", "BAKED"}, {"then", {{"mode", "BEZIER"}}}},
@@ -247,6 +252,11 @@ TEST(BlenderAddon, RetimesTheSelectedPairsToEasecamApplyAndNothingElse) {
     for (const Span& s : kSpans) want[s.channel] = easecam_apply(kTake, s);
     check_retimed("baked", res.at("baked"), want, false);
     check_retimed("shared_action", res.at("shared_action"), want, false);
+    check_retimed("locked", res.at("locked"), want, false, {"rotation_euler[2]"});
+    const std::string report = res["stdout"].get<std::string>();
+    CHECK_TEXT(report.find("2 span(s) on 2 channel(s), 58 key(s) added, 0 replaced; 1 locked channel(s) left alone") !=
+                   std::string::npos,
+               report.c_str());
     check_retimed("bezier", res.at("bezier"), want, true);
     check_retimed("rerun", res.at("rerun"), want, true);
     // Retiming a retimed span replaces its in-betweens: the same keys as retiming it once.

@@ -43,6 +43,10 @@ def _preferences(context):
     return addon.preferences if addon else None
 
 
+def _locked_note(locked):
+    return "; %d locked channel(s) left alone" % locked if locked else ""
+
+
 def _take_argument(text):
     """What the user typed, made absolute when it is a path (Blender's // is the .blend's
     folder); anything else, e.g. a take id, goes to easecam as it is."""
@@ -102,7 +106,7 @@ class EASECAM_OT_apply_timing(bpy.types.Operator):
         return {"CANCELLED"}
 
     def _apply(self, context):
-        spans = self._spans(context)
+        spans, locked = self._spans(context)
         odd = [s for s in spans if not s.whole()]
         if odd:
             raise easecam_cli.EasecamError(
@@ -137,7 +141,8 @@ class EASECAM_OT_apply_timing(bpy.types.Operator):
             removed, added, channels = removed + r, added + a, channels + 1
         name = next(iter(curves.values())).name
         self.report({"INFO"}, "easecam timing of %s (%s): %d span(s) on %d channel(s), %d key(s) added, %d "
-                              "replaced" % (name, self.mode.lower(), len(spans), channels, added, removed))
+                              "replaced%s" % (name, self.mode.lower(), len(spans), channels, added, removed,
+                                              _locked_note(locked)))
         return {"FINISHED"}
 
     @staticmethod
@@ -162,8 +167,8 @@ class EASECAM_OT_apply_timing(bpy.types.Operator):
         if not spans:
             raise easecam_cli.EasecamError(
                 "select two keys on each channel to retime (Graph Editor or Dope Sheet): the motion between "
-                "them follows the take%s" % (" (%d locked channel(s) left alone)" % locked if locked else ""))
-        return spans
+                "them follows the take%s" % _locked_note(locked))
+        return spans, locked
 
 
 def _menu(self, context):
