@@ -31,7 +31,7 @@ if [ ! -f "$build/CMakeCache.txt" ]; then
 else
     cmake -S . -B "$build" >/dev/null  # finds help2man if it came after the build was configured
 fi
-cmake --build "$build" -j"$(nproc)" --target easecam easecam_package_files
+cmake --build "$build" -j"$(nproc)" --target easecam easecam_package_files easecam_blender_addon
 
 # Only the host component: a Release build of the whole tree also configures the board package.
 pkgdir=$build/packages
@@ -46,7 +46,8 @@ listing=$(dpkg-deb -c "$deb" | awk '{print $6}')
 missing=()
 for f in ./usr/bin/easecam ./usr/share/man/man1/easecam.1.gz ./usr/share/man/man1/easecam-extract.1.gz \
          ./usr/share/bash-completion/completions/easecam ./usr/share/zsh/vendor-completions/_easecam \
-         ./usr/share/doc/easecam/README.md ./usr/share/doc/easecam/cli.md ./usr/lib/udev/rules.d/70-easecam.rules; do
+         ./usr/share/doc/easecam/README.md ./usr/share/doc/easecam/cli.md ./usr/lib/udev/rules.d/70-easecam.rules \
+         ./usr/share/easecam/blender/easecam_blender_addon.zip; do
     grep -qx "$f" <<< "$listing" || missing+=("$f")
 done
 [ ${#missing[@]} -eq 0 ] || die "$deb lacks ${missing[*]}"
