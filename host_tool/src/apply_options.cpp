@@ -1,13 +1,22 @@
 #include "apply_options.h"
 
+#include "host_io.h"
+
 namespace easecam::host {
+
+int default_start_frame(const std::string& format) {
+    return format == "ae" || format == "gltf" || format == "glb" ? 0 : 1;
+}
 
 void add_apply_options(CLI::App& cmd, ApplyArgs& a) {
     cmd.add_option("--from", a.from, "Value(s) at the start key XS: one number or a comma list per channel")
         ->required()
         ->group("Keys");
     cmd.add_option("--to", a.to, "Value(s) at the end key XE, same count as --from")->required()->group("Keys");
-    cmd.add_option("--start", a.start, "Scene frame of the first key")->capture_default_str()->group("Keys");
+    cmd.add_option("--start", a.start,
+                   "Scene frame of the first key (default 1, where Blender, Maya, Houdini and Nuke start; "
+                   "0 for ae, gltf and glb)")
+        ->group("Keys");
     cmd.add_option("--axis", a.axis, "Translation component per channel, e.g. y or x,z (default: x, y, z in order)")
         ->group("Keys");
     cmd.add_option("--keys", a.keys, "baked: one key per frame; fit: fewest Bezier keys within --tolerance")
@@ -15,7 +24,7 @@ void add_apply_options(CLI::App& cmd, ApplyArgs& a) {
         ->capture_default_str()
         ->group("Keys");
     cmd.add_option("--tolerance", a.tolerance, "Fit tolerance for --keys fit, fraction of the move (xe - xs)")
-        ->check(CLI::PositiveNumber)
+        ->check(positive_number())
         ->capture_default_str()
         ->group("Keys");
     cmd.add_option("--node", a.node, "Name of the animated node/object/prim in the file")
@@ -23,12 +32,12 @@ void add_apply_options(CLI::App& cmd, ApplyArgs& a) {
         ->group("Keys");
 }
 
-Expected<ExportRequest> build_request(const DerivedCurve& curve, const ApplyArgs& a) {
+Expected<ExportRequest> build_request(const DerivedCurve& curve, const ApplyArgs& a, const std::string& format) {
     auto from = parse_value_list(a.from, "--from");
     if (!from) return from.error();
     auto to = parse_value_list(a.to, "--to");
     if (!to) return to.error();
-    auto applied = apply_timing(curve.p, KeyValues{*from, *to}, curve.fps, a.start);
+    auto applied = apply_timing(curve.p, KeyValues{*from, *to}, curve.fps, a.start.value_or(default_start_frame(format)));
     if (!applied) return applied.error();
     auto axes = parse_axes(a.axis, applied->channels());
     if (!axes) return axes.error();

@@ -6,6 +6,7 @@
 #include "curve_compare.h"
 #include "curve_options.h"
 #include "host_io.h"
+#include "host_paths.h"
 
 namespace easecam::host {
 
@@ -13,6 +14,7 @@ namespace {
 
 struct CompareArgs {
     std::string a, b;
+    std::string library;  // where take ids are looked up (-L)
     CurveChoices choices;
     std::string align = "auto";
     bool json = false;
@@ -24,9 +26,9 @@ int run_compare(const CompareArgs& args) {
         report_error("compare", how.error().message);
         return kExitUsage;
     }
-    auto a = load_and_derive("compare", args.a, args.choices);
+    auto a = load_and_derive("compare", args.a, args.library, args.choices);
     if (!a) return kExitUsage;
-    auto ref = load_take(args.b);
+    auto ref = load_take(args.b, args.library);
     if (!ref) {
         report_error("compare", ref.error().message);
         return kExitUsage;
@@ -67,7 +69,8 @@ void register_compare(CLI::App& app, CommandResult& result) {
     CLI::App* cmd = app.add_subcommand("compare", "Correlation r between a take's timing curve and a reference "
                                                   "curve (the paper's judgement)");
     cmd->add_option("A", args->a, "The take (or curve) to judge; the curve options apply to it")->required();
-    cmd->add_option("B", args->b, "The reference curve: take, curve JSON or CSV with a p column")->required();
+    cmd->add_option("B", args->b, "The reference curve: take (or take id), curve JSON or CSV with a p column")->required();
+    add_library_option(*cmd, args->library, kTakeLibraryHelp);
     cmd->add_option("--align", args->align,
                     "auto (start for an ease-out reference, end for an ease-in one), start, end (zero padding as "
                     "in the paper) or resample (A retimed to B's length)")

@@ -51,9 +51,8 @@ int run_devices(const DevicesArgs& args) {
     }
     if (args.json) std::printf("%s\n", out.dump(2).c_str());
     if (found == 0) {
-        std::fprintf(stderr, "easecam devices: no easecam found (%zu serial port%s asked)\n", probes.size(),
-                     probes.size() == 1 ? "" : "s");
-        return kExitFailure;
+        return report_error("devices", "no easecam found (" + std::to_string(probes.size()) + " serial port" +
+                                           (probes.size() == 1 ? "" : "s") + " asked)");
     }
     return kExitOk;
 }

@@ -3,8 +3,10 @@
 #include <fmt/format.h>
 
 #include "apply_options.h"
+#include "command_line.h"
 #include "commands.h"
 #include "host_io.h"
+#include "host_paths.h"
 
 namespace easecam::host {
 
@@ -12,25 +14,60 @@ namespace {
 
 struct ExportArgs {
     std::string take;
+    std::string library;  // where a take id is looked up (-L)
     CurveChoices choices;
     ApplyArgs apply;
     std::string format;
     std::string output;
     std::string ae_size = "1920x1080";
     std::string maya_linear_unit = "scene";
+    bool json = false;
 };
+
+// What `export --json` prints on stdout: the file written and its keys (the human line's facts).
+nlohmann::json export_summary(const std::string& output, const ExportFormat& format, const ExportRequest& req,
+                              const std::vector<std::string>& warnings) {
+    nlohmann::json j{{"file", output},
+                     {"format", format.name},
+                     {"start_frame", req.curve.start_frame},
+                     {"end_frame", req.curve.start_frame + req.curve.frames()},
+                     {"fps", req.curve.fps},
+                     {"channels", req.curve.channels()},
+                     {"keys", req.fit ? "fit" : "baked"},
+                     {"key_count", req.fit ? req.fit->keys.size() : static_cast<std::size_t>(req.curve.samples())},
+                     {"warnings", warnings}};
+    if (req.fit)
+        j["fit"] = {{"max_error", req.fit->max_error},
+                    {"tolerance", req.fit->tolerance},
+                    {"within_tolerance", req.fit->within_tolerance}};
+    return j;
+}
+
+// "unknown --format 'gltff'; did you mean 'gltf'?" and where the list is.
+std::string unknown_format_message(const std::string& name) {
+    std::vector<std::string> names;
+    for (const ExportFormat& f : export_formats()) names.push_back(f.name);
+    std::string text = "unknown --format '" + name + "'";
+    const std::vector<std::string> close = closest_names(name, names);
+    for (std::size_t i = 0; i < close.size(); ++i)
+        text += (i == 0 ? "; did you mean '" : "' or '") + close[i] + (i + 1 == close.size() ? "'?" : "");
+    return text + " (see --list-formats)";
+}
 
 int run_export(const ExportArgs& a) {
     const ExportFormat* format = a.format.empty() ? format_for_path(a.output) : find_format(a.format);
     if (!format) {
         report_error("export", a.format.empty() ? "give --format (the output name '" + a.output +
                                                       "' does not imply one; see --list-formats)"
-                                                : "unknown --format '" + a.format + "' (see --list-formats)");
+                                                : unknown_format_message(a.format));
         return kExitUsage;
     }
-    auto d = load_and_derive("export", a.take, a.choices);
+    if (a.json && a.output == "-")
+        return report_error("export", "--json prints on standard output, which -o - already fills; give -o FILE",
+                            kExitUsage);
+    auto d = load_and_derive("export", a.take, a.library, a.choices);
     if (!d) return kExitUsage;
-    auto req = build_request(*d, a.apply);
+    auto req = build_request(*d, a.apply, format->name);
     if (!req) {
         report_error("export", req.error().message);
         return kExitUsage;
@@ -54,9 +91,11 @@ int run_export(const ExportArgs& a) {
     }
     // On stderr, so `-o -` keeps standard output the file alone.
     const double take_fps = d->derivation.value("take_fps", 0.0);
-    for (const std::string& warning : export_warnings(format->name, *req, take_fps, a.choices.fps.has_value()))
-        report_error("export", "warning: " + warning);
-    if (a.output != "-") {
+    const std::vector<std::string> warnings = export_warnings(format->name, *req, take_fps, a.choices.fps.has_value());
+    for (const std::string& warning : warnings) report_error("export", "warning: " + warning);
+    if (a.json) {
+        fmt::print("{}\n", export_summary(a.output, *format, *req, warnings).dump(1));
+    } else if (a.output != "-") {
         fmt::print("{}: {} ({}), frames {}..{} at {:g} fps, {} channel(s)", a.output, format->name,
                    format->description, req->curve.start_frame, req->curve.start_frame + req->curve.frames(),
                    req->curve.fps, req->curve.channels());
@@ -76,11 +115,15 @@ void register_export(CLI::App& app, CommandResult& result) {
     auto args = std::make_shared<ExportArgs>();
     CLI::App* cmd = app.add_subcommand("export", "Write a take's parameter curve for an animation package "
                                                  "(glTF, Blender, Maya, LightWave, Nuke/Houdini, USD, AE, CSV, JSON)");
-    cmd->add_option("TAKE", args->take, "Take folder, analysis JSON, curve JSON or curve CSV")->required();
+    cmd->add_option("TAKE", args->take, kTakeArgumentHelp)->required();
+    add_library_option(*cmd, args->library, kTakeLibraryHelp);
     cmd->add_option("--format", args->format, "Output format (default: from the -o extension)");
     cmd->add_option("-o,--output", args->output, "Output file ('-' = standard output)")
         ->check(non_empty_name("output file"))
         ->required();
+    cmd->add_flag("--json", args->json,
+                  "Print what was written as one JSON object on stdout (file, format, frames, keys, warnings) "
+                  "instead of the summary line");
     cmd->add_option("--ae-size", args->ae_size, "After Effects source size WxH in pixels")->capture_default_str();
     std::vector<std::string> units{"scene"};
     for (const std::string& u : maya_linear_units()) units.push_back(u);

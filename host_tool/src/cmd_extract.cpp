@@ -3,6 +3,8 @@
 #include <cstdlib>
 #include <memory>
 
+#include <fmt/format.h>
+
 #include "commands.h"
 #include "easecam/algo/analysis.h"
 #include "easecam/common/analysis_json.h"
@@ -69,24 +71,22 @@ std::string summary_text(const std::string& path, const media::Y4mInfo& info, co
 int run_extract(const ExtractArgs& args) {
     auto source = media::Y4mFileSource::open(args.video);
     if (!source) {
-        std::fprintf(stderr, "easecam extract: %s\n", source.error().message.c_str());
-        return kExitUsage;
+        return report_error("extract", source.error().message, kExitUsage);
     }
     const media::Y4mInfo info = source->info();
     auto config = make_analysis_config(args.engine, info.width, info.height);
     if (!config) {
-        std::fprintf(stderr, "easecam extract: %s\n", config.error().message.c_str());
-        return kExitUsage;
+        return report_error("extract", config.error().message, kExitUsage);
     }
     if (source->frame_count() < algo::kStackFrames) {
-        std::fprintf(stderr, "easecam extract: '%s' has %d frames; at least %d are needed\n", args.video.c_str(),
-                     source->frame_count(), algo::kStackFrames);
-        return kExitUsage;
+        return report_error("extract", fmt::format("'{}' has {} frames; at least {} are needed", args.video,
+                                                   source->frame_count(), algo::kStackFrames),
+                            kExitUsage);
     }
     if (config->segment_given && config->segment.te >= source->frame_count()) {
-        std::fprintf(stderr, "easecam extract: --te %d is past the last frame (%d)\n", config->segment.te,
-                     source->frame_count() - 1);
-        return kExitUsage;
+        return report_error("extract", fmt::format("--te {} is past the last frame ({})", config->segment.te,
+                                                   source->frame_count() - 1),
+                            kExitUsage);
     }
     auto engine = std::make_unique<algo::SpeedEngine>();
     auto analysis = std::make_unique<algo::TakeAnalysis>();
@@ -100,7 +100,7 @@ int run_extract(const ExtractArgs& args) {
     }
     if (algo::Status s = algo::analyse_take(*engine, source.value(), config.value(), *analysis); !s) {
         const std::string detail = source->last_error().empty() ? "" : " (" + source->last_error() + ")";
-        std::fprintf(stderr, "easecam extract: %s%s\n", s.message(), detail.c_str());
+        report_error("extract", s.message() + detail);
         // A corrupt or truncated file is bad input like any other (2); an I/O error is not (1).
         const bool io = s.code() == algo::StatusCode::kSourceFailed && !source->last_error_is_bad_data();
         return io ? kExitFailure : kExitUsage;
@@ -111,8 +111,7 @@ int run_extract(const ExtractArgs& args) {
     // -o goes through the host's one writer: a regular file replaced whole, a device or FIFO
     // written in place (never replaced by a file).
     if (Status st = write_output(args.output.empty() ? "-" : args.output, text); !st) {
-        std::fprintf(stderr, "easecam extract: %s\n", st.error().message.c_str());
-        return kExitFailure;
+        return report_error("extract", st.error().message);
     }
     return kExitOk;
 }

@@ -38,7 +38,7 @@ int run_list(const ListArgs& args) {
     if (!c) return report_error("list", c.error().message);
     auto rows = c->client->list_takes();
     if (!rows) return report_error("list", c->port + ": " + rows.error().message);
-    const std::string library = args.library.empty() ? default_library_dir() : args.library;
+    const std::string library = library_or_default(args.library);
     if (args.json) {
         nlohmann::json out = nlohmann::json::array();
         for (const auto& r : *rows) {
@@ -102,7 +102,7 @@ void register_list(CLI::App& app, CommandResult& result) {
     CLI::App* cmd = app.add_subcommand("list", "List the takes on the appliance (with a sparkline of each take's speed)");
     add_link_options(*cmd, args->link);
     cmd->add_flag("--json", args->json, "Print a JSON array instead of the table (keys in docs/cli.md)");
-    add_library_option(*cmd, args->library, "Library to compare with for the 'pulled' note (default: see docs/cli.md)");
+    add_library_option(*cmd, args->library, "Library to compare with for the 'pulled' note (default: see docs/cli.md)", OldLibrarySpelling::dash_o);
     cmd->callback([args, &result] { result.exit_code = run_list(*args); });
 }
 

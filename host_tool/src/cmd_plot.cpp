@@ -5,6 +5,7 @@
 #include "apply_options.h"
 #include "commands.h"
 #include "host_io.h"
+#include "host_paths.h"
 #include "plot.h"
 
 namespace easecam::host {
@@ -13,6 +14,7 @@ namespace {
 
 struct PlotArgs {
     std::vector<std::string> takes;
+    std::string library;  // where take ids are looked up (-L)
     CurveChoices choices;
     std::string reference;
     std::string align = "auto";
@@ -33,7 +35,7 @@ int run_plot(const PlotArgs& a) {
     }
     std::optional<TakeInput> ref;
     if (!a.reference.empty()) {
-        auto r = load_take(a.reference);
+        auto r = load_take(a.reference, a.library);
         if (!r || r->timing.empty()) {
             report_error("plot", r ? a.reference + ": holds no timing curve" : r.error().message);
             return kExitUsage;
@@ -43,7 +45,7 @@ int run_plot(const PlotArgs& a) {
     std::vector<PlotColumn> columns;
     for (const std::string& path : a.takes) {
         PlotColumn col;
-        auto d = load_and_derive("plot", path, a.choices, &col.take);
+        auto d = load_and_derive("plot", path, a.library, a.choices, &col.take);
         if (!d) return kExitUsage;
         col.curve = std::move(*d);
         auto from = parse_value_list(a.from, "--from");
@@ -84,7 +86,8 @@ void register_plot(CLI::App& app, CommandResult& result) {
     auto args = std::make_shared<PlotArgs>();
     CLI::App* cmd = app.add_subcommand("plot", "Plot takes side by side: speed with offset and segment, timing "
                                                "curve (and reference, r), parameter curve; SVG or PNG");
-    cmd->add_option("TAKE", args->takes, "One or more takes (folders, analysis/curve JSON, curve CSV)")->required();
+    cmd->add_option("TAKE", args->takes, "One or more takes (folders, analysis/curve JSON, curve CSV, take ids)")->required();
+    add_library_option(*cmd, args->library, kTakeLibraryHelp);
     cmd->add_option("-o,--output", args->output, "Output file, .svg or .png")->required();
     cmd->add_option("--reference", args->reference, "Reference timing curve to overlay, with r printed");
     cmd->add_option("--align", args->align, "Alignment for r: auto, start, end, resample")->capture_default_str();

@@ -27,7 +27,7 @@ struct PullArgs {
 int run_pull(const PullArgs& args) {
     auto ids = parse_take_ids(args.ids);
     if (!ids) return report_error("pull", ids.error().message, kExitUsage);
-    const std::string dir = args.library.empty() ? default_library_dir() : args.library;
+    const std::string dir = library_or_default(args.library);
     auto library = TakeLibrary::open(dir);
     if (!library) return report_error("pull", library.error().message);
     auto c = connect_device(args.link, "pull");
@@ -45,9 +45,8 @@ int run_pull(const PullArgs& args) {
     auto report = library->pull(*c->client, o);
     bar.clear();
     if (!report) {
-        std::fprintf(stderr, "easecam pull: %s\n", report.error().message.c_str());
-        std::fprintf(stderr, "easecam pull: what arrived is kept; run the same command again to resume\n");
-        return kExitFailure;
+        report_error("pull", report.error().message);
+        return report_error("pull", "what arrived is kept; run the same command again to resume");
     }
     const auto& r = *report;
     if (!args.quiet) {
@@ -58,8 +57,8 @@ int run_pull(const PullArgs& args) {
     }
     if (args.link.verbose) {
         const auto& k = c->client->counters();
-        std::fprintf(stderr, "easecam pull: %u requests, %u repeated, %u timeouts, %u damaged frames, %u stale answers\n",
-                     k.requests, k.resends, k.timeouts, k.bad_frames, k.stale);
+        std::fprintf(stderr, "%s%u requests, %u repeated, %u timeouts, %u damaged frames, %u stale answers\n",
+                     message_prefix("pull").c_str(), k.requests, k.resends, k.timeouts, k.bad_frames, k.stale);
     }
     return kExitOk;
 }
@@ -70,7 +69,7 @@ void register_pull(CLI::App& app, CommandResult& result) {
     auto args = std::make_shared<PullArgs>();
     CLI::App* cmd = app.add_subcommand("pull", "Copy new takes from the appliance into the local library");
     add_link_options(*cmd, args->link);
-    add_library_option(*cmd, args->library, "Library folder (default: $EASECAM_LIBRARY, else ~/.local/share/easecam/takes)");
+    add_library_option(*cmd, args->library, "Library folder (default: $EASECAM_LIBRARY, else ~/.local/share/easecam/takes)", OldLibrarySpelling::dash_o);
     cmd->add_flag("--all", args->all, "Also pull the takes the designer rejected");
     cmd->add_flag("--frames", args->frames, "Also pull each take's recorded frames (frames.y4m)");
     cmd->add_flag("-q,--quiet", args->quiet, "Print nothing but errors");

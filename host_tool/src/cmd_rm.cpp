@@ -26,7 +26,7 @@ int run_rm(const RmArgs& args) {
     if (!c) return report_error("rm", c.error().message);
     std::optional<TakeLibrary> library;
     if (!args.force) {
-        auto lib = TakeLibrary::open(args.library.empty() ? default_library_dir() : args.library);
+        auto lib = TakeLibrary::open(library_or_default(args.library));
         if (!lib) return report_error("rm", lib.error().message);
         library.emplace(std::move(lib.value()));
     }
@@ -63,7 +63,7 @@ void register_rm(CLI::App& app, CommandResult& result) {
     CLI::App* cmd = app.add_subcommand("rm", "Delete takes on the appliance (only those already safe in the library)");
     add_link_options(*cmd, args->link);
     cmd->add_option("ID", args->ids, "Takes to delete (42 or take-000042)")->required();
-    add_library_option(*cmd, args->library, "Library that must hold the takes (default: see docs/cli.md)");
+    add_library_option(*cmd, args->library, "Library that must hold the takes (default: see docs/cli.md)", OldLibrarySpelling::dash_o);
     cmd->add_flag("-f,--force", args->force, "Delete even takes the library does not hold");
     cmd->callback([args, &result] { result.exit_code = run_rm(*args); });
 }

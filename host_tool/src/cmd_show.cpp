@@ -8,6 +8,9 @@
 #include "commands.h"
 #include "easecam/common/analysis_json.h"
 #include "easecam/common/take_store.h"
+#include "host_io.h"
+#include "host_paths.h"
+#include "take_input.h"
 #include "text_format.h"
 
 namespace easecam::host {
@@ -16,6 +19,7 @@ namespace {
 
 struct ShowArgs {
     std::string dir;
+    std::string library;  // where a take id is looked up (-L)
     bool json = false;
     bool quick = false;
 };
@@ -50,11 +54,13 @@ void print_take(const store::StoredTake& t, const algo::TakeAnalysis& a) {
 }
 
 int run_show(const ShowArgs& args) {
-    auto take = store::read_take_dir(args.dir, args.quick ? store::Verify::kMetadata : store::Verify::kAll);
+    auto dir = resolve_take_argument(args.dir, args.library);
+    if (!dir) return report_error("show", dir.error().message, kExitUsage);
+    auto take = store::read_take_dir(*dir, args.quick ? store::Verify::kMetadata : store::Verify::kAll);
     if (!take) {
-        std::fprintf(stderr, "easecam show: %s\n", take.error().message.c_str());
         // Not a take at all is bad input; a take that fails verification is a failed check.
-        return take.error().message.find("is not a take") != std::string::npos ? kExitUsage : kExitFailure;
+        return report_error("show", take.error().message,
+                            take.error().message.find("is not a take") != std::string::npos ? kExitUsage : kExitFailure);
     }
     if (args.json) {
         std::printf("%s\n", take->document.dump().c_str());
@@ -62,9 +68,7 @@ int run_show(const ShowArgs& args) {
     }
     auto analysis = std::make_unique<algo::TakeAnalysis>();
     if (Status s = store::analysis_from_json(take->document, *analysis); !s) {
-        std::fprintf(stderr, "easecam show: %s: %s\n", take->file_path(store::kAnalysisFile).c_str(),
-                     s.error().message.c_str());
-        return kExitFailure;
+        return report_error("show", take->file_path(store::kAnalysisFile) + ": " + s.error().message);
     }
     print_take(take.value(), *analysis);
     return kExitOk;
@@ -76,7 +80,9 @@ void register_show(CLI::App& app, CommandResult& result) {
     auto args = std::make_shared<ShowArgs>();
     CLI::App* cmd = app.add_subcommand(
         "show", "Show one stored take (a folder of the device's store or the local library), verified");
-    cmd->add_option("take_dir", args->dir, "Take folder, e.g. STORE/takes/take-000042")->required();
+    cmd->add_option("take_dir", args->dir, "Take folder, e.g. STORE/takes/take-000042, or a take id in the library (42)")
+        ->required();
+    add_library_option(*cmd, args->library, kTakeLibraryHelp);
     cmd->add_flag("--json", args->json,
                   "Print the take's analysis.json: the keys of 'easecam extract --json' plus \"take\" (metadata)");
     cmd->add_flag("--quick", args->quick, "Check the frames' size only, not their checksum");

@@ -114,7 +114,7 @@ int run_watch(const WatchArgs& args) {
     }
     if (tty && !args.json) std::printf("\n");
     (void)c->client->subscribe(0);  // stop LIVE at once rather than at the end of the lease
-    if (missed) std::fprintf(stderr, "easecam watch: %u live updates were lost on the link\n", missed);
+    if (missed) report_error("watch", std::to_string(missed) + " live updates were lost on the link");
     return kExitOk;
 }
 

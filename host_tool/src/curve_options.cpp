@@ -48,13 +48,13 @@ void add_curve_options(CLI::App& cmd, CurveChoices& c) {
     cmd.add_option("--ts", c.ts, "Segment start frame (video frames; needs --te)")->group("Curve");
     cmd.add_option("--te", c.te, "Segment end frame (video frames; needs --ts)")->group("Curve");
     cmd.add_option("--gesture", c.gesture, "Use the N-th gesture of the take (1-based)")
-        ->check(CLI::PositiveNumber)
+        ->check(positive_number())
         ->group("Curve");
     cmd.add_option("--smooth", c.smooth, "Smoothing of p: none, binomial, binomial:N (N passes of [1 2 1]/4)")
         ->capture_default_str()
         ->group("Curve");
     cmd.add_option("--frames", c.frames, "Retime to F frames (default: the gesture's own length)")
-        ->check(CLI::PositiveNumber)
+        ->check(positive_number())
         ->group("Curve");
     cmd.add_option("--retime", c.retime,
                    "How --frames changes the length: resample (keep the shape), pad-start or pad-end "
@@ -149,9 +149,10 @@ Expected<DerivedCurve> derive_curve(const TakeInput& take, const CurveChoices& c
     return d;
 }
 
-std::optional<DerivedCurve> load_and_derive(const std::string& command, const std::string& take_path,
-                                            const CurveChoices& choices, TakeInput* take_out) {
-    auto take = load_take(take_path);
+std::optional<DerivedCurve> load_and_derive(const std::string& command, const std::string& take_arg,
+                                            const std::string& library, const CurveChoices& choices,
+                                            TakeInput* take_out) {
+    auto take = load_take(take_arg, library);
     if (!take) {
         report_error(command, take.error().message);
         return std::nullopt;

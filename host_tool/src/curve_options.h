@@ -44,9 +44,11 @@ struct DerivedCurve {
 // only --fps differs from the take's rate to the same duration at the scene rate).
 Expected<DerivedCurve> derive_curve(const TakeInput& take, const CurveChoices& choices);
 
-// Reads a TAKE and derives its curve; a failure is reported as `easecam <cmd>: <message>` on
-// stderr and returns nullopt (the caller exits with kExitUsage).
-std::optional<DerivedCurve> load_and_derive(const std::string& command, const std::string& take_path,
-                                            const CurveChoices& choices, TakeInput* take_out = nullptr);
+// Reads a TAKE (a path, or a take id looked up in `library`: load_take) and derives its curve; a
+// failure is reported as `easecam <cmd>: <message>` on stderr and returns nullopt (the caller
+// exits with kExitUsage).
+std::optional<DerivedCurve> load_and_derive(const std::string& command, const std::string& take_arg,
+                                            const std::string& library, const CurveChoices& choices,
+                                            TakeInput* take_out = nullptr);
 
 }  // namespace easecam::host

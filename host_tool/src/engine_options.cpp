@@ -4,6 +4,7 @@
 #include <cstdlib>
 
 #include "easecam/algo/fixed_point.h"
+#include "host_io.h"
 
 namespace easecam::host {
 
@@ -37,8 +38,8 @@ bool parse_dims(const std::string& s, int* out, int count) {
 }
 
 void add_engine_options(CLI::App& cmd, EngineOptions& o) {
-    cmd.add_option("--ts", o.ts, "First frame of the segment (0-based); needs --te")->check(CLI::NonNegativeNumber);
-    cmd.add_option("--te", o.te, "Last frame of the segment; needs --ts")->check(CLI::NonNegativeNumber);
+    cmd.add_option("--ts", o.ts, "First frame of the segment (0-based); needs --te")->check(non_negative_number());
+    cmd.add_option("--te", o.te, "Last frame of the segment; needs --ts")->check(non_negative_number());
     cmd.add_option("--offset", o.offset, "Rest offset v0: 'auto' or a speed in px/frame")
         ->default_str("auto");
     cmd.add_option("--marker", o.marker, "Start the marker at X,Y (pixels) instead of placing it automatically");

@@ -14,9 +14,33 @@
 
 namespace easecam::host {
 
-void report_error(const std::string& command, const std::string& message) {
-    std::fprintf(stderr, "easecam %s: %s\n", command.c_str(), message.c_str());
+std::string message_prefix(const std::string& command) {
+    return command.empty() ? "easecam: " : "easecam " + command + ": ";
 }
+
+int report_error(const std::string& command, const std::string& message, int code) {
+    std::fprintf(stderr, "%s%s\n", message_prefix(command).c_str(), message.c_str());
+    return code;
+}
+
+namespace {
+
+CLI::Validator number_check(bool zero_allowed) {
+    return CLI::Validator(
+        [zero_allowed](std::string& text) {
+            double v = 0;
+            const bool ok = CLI::detail::lexical_cast(text, v) && (zero_allowed ? v >= 0 : v > 0);
+            return ok ? std::string()
+                      : std::string(zero_allowed ? "must be a number of at least 0" : "must be a number above 0") +
+                            ", not '" + text + "'";
+        },
+        zero_allowed ? "NONNEGATIVE" : "POSITIVE");
+}
+
+}  // namespace
+
+CLI::Validator positive_number() { return number_check(false); }
+CLI::Validator non_negative_number() { return number_check(true); }
 
 CLI::Validator non_empty_name(const std::string& what) {
     return CLI::Validator(

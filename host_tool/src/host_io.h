@@ -4,6 +4,7 @@
 #include <CLI/CLI.hpp>
 #include <string>
 
+#include "commands.h"
 #include "easecam/common/expected.h"
 
 namespace easecam::host {
@@ -18,7 +19,16 @@ Status write_output(const std::string& path, const std::string& content);
 // fell through to a confusing error): `what` names it in the message, e.g. "output file".
 CLI::Validator non_empty_name(const std::string& what);
 
-// Prints "easecam <command>: <message>" on stderr.
-void report_error(const std::string& command, const std::string& message);
+// "easecam <command>: ", the one prefix of every error and warning line ("easecam: " when no
+// command was recognised). report_error() and the command-line parser's errors both use it.
+std::string message_prefix(const std::string& command);
+
+// CLI11 checks with a message a user can read: CLI::PositiveNumber says "Value -1 not in range
+// 0.000000 to 179769313486231570814527...".
+CLI::Validator positive_number();      // "must be a number above 0, not '-1'"
+CLI::Validator non_negative_number();  // "must be a number of at least 0, not '-1'"
+
+// Prints "easecam <command>: <message>" on stderr and returns `code` (for `return report_error(...)`).
+int report_error(const std::string& command, const std::string& message, int code = kExitFailure);
 
 }  // namespace easecam::host

@@ -16,10 +16,24 @@ std::string default_library_dir() {
     return "easecam-takes";
 }
 
-void add_library_option(CLI::App& cmd, std::string& library, const std::string& help) {
-    cmd.add_option("-o,--library", library, help)
+std::string library_or_default(const std::string& given) { return given.empty() ? default_library_dir() : given; }
+
+void add_library_option(CLI::App& cmd, std::string& library, const std::string& help, OldLibrarySpelling old) {
+    cmd.add_option("-L,--library", library, help)->check(non_empty_name("library folder"))->type_name("DIR");
+    if (old != OldLibrarySpelling::dash_o) return;
+    const std::string command = cmd.get_name();
+    cmd.add_option_function<std::string>(
+           "-o",
+           [&library, command](const std::string& dir) {
+               report_error(command, "-o is deprecated for the library, use -L/--library (-o names an output file)");
+               // CLI11 stores -L first (the options' order), so both given is seen here either way.
+               if (!library.empty()) throw CLI::ValidationError("-o", "give the library once, with -L/--library");
+               library = dir;
+           },
+           "Deprecated spelling of -L/--library")
         ->check(non_empty_name("library folder"))
-        ->type_name("DIR");
+        ->type_name("DIR")
+        ->group("");  // hidden: --help shows the one spelling
 }
 
 }  // namespace easecam::host

@@ -20,11 +20,6 @@ void add_link_options(CLI::App& cmd, LinkOptions& o) {
     cmd.add_flag("-v,--verbose", o.verbose, "Print what happens on the link (retries, damaged frames) on stderr");
 }
 
-int report_error(const char* command, const std::string& message, int code) {
-    std::fprintf(stderr, "easecam %s: %s\n", command, message.c_str());
-    return code;
-}
-
 std::string human_bytes(uint64_t bytes) {
     char buf[32];
     if (bytes < 1000) std::snprintf(buf, sizeof buf, "%llu B", static_cast<unsigned long long>(bytes));

@@ -1,6 +1,6 @@
 // What every command that talks to the appliance shares: --port (or $EASECAM_PORT, or the one
 // appliance attached), --timeout, --retries, --verbose; finding appliances; connecting; and
-// the one shape of an error line ("easecam <cmd>: <message>").
+// reporting errors through host_io.h's report_error ("easecam <cmd>: <message>").
 #pragma once
 
 #include <memory>
@@ -12,6 +12,7 @@
 
 #include "commands.h"
 #include "easecam/common/expected.h"
+#include "host_io.h"
 #include "link_client.h"
 #include "serial_port.h"
 
@@ -43,9 +44,6 @@ struct Probe {
 };
 // Asks each candidate port (serial_port.h) for HELLO, briefly.
 std::vector<Probe> probe_ports(int timeout_ms, bool verbose);
-
-// Prints "easecam <command>: <message>" on stderr and returns `code`.
-int report_error(const char* command, const std::string& message, int code = kExitFailure);
 
 // "5.0 kB", "1.2 MB" (powers of 1000, as disks are sold).
 std::string human_bytes(uint64_t bytes);

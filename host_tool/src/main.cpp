@@ -1,10 +1,10 @@
-// easecam: the operator's host tool. See `easecam --help` and docs/cli.md.
-#include <cstdio>
-
+// easecam: the operator's host tool. See `easecam help` and docs/cli.md.
+#include "command_line.h"
 #include "commands.h"
 
 int main(int argc, char** argv) {
-    CLI::App app{"easecam: gesture timing curves from the easecam appliance or a video file"};
+    // Named here, so the usage line says `easecam` however the program was started (argv[0]).
+    CLI::App app{"easecam: gesture timing curves from the easecam appliance or a video file", "easecam"};
     app.require_subcommand(1);
     app.set_version_flag("--version", EASECAM_VERSION);
     easecam::host::CommandResult result;
@@ -23,19 +23,6 @@ int main(int argc, char** argv) {
     easecam::host::register_record(app, result);
     easecam::host::register_watch(app, result);
     easecam::host::register_config(app, result);
-    try {
-        app.parse(argc, argv);
-    } catch (const CLI::CallForHelp& e) {
-        return app.exit(e);
-    } catch (const CLI::CallForAllHelp& e) {
-        return app.exit(e);
-    } catch (const CLI::CallForVersion& e) {
-        return app.exit(e);
-    } catch (const CLI::Success& e) {  // e.g. export --list-formats
-        return app.exit(e);
-    } catch (const CLI::ParseError& e) {
-        app.exit(e);
-        return easecam::host::kExitUsage;
-    }
-    return result.exit_code;
+    easecam::host::register_help(app, result);
+    return easecam::host::run_command_line(app, result, argc, argv);
 }

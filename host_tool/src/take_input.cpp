@@ -1,11 +1,15 @@
 #include "take_input.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <sstream>
 
 #include "easecam/common/fd.h"
+#include "easecam/common/take_store.h"
+#include "host_paths.h"
+#include "link_client.h"
 
 namespace easecam::host {
 
@@ -166,10 +170,48 @@ Expected<TakeInput> from_csv(const std::string& text, const std::string& path) {
     return t;
 }
 
+// The ids of the takes in LIBRARY/takes/, ascending.
+std::vector<uint32_t> library_take_ids(const fs::path& takes_dir) {
+    std::vector<uint32_t> ids;
+    std::error_code ec;
+    for (fs::directory_iterator it(takes_dir, ec), end; !ec && it != end; it.increment(ec))
+        if (auto id = store::parse_take_dir_name(it->path().filename().string())) ids.push_back(*id);
+    std::sort(ids.begin(), ids.end());
+    return ids;
+}
+
+// "take-000006, take-000008": up to four of `ids`, nearest to `wanted` first.
+std::string nearest_takes(std::vector<uint32_t> ids, uint32_t wanted) {
+    const auto gap = [wanted](uint32_t id) { return id > wanted ? id - wanted : wanted - id; };
+    std::stable_sort(ids.begin(), ids.end(), [&](uint32_t a, uint32_t b) { return gap(a) < gap(b); });
+    std::string text;
+    for (std::size_t i = 0; i < ids.size() && i < 4; ++i) text += (i ? ", " : "") + store::take_dir_name(ids[i]);
+    return text;
+}
+
 }  // namespace
 
-Expected<TakeInput> load_take(const std::string& arg) {
-    fs::path p(arg);
+Expected<std::string> resolve_take_argument(const std::string& arg, const std::string& library_dir) {
+    std::error_code ec;
+    const auto id = parse_take_id(arg);
+    if (!id || fs::exists(fs::symlink_status(arg, ec))) return arg;  // a path (or not an id): read as given
+    const std::string library = library_or_default(library_dir);
+    const fs::path takes = fs::path(library) / "takes";
+    const fs::path folder = takes / store::take_dir_name(*id);
+    if (fs::is_directory(folder, ec)) return folder.string();
+    const std::vector<uint32_t> ids = library_take_ids(takes);
+    const std::string what = "'" + arg + "' is no file or folder here, and the library " + library;
+    if (ids.empty())
+        return make_error(what + " holds no takes (copy them from the appliance with `easecam pull`, or name "
+                                 "another library with -L/--library)");
+    return make_error(what + " has no " + store::take_dir_name(*id) + " (its " + std::to_string(ids.size()) +
+                      " take" + (ids.size() == 1 ? "" : "s") + " nearest to it: " + nearest_takes(ids, *id) + ")");
+}
+
+Expected<TakeInput> load_take(const std::string& arg, const std::string& library_dir) {
+    auto resolved = resolve_take_argument(arg, library_dir);
+    if (!resolved) return resolved.error();
+    fs::path p(*resolved);
     std::error_code ec;
     if (fs::is_directory(p, ec)) {
         p /= "analysis.json";

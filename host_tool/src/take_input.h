@@ -39,8 +39,15 @@ struct TakeInput {
     bool has_speed() const { return !speed_px_per_frame.empty(); }
 };
 
-// Reads and checks a TAKE argument. Errors name the file and key.
-Expected<TakeInput> load_take(const std::string& path);
+// Where a TAKE argument is read from (docs/cli.md, "TAKE arguments"): the path itself when a
+// file or folder of that name exists, so paths keep working unchanged; otherwise, when it reads
+// as a take id ("take-000001", or the number alone: "1"), that take's folder in
+// LIBRARY/takes/ (`library_dir` empty: the default library). Ids are numbers, so one never
+// matches two takes; an unknown one is an error listing the library's takes nearest to it.
+Expected<std::string> resolve_take_argument(const std::string& arg, const std::string& library_dir);
+
+// Reads and checks a TAKE argument (resolved as above). Errors name the file and key.
+Expected<TakeInput> load_take(const std::string& arg, const std::string& library_dir = {});
 
 // The JSON of a derived curve (what `easecam curve --json-out` writes and load_take reads back).
 nlohmann::json curve_to_json(const TimingCurve& p, double fps, const std::string& name,

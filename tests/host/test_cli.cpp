@@ -30,8 +30,9 @@ int easecam(const std::string& args, std::string* output = nullptr) {
     return WIFEXITED(rc) ? WEXITSTATUS(rc) : 128;
 }
 
-// Runs easecam with standard output and standard error kept apart.
-int easecam_split(const std::string& args, std::string& out, std::string& err);
+// Runs easecam with standard output and standard error kept apart; `before` goes in front of the
+// command (an environment variable, or "cd DIR &&").
+int easecam_split(const std::string& args, std::string& out, std::string& err, const std::string& before = "");
 
 std::string slurp(const std::string& path) {
     std::ifstream in(path, std::ios::binary);
@@ -40,10 +41,11 @@ std::string slurp(const std::string& path) {
     return s.str();
 }
 
-int easecam_split(const std::string& args, std::string& out, std::string& err) {
+int easecam_split(const std::string& args, std::string& out, std::string& err, const std::string& before) {
     std::filesystem::create_directories(kOut);
     const std::string o = kOut + "/last.out", e = kOut + "/last.err";
-    const int rc = std::system((std::string(EASECAM_BINARY) + " " + args + " >" + o + " 2>" + e).c_str());
+    const int rc =
+        std::system((before + " " + std::string(EASECAM_BINARY) + " " + args + " >" + o + " 2>" + e).c_str());
     out = slurp(o);
     err = slurp(e);
     return WIFEXITED(rc) ? WEXITSTATUS(rc) : 128;
@@ -151,7 +153,7 @@ TEST(Cli, BadInputAndUsageExitWithTwoAndSayWhy) {
 
 TEST(Cli, ApplyPrintsTheParameterCurve) {
     std::string out;
-    CHECK_EQUAL(0, easecam("apply " + kTake + " --from 10 --to 20 --frames 4", &out));
+    CHECK_EQUAL(0, easecam("apply " + kTake + " --from 10 --to 20 --frames 4 --start 0", &out));
     STRCMP_CONTAINS("frame,seconds,P,x\n0,0,0,10\n", out.c_str());
     STRCMP_CONTAINS("\n4,0.133333333,1,20\n", out.c_str());
 }
@@ -197,4 +199,216 @@ TEST(Cli, ExtractThreadsGiveTheSameAnalysis) {
     std::string out;
     CHECK_EQUAL(2, easecam("extract " + dir + "/g.y4m --threads 17", &out));
     STRCMP_CONTAINS("--threads", out.c_str());
+}
+
+// ---- Command-line habits (issue 20, "What to build" 3) ------------------------------------------
+
+namespace {
+
+// Every line of a command's stderr starts with "easecam <command>: " (docs/cli.md).
+void check_every_line_prefixed(const std::string& err, const std::string& prefix) {
+    CHECK_FALSE_TEXT(err.empty(), "no message at all");
+    std::istringstream lines(err);
+    for (std::string line; std::getline(lines, line);) CHECK_EQUAL_TEXT(0u, line.find(prefix), err.c_str());
+}
+
+// A library with take-000007 (the fixture) in LIBRARY/takes/, as `easecam pull` leaves it.
+std::string make_library(const std::string& name) {
+    const std::string lib = kOut + "/" + name;
+    std::filesystem::remove_all(lib);
+    std::filesystem::create_directories(lib + "/takes/take-000007");
+    std::filesystem::copy_file(kTake + "/analysis.json", lib + "/takes/take-000007/analysis.json");
+    return lib;
+}
+
+}  // namespace
+
+TEST(Cli, AMistypedCommandOrOptionGetsDidYouMean) {
+    std::string out, err;
+    CHECK_EQUAL(2, easecam_split("curv " + kTake, out, err));
+    STRCMP_CONTAINS("easecam: unknown command 'curv'; did you mean 'curve'?", err.c_str());
+    check_every_line_prefixed(err, "easecam: ");
+    CHECK_EQUAL(2, easecam_split("exprot " + kTake, out, err));
+    STRCMP_CONTAINS("did you mean 'export'?", err.c_str());
+    CHECK_EQUAL(2, easecam_split("export " + kTake + " --fromat gltf --from 0 --to 1 -o " + kOut + "/m.gltf", out, err));
+    STRCMP_CONTAINS("easecam export: unknown option '--fromat'; did you mean '--format'?", err.c_str());
+    check_every_line_prefixed(err, "easecam export: ");
+    CHECK_FALSE_TEXT(std::filesystem::exists(kOut + "/m.gltf"), "a mistyped command wrote its file");
+    CHECK_EQUAL(2, easecam_split("curve " + kTake + " --smoth binomial", out, err));
+    STRCMP_CONTAINS("unknown option '--smoth'; did you mean '--smooth'?", err.c_str());
+    CHECK_EQUAL(2, easecam_split("curve " + kTake + " -json", out, err));  // one dash
+    STRCMP_CONTAINS("did you mean '--json'", err.c_str());
+    CHECK_EQUAL(2, easecam_split("config gett", out, err));  // a subcommand's subcommand
+    STRCMP_CONTAINS("easecam config: unknown command 'gett'; did you mean 'get'?", err.c_str());
+    CHECK_EQUAL(2, easecam_split("export " + kTake + " --format gltff --from 0 --to 1 -o -", out, err));
+    STRCMP_CONTAINS("unknown --format 'gltff'; did you mean 'gltf'?", err.c_str());
+    // Nothing close: no guess.
+    CHECK_EQUAL(2, easecam_split("curve " + kTake + " --zzzzzz", out, err));
+    STRCMP_CONTAINS("easecam curve: unknown option '--zzzzzz' (see 'easecam help curve')", err.c_str());
+}
+
+TEST(Cli, HelpCommandAndUsageLineSayEasecam) {
+    std::string out, err;
+    CHECK_EQUAL(0, easecam_split("help", out, err));
+    CHECK_EQUAL(0u, out.find("easecam: gesture timing curves"));
+    STRCMP_CONTAINS("Usage: easecam [OPTIONS] SUBCOMMAND", out.c_str());
+    STRCMP_CONTAINS("  export ", out.c_str());
+    std::string dash_help;
+    CHECK_EQUAL(0, easecam_split("--help", dash_help, err));
+    CHECK_EQUAL(out, dash_help);
+    CHECK_EQUAL(0, easecam_split("help export", out, err));
+    STRCMP_CONTAINS("Usage: easecam export [OPTIONS] TAKE", out.c_str());
+    STRCMP_CONTAINS("--format", out.c_str());
+    CHECK_EQUAL(0, easecam_split("export --help", dash_help, err));
+    CHECK_EQUAL(out, dash_help);
+    CHECK_EQUAL(0, easecam_split("help config set", out, err));
+    STRCMP_CONTAINS("Usage: easecam config set", out.c_str());
+    CHECK_EQUAL(2, easecam_split("help exprt", out, err));
+    STRCMP_CONTAINS("easecam help: unknown command 'exprt'; did you mean 'export'?", err.c_str());
+    // Run by another path than `easecam`: the usage line still says easecam.
+    const std::string link = kOut + "/some-other-name";
+    std::filesystem::remove(link);
+    std::filesystem::create_symlink(EASECAM_BINARY, link);
+    CHECK_EQUAL(0, std::system((link + " curve --help >" + kOut + "/usage.txt 2>&1").c_str()));
+    const std::string usage = slurp(kOut + "/usage.txt");
+    STRCMP_CONTAINS("Usage: easecam curve [OPTIONS] TAKE", usage.c_str());
+    CHECK_TEXT(usage.find(kOut) == std::string::npos && usage.find("some-other-name") == std::string::npos, usage.c_str());
+    // The deprecated spelling stays out of --help (and so out of the man pages).
+    CHECK_EQUAL(0, easecam_split("pull --help", out, err));
+    STRCMP_CONTAINS("-L,--library DIR", out.c_str());
+    CHECK_TEXT(out.find("  -o") == std::string::npos, out.c_str());
+}
+
+// CLI11's own errors (range, missing required, extra argument, bad value) and the commands'.
+TEST(Cli, EveryErrorStartsWithTheCommand) {
+    std::string out, err;
+    CHECK_EQUAL(2, easecam_split("export " + kTake + " --from 0 -o " + kOut + "/x.gltf", out, err));
+    STRCMP_CONTAINS("easecam export: --to is required", err.c_str());
+    check_every_line_prefixed(err, "easecam export: ");
+    CHECK_EQUAL(2, easecam_split("curve " + kTake + " surplus", out, err));
+    STRCMP_CONTAINS("easecam curve: unexpected argument 'surplus'", err.c_str());
+    CHECK_EQUAL(2, easecam_split("curve " + kTake + " --tolerance -1", out, err));
+    check_every_line_prefixed(err, "easecam curve: ");
+    STRCMP_CONTAINS("--tolerance", err.c_str());
+    CHECK_EQUAL(2, easecam_split("apply " + kTake + " --from 0 --to 1 --keys fitted", out, err));
+    check_every_line_prefixed(err, "easecam apply: ");
+    CHECK_EQUAL(2, easecam_split("watch --count many", out, err));
+    check_every_line_prefixed(err, "easecam watch: ");
+    CHECK_EQUAL(2, easecam_split("curve", out, err));
+    STRCMP_CONTAINS("easecam curve: TAKE is required", err.c_str());
+    CHECK_EQUAL(2, easecam_split("", out, err));
+    STRCMP_CONTAINS("easecam: give a command (see 'easecam help')", err.c_str());
+    CHECK_EQUAL(2, easecam_split("show /nonexistent/take", out, err));
+    check_every_line_prefixed(err, "easecam show: ");
+    CHECK_EQUAL(1, easecam_split("info --port /nonexistent/port", out, err));
+    check_every_line_prefixed(err, "easecam info: ");
+}
+
+// `--json` puts one JSON document on stdout and nothing else, so `easecam curve T --json | jq` works.
+TEST(Cli, JsonGoesToStdoutAlone) {
+    std::string out, err;
+    CHECK_EQUAL(0, easecam_split("curve " + kTake + " --json", out, err));
+    auto j = nlohmann::json::parse(out);  // throws (and fails the test) on anything but one document
+    CHECK_EQUAL(std::string("easecam-curve"), j["format"].get<std::string>());
+    CHECK_EQUAL(60, static_cast<int>(j["timing"].size()));
+    CHECK(j.contains("fit") && j.contains("cubic_bezier"));
+    CHECK_EQUAL_TEXT(std::string(), err, err.c_str());
+    // --json and --json-out write the same document.
+    CHECK_EQUAL(0, easecam_split("curve " + kTake + " --json --json-out " + kOut + "/same.json", out, err));
+    CHECK_EQUAL(out, slurp(kOut + "/same.json"));
+    CHECK_EQUAL(0, std::system(("jq -e .format >/dev/null 2>&1 <" + kOut + "/same.json || ! command -v jq >/dev/null")
+                                   .c_str()));
+    CHECK_EQUAL(2, easecam_split("curve " + kTake + " --json --csv-out -", out, err));
+    STRCMP_CONTAINS("easecam curve: --json prints on standard output", err.c_str());
+
+    CHECK_EQUAL(0, easecam_split("apply " + kTake + " --from 0 --to 2 --json", out, err));
+    j = nlohmann::json::parse(out);
+    CHECK_EQUAL(61, static_cast<int>(j["samples"].size()));
+    DOUBLES_EQUAL(2.0, j["samples"][60]["values"][0].get<double>(), 1e-12);
+    CHECK_EQUAL_TEXT(std::string(), err, err.c_str());
+
+    // export: the file goes to -o, the facts to stdout, the warnings to stderr (and into the JSON).
+    CHECK_EQUAL(0, easecam_split("export " + kTake + " --from 0 --to 1 --json -o " + kOut + "/j.gltf", out, err));
+    j = nlohmann::json::parse(out);
+    CHECK_EQUAL(kOut + "/j.gltf", j["file"].get<std::string>());
+    CHECK_EQUAL(std::string("gltf"), j["format"].get<std::string>());
+    CHECK_EQUAL(61, j["key_count"].get<int>());
+    CHECK_EQUAL(1, static_cast<int>(j["warnings"].size()));
+    STRCMP_CONTAINS("easecam export: warning: gltf stores seconds", err.c_str());
+    CHECK(std::filesystem::file_size(kOut + "/j.gltf") > 1000);
+    CHECK_EQUAL(2, easecam_split("export " + kTake + " --from 0 --to 1 --json --format csv -o -", out, err));
+    STRCMP_CONTAINS("easecam export: --json prints on standard output, which -o - already fills", err.c_str());
+}
+
+// A TAKE may be a take id looked up in the library (-L, else $EASECAM_LIBRARY, ...); a path of
+// that name wins.
+TEST(Cli, ATakeIdIsLookedUpInTheLibrary) {
+    const std::string lib = make_library("library");
+    std::string out, err;
+    for (const char* id : {"7", "take-000007", "000007"}) {
+        CHECK_EQUAL_TEXT(0, easecam_split(std::string("curve ") + id + " -L " + lib, out, err), err.c_str());
+        STRCMP_CONTAINS((lib + "/takes/take-000007/analysis.json").c_str(), out.c_str());
+    }
+    CHECK_EQUAL(0, easecam_split("curve 7 --library " + lib + " --json", out, err));
+    CHECK_EQUAL(60, static_cast<int>(nlohmann::json::parse(out)["timing"].size()));
+    // show reads the library's folder (the fixture has no store MANIFEST, so show refuses it by that path).
+    CHECK_EQUAL(2, easecam_split("show 7 -L " + lib, out, err));
+    STRCMP_CONTAINS(("easecam show: '" + lib + "/takes/take-000007' is not a take").c_str(), err.c_str());
+    CHECK_EQUAL(0, easecam_split("compare 7 take-000007 -L " + lib, out, err));
+    STRCMP_CONTAINS("r = 1.0000", out.c_str());
+    // The default library: $EASECAM_LIBRARY.
+    CHECK_EQUAL(0, easecam_split("apply 7 --from 0 --to 1 --frames 2", out, err, "EASECAM_LIBRARY=" + lib));
+    // Unknown: which library was asked, and what it holds.
+    CHECK_EQUAL(2, easecam_split("export 9 --from 0 --to 1 -o " + kOut + "/n.gltf -L " + lib, out, err));
+    STRCMP_CONTAINS(("easecam export: '9' is no file or folder here, and the library " + lib +
+                     " has no take-000009 (its 1 take nearest to it: take-000007)")
+                        .c_str(),
+                    err.c_str());
+    CHECK_EQUAL(2, easecam_split("curve 3 -L " + kOut + "/no-such-library", out, err));
+    STRCMP_CONTAINS("holds no takes (copy them from the appliance with `easecam pull`", err.c_str());
+    // A folder named 7 in the working directory wins over the library's take 7.
+    const std::string here = kOut + "/cwd";
+    std::filesystem::remove_all(here);
+    std::filesystem::create_directories(here + "/7");
+    std::filesystem::copy_file(kTake + "/analysis.json", here + "/7/analysis.json");
+    CHECK_EQUAL(0, easecam_split("curve 7 -L " + lib, out, err, "cd " + here + " &&"));
+    STRCMP_CONTAINS("(7/analysis.json)", out.c_str());
+    // An empty library name is refused, not taken for the default.
+    CHECK_EQUAL(2, easecam_split("curve 7 -L ''", out, err));
+    STRCMP_CONTAINS("library folder name is empty", err.c_str());
+}
+
+// One spelling for the library: -L/--library; the old `-o DIR` of pull, list and rm still works
+// and says it is deprecated.
+TEST(Cli, TheOldLibrarySpellingStillWorksWithANote) {
+    const std::string lib = kOut + "/old-spelling";
+    std::string out, err;
+    for (const char* command : {"list", "pull", "rm 1"}) {
+        CHECK_EQUAL(1, easecam_split(std::string(command) + " --port /nonexistent/port -o " + lib, out, err));
+        const std::string name = std::string(command).substr(0, std::string(command).find(' '));
+        STRCMP_CONTAINS(("easecam " + name + ": -o is deprecated for the library, use -L/--library").c_str(), err.c_str());
+        check_every_line_prefixed(err, "easecam " + name + ": ");
+        CHECK_EQUAL(1, easecam_split(std::string(command) + " --port /nonexistent/port -L " + lib, out, err));
+        CHECK_TEXT(err.find("deprecated") == std::string::npos, err.c_str());
+    }
+    CHECK_EQUAL(2, easecam_split("pull --port /nonexistent/port -o " + lib + " -L " + lib, out, err));
+    check_every_line_prefixed(err, "easecam pull: ");
+}
+
+// The default --start: 1, the first frame of a new Blender, Maya, Houdini or Nuke scene; 0 for
+// After Effects and glTF (docs/cli.md, "The default --start").
+TEST(Cli, TheDefaultStartIsTheFirstFrameOfThePackagesScene) {
+    std::string out, err;
+    const auto start_of = [&](const std::string& args) {
+        CHECK_EQUAL_TEXT(0, easecam_split("export " + kTake + " --from 0 --to 1 --json " + args, out, err), err.c_str());
+        return nlohmann::json::parse(out)["start_frame"].get<int>();
+    };
+    CHECK_EQUAL(1, start_of("-o " + kOut + "/s.py"));
+    CHECK_EQUAL(1, start_of("-o " + kOut + "/s.anim"));
+    CHECK_EQUAL(1, start_of("--format chan -o " + kOut + "/s.chan"));
+    CHECK_EQUAL(0, start_of("--format ae -o " + kOut + "/s.txt"));
+    CHECK_EQUAL(0, start_of("-o " + kOut + "/s.gltf"));
+    CHECK_EQUAL(0, start_of("--start 0 -o " + kOut + "/s0.anim"));  // the flag still decides
+    CHECK_EQUAL(0, easecam_split("apply " + kTake + " --from 10 --to 20 --frames 4", out, err));
+    CHECK_EQUAL(0u, out.find("frame,seconds,P,x\n1,0.0333333333,0,10\n"));
 }
