@@ -30,7 +30,7 @@ sleep 1
 export EASECAM_PORT="$link"
 $B/host_tool/easecam info
 $B/host_tool/easecam list
-$B/host_tool/easecam pull --frames -o "$out/library"
+$B/host_tool/easecam pull --frames -L "$out/library"
 take=$(ls -d "$out"/library/takes/take-* | head -n 1)
 $B/host_tool/easecam curve "$take"
 $B/host_tool/easecam export "$take" --format gltf --from 0,0,0 --to 2,0.5,0 --fps 24 -o "$out/move.gltf"

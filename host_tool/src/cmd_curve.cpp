@@ -124,7 +124,9 @@ void register_curve(CLI::App& app, CommandResult& result) {
                     "Max error (fraction of the move) for the one-segment cubic-bezier to count as a fit")
         ->check(positive_number())
         ->capture_default_str();
-    cmd->add_option("--eases", args->eases, "How many named eases to list")->capture_default_str();
+    cmd->add_option("--eases", args->eases, "How many named eases to list")
+        ->check(non_negative_number())
+        ->capture_default_str();
     cmd->callback([args, &result] { result.exit_code = run_curve(*args); });
 }
 

@@ -139,10 +139,11 @@ void register_help(CLI::App& app, CommandResult& result) {
         std::string name = app.get_name();
         for (const std::string& word : *words) {
             CLI::App* sub = find_command(*target, word);
-            if (!sub || sub->get_name() == "help") {
+            if (!sub) {
+                const std::string what = target == &app ? "unknown command '" + word + "'"
+                                                        : "'" + target->get_name() + "' has no command '" + word + "'";
                 result.exit_code = report_error(
-                    "help", "unknown command '" + word + "'" + did_you_mean(closest_names(word, command_names(*target))) +
-                                " (see 'easecam help')",
+                    "help", what + did_you_mean(closest_names(word, command_names(*target))) + " (see 'easecam help')",
                     kExitUsage);
                 return;
             }
