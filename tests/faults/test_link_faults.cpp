@@ -338,7 +338,7 @@ TEST(LinkFaults, GarbageOversizeDisorderCutsAndTwoHostsWhileRecording) {
         });
         const auto t0 = Clock::now();
         const test::RunResult second =
-            test::run_command({EASECAM_HOST_TOOL, "pull", "--port", pty, "-o", second_library, "--frames"}, dir->path(), 20000);
+            test::run_command({EASECAM_HOST_TOOL, "pull", "--port", pty, "-L", second_library, "--frames"}, dir->path(), 20000);
         const long second_ms = static_cast<long>(
             std::chrono::duration_cast<std::chrono::milliseconds>(Clock::now() - t0).count());
         first.join();
