@@ -11,6 +11,8 @@
 #include <memory>
 #include <optional>
 
+#include <fmt/format.h>
+
 #include "commands.h"
 #include "easecam/algo/analysis.h"
 #include "easecam/common/analysis_json.h"
@@ -106,18 +108,17 @@ template <class Source>
 int analyse_and_write(const ExtractArgs& args, Source& source, const InputFacts& facts) {
     auto config = make_analysis_config(args.engine, facts.stream.width, facts.stream.height);
     if (!config) {
-        std::fprintf(stderr, "easecam extract: %s\n", config.error().message.c_str());
-        return kExitUsage;
+        return report_error("extract", config.error().message, kExitUsage);
     }
     if (source.frame_count() < algo::kStackFrames) {
-        std::fprintf(stderr, "easecam extract: '%s' has %d frames; at least %d are needed\n", args.video.c_str(),
-                     source.frame_count(), algo::kStackFrames);
-        return kExitUsage;
+        return report_error("extract", fmt::format("'{}' has {} frames; at least {} are needed", args.video,
+                                                   source.frame_count(), algo::kStackFrames),
+                            kExitUsage);
     }
     if (config->segment_given && config->segment.te >= source.frame_count()) {
-        std::fprintf(stderr, "easecam extract: --te %d is past the last frame (%d)\n", config->segment.te,
-                     source.frame_count() - 1);
-        return kExitUsage;
+        return report_error("extract", fmt::format("--te {} is past the last frame ({})", config->segment.te,
+                                                   source.frame_count() - 1),
+                            kExitUsage);
     }
     auto engine = std::make_unique<algo::SpeedEngine>();
     auto analysis = std::make_unique<algo::TakeAnalysis>();
@@ -131,7 +132,7 @@ int analyse_and_write(const ExtractArgs& args, Source& source, const InputFacts&
     }
     if (algo::Status s = algo::analyse_take(*engine, source, config.value(), *analysis); !s) {
         const std::string detail = source.last_error().empty() ? "" : " (" + source.last_error() + ")";
-        std::fprintf(stderr, "easecam extract: %s%s\n", s.message(), detail.c_str());
+        report_error("extract", s.message() + detail);
         // A corrupt or truncated file is bad input like any other (2); an I/O error is not (1).
         const bool io = s.code() == algo::StatusCode::kSourceFailed && !source.last_error_is_bad_data();
         return io ? kExitFailure : kExitUsage;
@@ -141,8 +142,7 @@ int analyse_and_write(const ExtractArgs& args, Source& source, const InputFacts&
     // -o goes through the host's one writer: a regular file replaced whole, a device or FIFO
     // written in place (never replaced by a file).
     if (Status st = write_output(args.output.empty() ? "-" : args.output, text); !st) {
-        std::fprintf(stderr, "easecam extract: %s\n", st.error().message.c_str());
-        return kExitFailure;
+        return report_error("extract", st.error().message);
     }
     return kExitOk;
 }
@@ -183,42 +183,37 @@ Expected<VideoOpenOptions> video_options(const ExtractArgs& args) {
 int run_video(const ExtractArgs& args, VideoOpenOptions options) {
     auto source = VideoFileSource::open(args.video, options);
     if (!source) {
-        std::fprintf(stderr, "easecam extract: %s\n", source.error().message.c_str());
-        return kExitUsage;
+        return report_error("extract", source.error().message, kExitUsage);
     }
     const VideoInfo& v = source->info();
-    for (const std::string& w : v.warnings) std::fprintf(stderr, "easecam extract: warning: %s\n", w.c_str());
+    for (const std::string& w : v.warnings) std::fprintf(stderr, "%swarning: %s\n", message_prefix("extract").c_str(), w.c_str());
     const InputFacts facts{{v.fps(), v.width, v.height}, v};
     return analyse_and_write(args, source.value(), facts);
 }
 
 int run_extract(const ExtractArgs& args) {
     if (args.fps && !(std::isfinite(*args.fps) && *args.fps > 0 && *args.fps <= 1000)) {
-        std::fprintf(stderr, "easecam extract: --fps must be a rate above 0 and at most 1000, not %g\n", *args.fps);
-        return kExitUsage;
+        return report_error("extract", fmt::format("--fps must be a rate above 0 and at most 1000, not {}", *args.fps),
+                            kExitUsage);
     }
     // `-o` naming the video itself would replace the recording with its analysis.
     std::error_code ec;
     if (!args.output.empty() && args.output != "-" && std::filesystem::equivalent(args.output, args.video, ec)) {
-        std::fprintf(stderr, "easecam extract: -o '%s' is the input video; refusing to write over it\n",
-                     args.output.c_str());
-        return kExitUsage;
+        return report_error("extract", "-o '" + args.output + "' is the input video; refusing to write over it",
+                            kExitUsage);
     }
     auto options = video_options(args);
     if (!options) {
-        std::fprintf(stderr, "easecam extract: %s\n", options.error().message.c_str());
-        return kExitUsage;
+        return report_error("extract", options.error().message, kExitUsage);
     }
     auto y4m = is_y4m_file(args.video);
     if (!y4m) {
-        std::fprintf(stderr, "easecam extract: %s\n", y4m.error().message.c_str());
-        return kExitUsage;
+        return report_error("extract", y4m.error().message, kExitUsage);
     }
     if (!*y4m) return run_video(args, *options);
     auto source = media::Y4mFileSource::open(args.video);
     if (!source) {
-        std::fprintf(stderr, "easecam extract: %s\n", source.error().message.c_str());
-        return kExitUsage;
+        return report_error("extract", source.error().message, kExitUsage);
     }
     const media::Y4mInfo info = source->info();
     // A Y4M to scale (--scale, or larger than the capacity) goes through FFmpeg's Y4M demuxer,
