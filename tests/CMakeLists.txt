@@ -330,3 +330,9 @@ endif()
 
 # --- bench helper: easecam_bench and the evaluation (issues 2, 8) ---
 include(${CMAKE_CURRENT_SOURCE_DIR}/eval/eval.cmake)
+
+# A test that could not do all of its work (no ../shared/data, no Blender, no kernel tools ...)
+# prints "SKIPPED: why": ctest then reports it as skipped, not as passed, and scripts/test.sh
+# lists the reasons. Set last, so it covers every test of this folder.
+get_property(easecam_all_tests DIRECTORY PROPERTY TESTS)
+set_tests_properties(${easecam_all_tests} PROPERTIES SKIP_REGULAR_EXPRESSION "SKIPPED:")

@@ -114,7 +114,7 @@ CONF
     fi
     echo "T_TAKE $(up)"
     # The operator's side: the host tool pulls the take over the USB gadget (cdc_acm end).
-    if easecam pull -p /dev/ttyACM0 -o /tmp/library --frames > /run/pull.txt 2>&1 &&
+    if easecam pull -p /dev/ttyACM0 -L /tmp/library --frames > /run/pull.txt 2>&1 &&
         easecam show /tmp/library/takes/take-000001 > /dev/null 2>&1; then
         ok "easecam pull over /dev/ttyACM0 (USB CDC-ACM gadget): take 1 with its frames, verified"
     else
