@@ -8,10 +8,17 @@ void add_apply_options(CLI::App& cmd, ApplyArgs& a) {
         ->group("Keys");
     cmd.add_option("--to", a.to, "Value(s) at the end key XE, same count as --from")->required()->group("Keys");
     cmd.add_option("--start", a.start, "Scene frame of the first key")->capture_default_str()->group("Keys");
-    cmd.add_option("--axis", a.axis, "Translation component per channel, e.g. y or x,z (default: x, y, z in order)")
+    cmd.add_option("--axis", a.axis, "Component per channel, e.g. y or x,z (default: x, y, z in order)")
         ->group("Keys");
-    cmd.add_option("--keys", a.keys, "baked: one key per frame; fit: fewest Bezier keys within --tolerance")
-        ->check(CLI::IsMember({"baked", "fit"}))
+    cmd.add_option("--channel", a.channel,
+                   "What the keys drive: location, rotation (degrees) or scale, optionally .x/.y/.z, or a custom "
+                   "property name")
+        ->capture_default_str()
+        ->group("Keys");
+    cmd.add_option("--keys", a.keys,
+                   "baked: one key per frame; fit: fewest Hermite keys within --tolerance; eased: two keys whose "
+                   "handles carry the ease where one cubic Bezier fits, else the fewest that do")
+        ->check(CLI::IsMember({"baked", "fit", "eased"}))
         ->capture_default_str()
         ->group("Keys");
     cmd.add_option("--tolerance", a.tolerance, "Fit tolerance for --keys fit, fraction of the move (xe - xs)")
@@ -23,23 +30,25 @@ void add_apply_options(CLI::App& cmd, ApplyArgs& a) {
         ->group("Keys");
 }
 
-Expected<ExportRequest> build_request(const DerivedCurve& curve, const ApplyArgs& a) {
+Expected<ExportRequest> build_request(const DerivedCurve& curve, const ApplyArgs& a, HandleLength handles) {
     auto from = parse_value_list(a.from, "--from");
     if (!from) return from.error();
     auto to = parse_value_list(a.to, "--to");
     if (!to) return to.error();
     auto applied = apply_timing(curve.p, KeyValues{*from, *to}, curve.fps, a.start);
     if (!applied) return applied.error();
-    auto axes = parse_axes(a.axis, applied->channels());
-    if (!axes) return axes.error();
+    auto channel = parse_channel(a.channel, a.axis, applied->channels());
+    if (!channel) return channel.error();
     if (a.node.empty() || a.node.find_first_of("\"\\\n\t ") != std::string::npos)
         return make_error("--node '" + a.node + "' must be a plain name (no spaces, quotes or backslashes)");
     ExportRequest r;
     r.curve = std::move(*applied);
-    r.axes = std::move(*axes);
+    r.target = std::move(channel->target);
+    r.axes = std::move(channel->axes);
     r.node = a.node;
     r.take_name = curve.name;
     if (a.keys == "fit") r.fit = fit_keys(r.curve.cumulative, a.tolerance);
+    if (a.keys == "eased") r.eased = fit_eased_keys(r.curve.cumulative, a.tolerance, handles);
     return r;
 }
 

@@ -14,16 +14,19 @@ namespace easecam::host {
 struct ApplyArgs {
     std::string from, to;               // "xs" or "x,y,z"
     int start = 0;                      // scene frame of the first key
-    std::optional<std::string> axis;    // translation components, e.g. "y" or "x,z"
-    std::string keys = "baked";         // baked | fit
+    std::optional<std::string> axis;    // components, e.g. "y" or "x,z"
+    std::string channel = "location";   // what the keys drive: location, rotation.z, scale, a custom name
+    std::string keys = "baked";         // baked | fit | eased
     double tolerance = 0.001;           // fit tolerance, fraction of the move
     std::string node = "easecam_mover";
 };
 
-// Adds --from --to --start --axis --keys --tolerance --node.
+// Adds --from --to --start --axis --channel --keys --tolerance --node.
 void add_apply_options(CLI::App& cmd, ApplyArgs& args);
 
-// The parameter curve (and fitted keys for --keys fit) of a derived curve.
-Expected<ExportRequest> build_request(const DerivedCurve& curve, const ApplyArgs& args);
+// The parameter curve (and fitted keys for --keys fit, eased keys with handles as `handles`
+// allows for --keys eased) of a derived curve.
+Expected<ExportRequest> build_request(const DerivedCurve& curve, const ApplyArgs& args,
+                                      HandleLength handles = HandleLength::free);
 
 }  // namespace easecam::host

@@ -23,7 +23,7 @@ int run_apply(const ApplyCommandArgs& a) {
         report_error("apply", req.error().message);
         return kExitUsage;
     }
-    auto text = render_export(req->fit ? "json" : "csv", *req);
+    auto text = render_export(req->fit || req->eased ? "json" : "csv", *req);
     if (!text) {
         report_error("apply", text.error().message);
         return kExitUsage;

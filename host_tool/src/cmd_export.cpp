@@ -30,7 +30,7 @@ int run_export(const ExportArgs& a) {
     }
     auto d = load_and_derive("export", a.take, a.choices);
     if (!d) return kExitUsage;
-    auto req = build_request(*d, a.apply);
+    auto req = build_request(*d, a.apply, format->eased_handles.value_or(HandleLength::free));
     if (!req) {
         report_error("export", req.error().message);
         return kExitUsage;
@@ -60,7 +60,11 @@ int run_export(const ExportArgs& a) {
         fmt::print("{}: {} ({}), frames {}..{} at {:g} fps, {} channel(s)", a.output, format->name,
                    format->description, req->curve.start_frame, req->curve.start_frame + req->curve.frames(),
                    req->curve.fps, req->curve.channels());
-        if (req->fit)
+        if (req->eased)
+            fmt::print(", {} eased keys{}, max error {:.2g} of the move (tolerance {:g}{})", req->eased->keys.size(),
+                       req->eased->one_bezier ? " (one cubic Bezier)" : "", req->eased->max_error,
+                       req->eased->tolerance, req->eased->within_tolerance ? "" : ", NOT met");
+        else if (req->fit)
             fmt::print(", {} fitted keys, max error {:.2g} of the move (tolerance {:g}{})", req->fit->keys.size(),
                        req->fit->max_error, req->fit->tolerance, req->fit->within_tolerance ? "" : ", NOT met");
         else
@@ -93,8 +97,8 @@ void register_export(CLI::App& app, CommandResult& result) {
         "--list-formats",
         [] {
             for (const ExportFormat& f : export_formats())
-                fmt::print("{:<13} {:<6} {}{}\n", f.name, f.extension, f.description,
-                           f.fitted_keys ? " [baked or fit]" : " [baked]");
+                fmt::print("{:<13} {:<6} {} [baked{}{}]\n", f.name, f.extension, f.description,
+                           f.fitted_keys ? ", fit" : "", f.eased_handles ? ", eased" : "");
             throw CLI::Success();
         },
         "List the formats and exit");

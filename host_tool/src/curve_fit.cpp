@@ -1,6 +1,7 @@
 #include "curve_fit.h"
 
 #include <Eigen/Dense>
+#include "curve_ease.h"
 #include <algorithm>
 #include <cmath>
 
@@ -53,8 +54,10 @@ CurveFit solve(const std::vector<double>& cum, const std::vector<int>& at, doubl
         a(n_samples + j, j) = kPrior;
         b(n_samples + j) = kPrior * local;
     }
-    // P never decreases, so a key's slope never should either: slopes the free solution makes
-    // negative are pinned to 0 and the rest solved again (a small active-set loop).
+    // A take's P never decreases, so a key's slope never should either: slopes the free solution
+    // makes negative are pinned to 0 and the rest solved again (a small active-set loop). A curve
+    // that overshoots (falls somewhere) keeps its negative slopes.
+    const bool rising = std::is_sorted(cum.begin(), cum.end());
     std::vector<bool> pinned(static_cast<std::size_t>(n_keys), false);
     Eigen::VectorXd s = Eigen::VectorXd::Zero(n_keys);
     for (int round = 0; round < n_keys; ++round) {
@@ -72,7 +75,7 @@ CurveFit solve(const std::vector<double>& cum, const std::vector<int>& at, doubl
             for (std::size_t c = 0; c < cols.size(); ++c) s(cols[c]) = x(static_cast<int>(c));
         }
         bool changed = false;
-        for (int j = 0; j < n_keys; ++j)
+        for (int j = 0; j < n_keys && rising; ++j)
             if (s(j) < 0) {
                 pinned[static_cast<std::size_t>(j)] = true;
                 s(j) = 0;
@@ -155,6 +158,94 @@ CurveFit fit_keys(const std::vector<double>& cum, double tolerance) {
         }
     }
     return fit;
+}
+
+namespace {
+
+// Max and rms of |fit - P_k| over every frame, as the readers evaluate the fit.
+void measure(EasedFit& fit, const std::vector<double>& cum) {
+    double sq = 0;
+    fit.max_error = 0;
+    for (std::size_t k = 0; k < cum.size(); ++k) {
+        const double e = std::abs(evaluate_eased(fit, static_cast<double>(k)) - cum[k]);
+        fit.max_error = std::max(fit.max_error, e);
+        sq += e * e;
+    }
+    fit.rms_error = cum.empty() ? 0 : std::sqrt(sq / static_cast<double>(cum.size()));
+    fit.within_tolerance = fit.max_error <= fit.tolerance;
+}
+
+// The two keys of one cubic-bezier(x1, y1, x2, y2) over F frames; the outer handles mirror the
+// inner ones (they shape nothing: the curve is held outside the move).
+std::vector<EasedKey> bezier_keys(const CubicBezier& b, double frames, double from, double to) {
+    const double rise = to - from;
+    EasedKey first{0, from, 0, 0, b.x1 * frames, 0};
+    EasedKey last{frames, to, (1 - b.x2) * frames, 0, 0, 0};
+    if (first.out_frames > 0) first.out_slope = b.y1 * rise / first.out_frames;
+    if (last.in_frames > 0) last.in_slope = (1 - b.y2) * rise / last.in_frames;
+    first.in_frames = first.out_frames;
+    first.in_slope = first.out_slope;
+    last.out_frames = last.in_frames;
+    last.out_slope = last.in_slope;
+    return {first, last};
+}
+
+}  // namespace
+
+EasedFit fit_eased_keys(const std::vector<double>& cum, double tolerance, HandleLength handles) {
+    EasedFit fit;
+    fit.tolerance = tolerance;
+    fit.handles = handles;
+    const double frames = static_cast<double>(cum.size()) - 1;
+    if (handles == HandleLength::free && frames >= 1) {
+        // Blender shortens the handles of a span whose lengths add up to more than the span
+        // (BKE_fcurve_correct_bezpart), which x1 > x2 would need: then the curve is not ours.
+        const EaseMatch one = fit_cubic_bezier(cum);
+        if (one.bezier && one.bezier->x1 <= one.bezier->x2) {
+            fit.keys = bezier_keys(*one.bezier, frames, cum.front(), cum.back());
+            fit.one_bezier = true;
+            measure(fit, cum);
+            if (fit.within_tolerance) return fit;
+        }
+    }
+    // Hermite keys: handles at 1/3 of each span, one slope on both sides of a key.
+    const CurveFit hermite = fit_keys(cum, tolerance);
+    fit.keys.clear();
+    fit.one_bezier = false;
+    for (std::size_t i = 0; i < hermite.keys.size(); ++i) {
+        const FitKey& k = hermite.keys[i];
+        const double before = i > 0 ? (k.frame - hermite.keys[i - 1].frame) / 3 : 0;
+        const double after = i + 1 < hermite.keys.size() ? (hermite.keys[i + 1].frame - k.frame) / 3 : 0;
+        fit.keys.push_back({k.frame, k.value, i > 0 ? before : after, k.slope, i + 1 < hermite.keys.size() ? after : before,
+                            k.slope});
+    }
+    measure(fit, cum);
+    return fit;
+}
+
+double evaluate_eased(const EasedFit& fit, double frame) {
+    const auto& keys = fit.keys;
+    if (keys.empty()) return 0;
+    if (keys.size() == 1 || frame <= keys.front().frame) return keys.front().value;
+    if (frame >= keys.back().frame) return keys.back().value;
+    const auto next = std::upper_bound(keys.begin(), keys.end(), frame,
+                                       [](double f, const EasedKey& k) { return f < k.frame; });
+    const EasedKey& a = *(next - 1);
+    const EasedKey& b = *next;
+    const double x0 = a.frame, x1 = a.frame + a.out_frames, x2 = b.frame - b.in_frames, x3 = b.frame;
+    const double y0 = a.value, y1 = a.value + a.out_slope * a.out_frames, y2 = b.value - b.in_slope * b.in_frames,
+                 y3 = b.value;
+    auto bez = [](double p0, double p1, double p2, double p3, double t) {
+        const double u = 1 - t;
+        return u * u * u * p0 + 3 * u * u * t * p1 + 3 * u * t * t * p2 + t * t * t * p3;
+    };
+    // x(t) rises with t while both handles stay inside the span: bisection finds t.
+    double lo = 0, hi = 1;
+    for (int i = 0; i < 60; ++i) {
+        const double mid = (lo + hi) / 2;
+        (bez(x0, x1, x2, x3, mid) < frame ? lo : hi) = mid;
+    }
+    return bez(y0, y1, y2, y3, (lo + hi) / 2);
 }
 
 }  // namespace easecam::host

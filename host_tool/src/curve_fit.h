@@ -38,4 +38,42 @@ struct SpanHandles {
 };
 SpanHandles span_handles(const FitKey& a, const FitKey& b);
 
+// Eased keys (--keys eased): the fewest keys of a piecewise cubic Bezier in (frame, P) whose
+// handles carry the ease, within a tolerance of P_k. Each key has a handle on each side, given
+// as its length in frames and its slope, so every package's own tangent form follows from it
+// (Blender handles, Maya tangent angle and weight, After Effects influence and speed, glTF
+// CUBICSPLINE tangents).
+struct EasedKey {
+    double frame = 0;        // frames from the start of the move (0..F)
+    double value = 0;        // P at that frame
+    double in_frames = 0;    // left handle: this many frames before the key ...
+    double in_slope = 0;     // ... along this slope (dP/dframe)
+    double out_frames = 0;   // right handle, after the key
+    double out_slope = 0;
+};
+
+// How long a package lets a handle be. `free`: any length up to the span, the two handles of a
+// span together at most the span (Blender shortens longer ones, After Effects' influences are
+// fractions of it). `third_of_span`: glTF CUBICSPLINE is a Hermite spline in time, i.e. handles
+// fixed at 1/3 of the span.
+enum class HandleLength { free, third_of_span };
+
+struct EasedFit {
+    std::vector<EasedKey> keys;
+    HandleLength handles = HandleLength::free;
+    double tolerance = 0;
+    double max_error = 0;    // achieved, max |fit - P_k| over every frame k
+    double rms_error = 0;
+    bool within_tolerance = false;
+    bool one_bezier = false; // the whole move is one cubic-bezier span (two keys)
+};
+
+// One cubic-bezier span when it meets the tolerance (free handles only: the fit of `easecam
+// curve`), else the fewest Hermite keys of fit_keys() with handles at 1/3 of each span.
+EasedFit fit_eased_keys(const std::vector<double>& cum, double tolerance, HandleLength handles);
+
+// The eased curve at `frame` (0..F; constant outside), evaluated as Blender and Maya evaluate
+// a Bezier F-curve: solve the span's x(t) = frame for t, return y(t).
+double evaluate_eased(const EasedFit& fit, double frame);
+
 }  // namespace easecam::host

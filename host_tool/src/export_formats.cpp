@@ -22,13 +22,29 @@ std::string exact(double v) {
     if (v == 0) v = 0;
     return fmt::format("{}", v);
 }
+// A Python string literal (double quotes, backslash escapes).
+std::string py_string(const std::string& text) {
+    std::string out = "\"";
+    for (char ch : text) out += (ch == '"' || ch == '\\') ? std::string("\\") + ch : std::string(1, ch);
+    return out + "\"";
+}
 std::string frame_text(double f) {
     return std::abs(f - std::round(f)) < 1e-9 ? fmt::format("{}", static_cast<long long>(std::llround(f))) : g9(f);
 }
 
-// Translation (x, y, z) at sample k; components that are not exported stay 0.
+using Property = ChannelTarget::Property;
+
+bool drives(const ExportRequest& r, Property p) { return r.target.property == p; }
+
+// The value a component not keyed holds: 1 for scale, else 0.
+double rest_value(const ExportRequest& r) { return drives(r, Property::scale) ? 1.0 : 0.0; }
+
+constexpr double kRadiansPerDegree = 3.14159265358979323846 / 180;
+
+// The (x, y, z) vector of the target at sample k; components that are not exported rest.
 std::array<double, 3> translation_at(const ExportRequest& r, int k) {
-    std::array<double, 3> t{0, 0, 0};
+    const double rest = rest_value(r);
+    std::array<double, 3> t{rest, rest, rest};
     for (int c = 0; c < r.curve.channels(); ++c)
         t[static_cast<std::size_t>(r.axes[static_cast<std::size_t>(c)])] =
             r.curve.values[static_cast<std::size_t>(k)][static_cast<std::size_t>(c)];
@@ -50,8 +66,12 @@ std::string summary_line(const ExportRequest& r) {
     }
     std::string axes;
     for (int a : r.axes) axes += axis_letter(a);
-    return fmt::format("easecam timing curve{}: translate {} from ({}) to ({}), frames {}..{} at {} fps",
-                       r.take_name.empty() ? "" : " of take " + r.take_name, axes, from, to,
+    const std::string what = drives(r, Property::location) ? "translate " + axes
+                             : drives(r, Property::custom) ? r.target.custom_name
+                             : (drives(r, Property::rotation) ? "rotate " : "scale ") + axes +
+                                   (drives(r, Property::rotation) ? " (degrees)" : "");
+    return fmt::format("easecam timing curve{}: {} from ({}) to ({}), frames {}..{} at {} fps",
+                       r.take_name.empty() ? "" : " of take " + r.take_name, what, from, to,
                        frame_text(r.curve.frame(0)), frame_text(r.curve.frame(r.curve.frames())),
                        g9(r.curve.fps));
 }
@@ -59,7 +79,9 @@ std::string summary_line(const ExportRequest& r) {
 // ---- CSV ----------------------------------------------------------------------------------
 std::string render_csv(const ExportRequest& r) {
     std::string out = "frame,seconds,P";
-    for (int a : r.axes) out += std::string(",") + axis_letter(a);
+    for (int c = 0; c < r.curve.channels(); ++c)
+        out += "," + (drives(r, Property::location) ? std::string(1, axis_letter(r.axes[static_cast<std::size_t>(c)]))
+                                                     : channel_name(r, c));
     out += "\n";
     for (int k = 0; k < r.curve.samples(); ++k) {
         out += frame_text(r.curve.frame(k)) + "," + g9(r.curve.seconds(k)) + "," +
@@ -83,7 +105,10 @@ std::string render_json(const ExportRequest& r) {
     j["start_frame"] = r.curve.start_frame;
     j["frames"] = r.curve.frames();
     std::vector<std::string> names;
-    for (int a : r.axes) names.push_back(std::string("translate.") + axis_letter(a));
+    for (int c = 0; c < r.curve.channels(); ++c)
+        names.push_back(drives(r, Property::location)
+                            ? std::string("translate.") + axis_letter(r.axes[static_cast<std::size_t>(c)])
+                            : channel_name(r, c));
     j["channels"] = names;
     j["from"] = r.curve.keys.from;
     j["to"] = r.curve.keys.to;
@@ -116,16 +141,47 @@ std::string render_json(const ExportRequest& r) {
                     {"rms_error", r.fit->rms_error},
                     {"keys", std::move(keys)}};
     }
+    if (r.eased) {
+        std::vector<std::vector<EasedChannelKey>> per_channel;
+        for (int c = 0; c < r.curve.channels(); ++c) per_channel.push_back(eased_channel_keys(r, c));
+        json keys = json::array();
+        for (std::size_t i = 0; i < r.eased->keys.size(); ++i) {
+            json values = json::array(), left = json::array(), right = json::array();
+            for (const auto& ch : per_channel) {
+                const EasedChannelKey& k = ch[i];
+                values.push_back(k.value);
+                left.push_back(k.value - k.in_slope * k.in_frames);
+                right.push_back(k.value + k.out_slope * k.out_frames);
+            }
+            const EasedChannelKey& k0 = per_channel[0][i];
+            keys.push_back({{"frame", k0.frame},
+                            {"P", r.eased->keys[i].value},
+                            {"values", values},
+                            {"handle_left", {{"frame", k0.frame - k0.in_frames}, {"values", left}}},
+                            {"handle_right", {{"frame", k0.frame + k0.out_frames}, {"values", right}}}});
+        }
+        j["eased"] = {{"interpolation", "cubic Bezier in (frame, value), handles per key"},
+                      {"handles", r.eased->handles == HandleLength::free ? "free" : "third of the span"},
+                      {"one_bezier", r.eased->one_bezier},
+                      {"tolerance", r.eased->tolerance},
+                      {"max_error", r.eased->max_error},
+                      {"rms_error", r.eased->rms_error},
+                      {"keys", std::move(keys)}};
+    }
     return j.dump(1) + "\n";
 }
 
 // ---- Nuke-style .chan: frame tx ty tz rx ry rz, one line per frame (formats.md §4.1) ------
 std::string render_chan(const ExportRequest& r) {
     std::string out;
+    // Rotations go into rx ry rz (degrees), translation stays 0; a location move leaves them 0.
+    const bool rotation = drives(r, Property::rotation);
     for (int k = 0; k < r.curve.samples(); ++k) {
-        const auto t = translation_at(r, k);
-        out += frame_text(r.curve.frame(k)) + "\t" + g9(t[0]) + "\t" + g9(t[1]) + "\t" + g9(t[2]) +
-               "\t0\t0\t0\n";
+        const auto v = translation_at(r, k);
+        const std::array<double, 3> t = rotation ? std::array<double, 3>{0, 0, 0} : v;
+        const std::array<double, 3> rot = rotation ? v : std::array<double, 3>{0, 0, 0};
+        out += frame_text(r.curve.frame(k)) + "\t" + g9(t[0]) + "\t" + g9(t[1]) + "\t" + g9(t[2]) + "\t" +
+               g9(rot[0]) + "\t" + g9(rot[1]) + "\t" + g9(rot[2]) + "\n";
     }
     return out;
 }
@@ -150,12 +206,21 @@ std::string envelope_block(const std::vector<std::pair<double, double>>& value_t
     return out;
 }
 
+// LightWave stores angles in radians (formats.md §1.2, the Blender exporter's math.radians).
 std::vector<std::pair<double, double>> channel_samples(const ExportRequest& r, int channel) {
+    const double unit = drives(r, Property::rotation) ? kRadiansPerDegree : 1.0;
     std::vector<std::pair<double, double>> vt;
     for (int k = 0; k < r.curve.samples(); ++k)
-        vt.emplace_back(r.curve.values[static_cast<std::size_t>(k)][static_cast<std::size_t>(channel)],
+        vt.emplace_back(unit * r.curve.values[static_cast<std::size_t>(k)][static_cast<std::size_t>(channel)],
                         r.curve.seconds(k));
     return vt;
+}
+
+// The LWMO channel (0-2 move X/Y/Z, 3-5 heading/pitch/bank, 6-8 scale X/Y/Z) of a component:
+// heading turns about Y, pitch about X, bank about Z.
+int mot_channel(const ExportRequest& r, int axis) {
+    if (drives(r, Property::rotation)) return std::array<int, 3>{4, 3, 5}[static_cast<std::size_t>(axis)];
+    return drives(r, Property::scale) ? 6 + axis : axis;
 }
 
 // ---- LightWave motion file LWMO 3, nine channels (formats.md §1.2) ------------------------
@@ -163,7 +228,9 @@ std::string render_mot(const ExportRequest& r) {
     std::string out = "LWMO\n3\n\nNumChannels 9\n";
     for (int ch = 0; ch < 9; ++ch) {
         out += "Channel " + std::to_string(ch) + "\n";
-        const int c = ch < 3 ? channel_of_axis(r, ch) : -1;
+        int c = -1;
+        for (int axis = 0; axis < 3; ++axis)
+            if (mot_channel(r, axis) == ch) c = channel_of_axis(r, axis);
         if (c >= 0) {
             out += envelope_block(channel_samples(r, c), "");
         } else {
@@ -201,22 +268,50 @@ std::string render_maya_anim(const ExportRequest& r) {
     out += "// " + summary_line(r) + "\n";
     out += "// Key times in timeUnit " + unit + (seconds ? " (seconds: no Maya time unit for this rate)" : " (scene frames)") +
            "; values as given, " +
-           (lu.empty() ? std::string("in the scene's working unit (no linearUnit line; cm in a default scene)")
-                       : "in linearUnit " + lu + " (Maya converts them to the scene's unit)") +
+           (drives(r, Property::rotation) ? std::string("in degrees (angularUnit deg)")
+            : !drives(r, Property::location) ? std::string("unitless")
+            : lu.empty() ? std::string("in the scene's working unit (no linearUnit line; cm in a default scene)")
+                         : "in linearUnit " + lu + " (Maya converts them to the scene's unit)") +
            ". Select the target object, then File > Import (animImport).\n";
     out += "animVersion 1.1;\nmayaVersion 2024;\n";
     out += "timeUnit " + unit + ";\n" + (lu.empty() ? std::string() : "linearUnit " + lu + ";\n") + "angularUnit deg;\n";
     out += "startTime " + time_of(0) + ";\nendTime " + time_of(r.curve.frames()) + ";\n";
+    // Time units per scene frame on the key lines: frames, or seconds for timeUnit sec.
+    const double time_per_frame = seconds ? 1 / r.curve.fps : 1.0;
+    const std::string output = drives(r, Property::location)   ? "linear"
+                               : drives(r, Property::rotation) ? "angular"
+                                                               : "unitless";
     for (int c = 0; c < r.curve.channels(); ++c) {
         const int axis = r.axes[static_cast<std::size_t>(c)];
         const char a = static_cast<char>(std::toupper(axis_letter(axis)));
-        out += fmt::format("anim translate.translate{0} translate{0} {1} 0 1 {2};\n", a, r.node, axis);
-        out += "animData {\n  input time;\n  output linear;\n  weighted 0;\n"
-               "  preInfinity constant;\n  postInfinity constant;\n  keys {\n";
-        for (int k = 0; k < r.curve.samples(); ++k)
-            out += "    " + time_of(k) + " " +
-                   g9(r.curve.values[static_cast<std::size_t>(k)][static_cast<std::size_t>(c)]) +
-                   " linear linear 1 1 0;\n";
+        if (drives(r, Property::custom))
+            out += fmt::format("anim {0} {0} {1} 0 1 0;\n", r.target.custom_name, r.node);
+        else {
+            const char* attr = drives(r, Property::location) ? "translate" : drives(r, Property::rotation) ? "rotate" : "scale";
+            out += fmt::format("anim {0}.{0}{1} {0}{1} {2} 0 1 {3};\n", attr, a, r.node, axis);
+        }
+        out += "animData {\n  input time;\n  output " + output + ";\n  weighted " + (r.eased ? "1" : "0") +
+               ";\n  preInfinity constant;\n  postInfinity constant;\n  keys {\n";
+        if (r.eased) {
+            // Weighted `fixed` tangents: angle and weight of the tangent vector (x, y) in the file's
+            // time and value units, whose Bezier control point is the key -/+ (x, y) / 3 (Autodesk
+            // AnimX, evaluateCurve; weights as animFileUtils.cpp's convertAnglesAndWeights2To3).
+            auto tangent = [&](double frames, double slope) {
+                const double x = 3 * frames * time_per_frame, y = 3 * frames * slope;
+                return g9(std::atan2(y, x) / kRadiansPerDegree) + " " + g9(std::hypot(x, y));
+            };
+            for (const EasedChannelKey& k : eased_channel_keys(r, c)) {
+                const bool aligned = k.in_slope == k.out_slope;
+                out += "    " + (seconds ? g9(k.frame / r.curve.fps) : frame_text(k.frame)) + " " + g9(k.value) +
+                       " fixed fixed " + (aligned ? "1" : "0") + " 0 0 " + tangent(k.in_frames, k.in_slope) + " " +
+                       tangent(k.out_frames, k.out_slope) + ";\n";
+            }
+        } else {
+            for (int k = 0; k < r.curve.samples(); ++k)
+                out += "    " + time_of(k) + " " +
+                       g9(r.curve.values[static_cast<std::size_t>(k)][static_cast<std::size_t>(c)]) +
+                       " linear linear 1 1 0;\n";
+        }
         out += "  }\n}\n";
     }
     return out;
@@ -234,13 +329,22 @@ std::string render_usda(const ExportRequest& r) {
     out += "    timeCodesPerSecond = " + exact(r.curve.fps) + "\n";
     out += "    framesPerSecond = " + exact(r.curve.fps) + "\n";
     out += "    metersPerUnit = 1\n    upAxis = \"Y\"\n)\n\n";
-    out += "def Xform \"" + r.node + "\"\n{\n    double3 xformOp:translate.timeSamples = {\n";
+    // One op per target: translate, rotateXYZ (degrees) or scale; a custom name is a custom
+    // double attribute of the prim.
+    const bool custom = drives(r, Property::custom);
+    const std::string op = drives(r, Property::location)   ? "xformOp:translate"
+                           : drives(r, Property::rotation) ? "xformOp:rotateXYZ"
+                                                           : "xformOp:scale";
+    out += "def Xform \"" + r.node + "\"\n{\n    " +
+           (custom ? "custom double " + r.target.custom_name : "double3 " + op) + ".timeSamples = {\n";
     for (int k = 0; k < r.curve.samples(); ++k) {
         const auto t = translation_at(r, k);
-        out += "        " + frame_text(r.curve.frame(k)) + ": (" + exact(t[0]) + ", " + exact(t[1]) + ", " +
-               exact(t[2]) + "),\n";
+        out += "        " + frame_text(r.curve.frame(k)) + ": " +
+               (custom ? exact(r.curve.values[static_cast<std::size_t>(k)][0])
+                       : "(" + exact(t[0]) + ", " + exact(t[1]) + ", " + exact(t[2]) + ")") +
+               ",\n";
     }
-    out += "    }\n    uniform token[] xformOpOrder = [\"xformOp:translate\"]\n}\n";
+    out += "    }\n" + (custom ? std::string() : "    uniform token[] xformOpOrder = [\"" + op + "\"]\n") + "}\n";
     return out;
 }
 
@@ -260,7 +364,31 @@ std::string render_ae(const ExportRequest& r) {
     out += "\tSource Width\t" + std::to_string(r.ae_width) + nl;
     out += "\tSource Height\t" + std::to_string(r.ae_height) + nl;
     out += "\tSource Pixel Aspect Ratio\t1" + nl + "\tComp Pixel Aspect Ratio\t1" + nl + nl;
-    if (together) {
+    if (drives(r, Property::rotation)) {
+        // One property per keyed angle: Rotation turns about Z, X/Y Rotation on a 3D layer.
+        for (int axis = 0; axis < 3; ++axis) {
+            const int c = channel_of_axis(r, axis);
+            if (c < 0) continue;
+            out += std::string("Transform\t") + (axis == 2 ? "Rotation" : axis == 0 ? "X Rotation" : "Y Rotation") + nl;
+            out += "\tFrame\tdegrees\t" + nl;
+            for (int k = 0; k < r.curve.samples(); ++k)
+                out += "\t" + frame_text(r.curve.frame(k)) + "\t" +
+                       g9(r.curve.values[static_cast<std::size_t>(k)][static_cast<std::size_t>(c)]) + "\t" + nl;
+            out += nl;
+        }
+    } else if (drives(r, Property::scale)) {
+        // Scale is one property in percent: the components not keyed stay at 100 %.
+        out += std::string("Transform\tScale") + nl + "\tFrame\tX percent\tY percent\t" + (three_d ? "Z percent\t" : "") + nl;
+        for (int k = 0; k < r.curve.samples(); ++k) {
+            std::array<double, 3> v{100, 100, 100};
+            for (int c = 0; c < r.curve.channels(); ++c)
+                v[static_cast<std::size_t>(r.axes[static_cast<std::size_t>(c)])] =
+                    r.curve.values[static_cast<std::size_t>(k)][static_cast<std::size_t>(c)];
+            out += "\t" + frame_text(r.curve.frame(k)) + "\t" + g9(v[0]) + "\t" + g9(v[1]) + "\t" +
+                   (three_d ? g9(v[2]) + "\t" : "") + nl;
+        }
+        out += nl;
+    } else if (together) {
         out += "Transform\tPosition" + nl;
         out += std::string("\tFrame\tX pixels\tY pixels\t") + (three_d ? "Z pixels\t" : "") + nl;
         for (int k = 0; k < r.curve.samples(); ++k) {
@@ -290,41 +418,67 @@ std::string render_ae(const ExportRequest& r) {
 // no scene rate, no frame range, no keys outside the frames it writes (docs/exports.md, "Into
 // an existing shot").
 std::string render_bpy(const ExportRequest& r) {
+    // The F-curve each channel keys: data_path and index; Blender holds rotations in radians.
+    const std::string data_path = drives(r, Property::location)   ? "location"
+                                  : drives(r, Property::rotation) ? "rotation_euler"
+                                  : drives(r, Property::scale)    ? "scale"
+                                                                  : "[\"" + r.target.custom_name + "\"]";
+    const double unit = drives(r, Property::rotation) ? kRadiansPerDegree : 1.0;
+    const std::string what = drives(r, Property::custom) ? "the custom property '" + r.target.custom_name + "'"
+                                                         : data_path;
     std::string out;
     out += "# " + summary_line(r) + "\n";
-    out += "# Run in Blender (Scripting > Run Script, or blender --python FILE): keys location of the\n"
+    out += "# Run in Blender (Scripting > Run Script, or blender --python FILE): keys " + what + " of the\n"
            "# active object (an Empty named '" + r.node + "' is made when none is active). Times are\n"
-           "# scene frames. On each keyed location channel only the keys inside the written frames are\n"
+           "# scene frames. On each keyed " + what + " channel only the keys inside the written frames are\n"
            "# replaced; keys outside them, other channels and the scene (rate, frame range) stay as they\n"
            "# are. A scene rate other than the curve's is reported, not changed. Values go into\n"
-           "# location[x/y/z] as given (Blender is Z-up, metres).\n";
+           "# " + (drives(r, Property::location) ? std::string("location[x/y/z] as given (Blender is Z-up, metres)")
+                   : drives(r, Property::rotation) ? std::string("rotation_euler[x/y/z] in radians (given in degrees)")
+                   : data_path + " as given") + ".\n";
     out += "import bpy\n\n";
     out += "FPS = " + exact(r.curve.fps) + "\n";
     out += "FRAME_START, FRAME_END = " + frame_text(r.curve.frame(0)) + ", " +
            frame_text(r.curve.frame(r.curve.frames())) + "\n";
     out += "CHANNELS = [\n";
+    std::string aligned;  // eased: the inner keys whose two handles share a slope
     for (int c = 0; c < r.curve.channels(); ++c) {
-        out += "    (" + std::to_string(r.axes[static_cast<std::size_t>(c)]) + ", [";
-        if (r.fit) {
+        const int index = drives(r, Property::custom) ? 0 : r.axes[static_cast<std::size_t>(c)];
+        out += "    (" + std::to_string(index) + ", [";
+        auto key = [&](double frame, double value, double left_frame, double left_value, double right_frame,
+                       double right_value) {
             // (frame, value, left handle frame, value, right handle frame, value)
+            out += "(" + exact(frame) + ", " + exact(value) + ", " + exact(left_frame) + ", " + exact(left_value) +
+                   ", " + exact(right_frame) + ", " + exact(right_value) + "), ";
+        };
+        if (r.eased) {
+            const auto keys = eased_channel_keys(r, c, unit);
+            aligned += "    (" + std::to_string(index) + ", [";
+            for (std::size_t i = 0; i < keys.size(); ++i) {
+                const EasedChannelKey& k = keys[i];
+                key(k.frame, k.value, k.frame - k.in_frames, k.value - k.in_slope * k.in_frames, k.frame + k.out_frames,
+                    k.value + k.out_slope * k.out_frames);
+                if (i > 0 && i + 1 < keys.size() && k.in_slope == k.out_slope) aligned += frame_text(k.frame) + ", ";
+            }
+            aligned += "]),\n";
+        } else if (r.fit) {
             const auto keys = channel_keys(r, c);
             for (std::size_t i = 0; i < keys.size(); ++i) {
                 const double left = i > 0 ? (keys[i].frame - keys[i - 1].frame) / 3 : 1.0 / 3;
                 const double right = i + 1 < keys.size() ? (keys[i + 1].frame - keys[i].frame) / 3 : 1.0 / 3;
-                out += "(" + exact(keys[i].frame) + ", " + exact(keys[i].value) + ", " +
-                       exact(keys[i].frame - left) + ", " + exact(keys[i].value - keys[i].slope * left) + ", " +
-                       exact(keys[i].frame + right) + ", " + exact(keys[i].value + keys[i].slope * right) + "), ";
+                key(keys[i].frame, keys[i].value, keys[i].frame - left, keys[i].value - keys[i].slope * left,
+                    keys[i].frame + right, keys[i].value + keys[i].slope * right);
             }
         } else {
             for (int k = 0; k < r.curve.samples(); ++k)
                 out += "(" + frame_text(r.curve.frame(k)) + ", " +
-                       exact(r.curve.values[static_cast<std::size_t>(k)][static_cast<std::size_t>(c)]) + "), ";
+                       exact(unit * r.curve.values[static_cast<std::size_t>(k)][static_cast<std::size_t>(c)]) + "), ";
         }
         out += "]),\n";
     }
-    out += "]\nFITTED = " + std::string(r.fit ? "True" : "False") + "\n";
+    out += "]\nFITTED = " + std::string(r.fit || r.eased ? "True" : "False") + "\n";
     out += "NODE = \"" + r.node + "\"\n\n";
-    out += R"PY(scene = bpy.context.scene
+    std::string script = R"PY(scene = bpy.context.scene
 scene_fps = scene.render.fps / scene.render.fps_base
 if abs(scene_fps - FPS) > 1e-6 * FPS:
     print("easecam: warning: the scene plays %.6g fps but these keys were made for %.6g fps: frames "
@@ -397,7 +551,48 @@ for index, keys in CHANNELS:
         if old is not None:
             kp.handle_left, kp.handle_right = old
 )PY";
+    // The F-curve the keys go to (a location script reads as it always did).
+    const std::string path_literal = py_string(data_path);
+    for (std::size_t at = 0; (at = script.find("\"location\"", at)) != std::string::npos; at += path_literal.size())
+        script.replace(at, 10, path_literal);
+    if (drives(r, Property::custom)) {
+        // A custom property must exist before Blender can key it.
+        const std::string anchor = "action = ob.animation_data.action\n";
+        script.insert(script.find(anchor) + anchor.size(), "if " + py_string(r.target.custom_name) + " not in ob:\n    ob[" +
+                                                              py_string(r.target.custom_name) + "] = float(CHANNELS[0][1][0][1])\n");
+    }
+    out += script;
+    if (r.eased) {
+        // Inner keys whose two handles share a slope become ALIGNED (they stay aligned when the
+        // operator drags one); the rest keep FREE handles.
+        out += "\nALIGNED = [\n" + aligned + "]\nfor index, frames in ALIGNED:\n"
+               "    fc = action.fcurves.find(" + path_literal + ", index=index)\n"
+               "    for kp in fc.keyframe_points:\n"
+               "        if any(abs(kp.co[0] - f) <= EPS for f in frames):\n"
+               "            kp.handle_left_type = kp.handle_right_type = 'ALIGNED'\n";
+    }
     return out;
+}
+
+// Why a format cannot carry the channel asked for, or nullopt when it can.
+std::optional<std::string> target_refusal(const std::string& format, const ExportRequest& r) {
+    const std::string channel = "--channel " + (r.curve.channels() ? channel_name(r, 0) : std::string("?"));
+    if (format == "gltf" || format == "glb") {
+        if (drives(r, Property::custom))
+            return "glTF animates only a node's translation, rotation and scale (and morph weights): the custom "
+                   "property '" + r.target.custom_name + "' cannot be carried; use bpy, maya, usda or json";
+        if (drives(r, Property::rotation) && (r.eased || r.fit))
+            return "glTF rotations are quaternions, whose spline is not the ease of an angle: use --keys baked for "
+                   "--channel rotation in glTF";
+    }
+    if (format == "chan" && (drives(r, Property::scale) || drives(r, Property::custom)))
+        return "the Nuke .chan holds translation and rotation only; " + channel + " goes to bpy, maya, usda or json";
+    if (format == "mot" && drives(r, Property::custom))
+        return "a LightWave motion holds move, rotation and scale only; use lw-envelope for one custom channel";
+    if (format == "ae" && drives(r, Property::custom))
+        return "the After Effects keyframe text is written for Position, Rotation and Scale only (an effect "
+               "property's layout is not sourced); " + channel + " goes to bpy, maya, usda or json";
+    return std::nullopt;
 }
 
 }  // namespace
@@ -426,6 +621,75 @@ Expected<std::vector<int>> parse_axes(const std::optional<std::string>& text, in
     return axes;
 }
 
+Expected<ChannelChoice> parse_channel(const std::string& channel, const std::optional<std::string>& axis,
+                                      int channels) {
+    const std::string hint = " (use location, rotation or scale, optionally with .x/.y/.z, or a custom property name "
+                             "of letters, digits and _)";
+    const auto dot = channel.find('.');
+    const std::string name = channel.substr(0, dot);
+    std::optional<std::string> component;
+    if (dot != std::string::npos) component = channel.substr(dot + 1);
+    ChannelChoice out;
+    if (name == "location" || name == "translation" || name == "translate")
+        out.target.property = Property::location;
+    else if (name == "rotation" || name == "rotate" || name == "rotation_euler")
+        out.target.property = Property::rotation;
+    else if (name == "scale")
+        out.target.property = Property::scale;
+    else {
+        const bool identifier = !name.empty() && !std::isdigit(static_cast<unsigned char>(name[0])) &&
+                                std::all_of(name.begin(), name.end(), [](char ch) {
+                                    return std::isalnum(static_cast<unsigned char>(ch)) || ch == '_';
+                                });
+        if (!identifier || component) return make_error("--channel '" + channel + "' is not a channel" + hint);
+        out.target.property = Property::custom;
+        out.target.custom_name = name;
+        if (axis) return make_error("--axis does not apply to the custom property '" + name + "' (it has one value)");
+        if (channels != 1)
+            return make_error("the custom property '" + name + "' takes one value; --from/--to give " +
+                              std::to_string(channels));
+        out.axes = {0};
+        return out;
+    }
+    if (component) {
+        if (*component != "x" && *component != "y" && *component != "z")
+            return make_error("--channel '" + channel + "': the component must be x, y or z" + hint);
+        if (axis) return make_error("--channel " + channel + " names the axis already; leave out --axis " + *axis);
+        if (channels != 1)
+            return make_error("--channel " + channel + " is one component; --from/--to give " + std::to_string(channels) +
+                              " values (name the property alone, e.g. --channel " + name + ", for several)");
+    } else if (out.target.property == Property::scale && channels == 1 && !axis) {
+        return make_error("--channel scale with one value: name the component (scale.x) or give three values "
+                          "(--from 1,1,1 --to 2,2,2) for a uniform scale");
+    }
+    auto axes = parse_axes(component ? component : axis, channels);
+    if (!axes) return axes.error();
+    out.axes = std::move(*axes);
+    return out;
+}
+
+std::string channel_name(const ExportRequest& req, int channel) {
+    if (drives(req, Property::custom)) return req.target.custom_name;
+    const char* property = drives(req, Property::location) ? "location" : drives(req, Property::rotation) ? "rotation" : "scale";
+    return std::string(property) + "." + axis_letter(req.axes[static_cast<std::size_t>(channel)]);
+}
+
+std::vector<EasedChannelKey> eased_channel_keys(const ExportRequest& req, int channel, double scale) {
+    std::vector<EasedChannelKey> out;
+    if (!req.eased) return out;
+    const auto c = static_cast<std::size_t>(channel);
+    const double xs = req.curve.keys.from[c], xe = req.curve.keys.to[c], rise = xe - xs;
+    for (std::size_t i = 0; i < req.eased->keys.size(); ++i) {
+        const EasedKey& k = req.eased->keys[i];
+        double v = xs + rise * k.value;
+        if (i == 0) v = xs;  // end keys carry the operator's values exactly
+        if (i + 1 == req.eased->keys.size()) v = xe;
+        out.push_back({req.curve.start_frame + k.frame, scale * v, k.in_frames, scale * rise * k.in_slope, k.out_frames,
+                       scale * rise * k.out_slope});
+    }
+    return out;
+}
+
 std::vector<ChannelKey> channel_keys(const ExportRequest& req, int channel) {
     std::vector<ChannelKey> out;
     if (!req.fit) return out;
@@ -442,19 +706,20 @@ std::vector<ChannelKey> channel_keys(const ExportRequest& req, int channel) {
 }
 
 const std::vector<ExportFormat>& export_formats() {
+    constexpr auto kFree = HandleLength::free, kThird = HandleLength::third_of_span;
     static const std::vector<ExportFormat> list{
-        {"gltf", ".gltf", "glTF 2.0, embedded buffer: a node with an animated translation", true},
-        {"glb", ".glb", "glTF 2.0 binary container (same content as gltf)", true},
+        {"gltf", ".gltf", "glTF 2.0, embedded buffer: a node with an animated translation", true, kThird},
+        {"glb", ".glb", "glTF 2.0 binary container (same content as gltf)", true, kThird},
         {"chan", ".chan", "Nuke-style channel file: frame tx ty tz rx ry rz per line (Blender add-on reads it)", false},
         {"houdini-chan", ".chan", "Houdini chan: one row per frame, one column per channel, no frame column", false},
         {"mot", ".mot", "LightWave motion file (LWMO 3), nine channels, one linear key per frame", false},
         {"lw-envelope", ".env", "LightWave envelope block of one channel (file header unsourced: see docs)", false},
-        {"maya", ".anim", "Maya animImportExport .anim, linear key per frame", false},
+        {"maya", ".anim", "Maya animImportExport .anim, linear key per frame", false, kFree},
         {"usda", ".usda", "USD text layer, xformOp:translate time samples", false},
         {"ae", ".txt", "After Effects keyframe clipboard text (Transform > Position)", false},
-        {"bpy", ".py", "Blender Python script that keys the active object's location", true},
+        {"bpy", ".py", "Blender Python script that keys the active object's location", true, kFree},
         {"csv", ".csv", "CSV: frame, seconds, P and one column per channel", false},
-        {"json", ".json", "JSON: samples, timing and (with --keys fit) the fitted keys", true},
+        {"json", ".json", "JSON: samples, timing and (with --keys fit) the fitted keys", true, kFree},
     };
     return list;
 }
@@ -479,6 +744,14 @@ Expected<std::string> render_export(const std::string& format, const ExportReque
     if (req.fit && !f->fitted_keys)
         return make_error("format " + format + " takes baked keys only (--keys baked); fitted keys go to gltf, "
                           "glb, bpy or json");
+    if (req.eased && !f->eased_handles)
+        return make_error("format " + format + " takes baked keys only (--keys baked): " +
+                          (format == "ae" ? std::string("After Effects' keyframe clipboard text has no ease fields")
+                                          : std::string("its keys carry no tangents")) +
+                          "; eased keys go to gltf, glb, bpy, maya or json (docs/exports.md)");
+    if (req.eased && req.eased->handles != *f->eased_handles)
+        return make_error("internal: eased keys fitted for other handles than format " + format + " takes");
+    if (auto refusal = target_refusal(format, req)) return make_error(*refusal);
     if (static_cast<int>(req.axes.size()) != req.curve.channels())
         return make_error("internal: axes and channels differ");
     if (format == "gltf") return render_gltf(req, false);

@@ -15,10 +15,20 @@
 
 namespace easecam::host {
 
+// What the keys drive (--channel): a transform property, one component per --from value
+// (docs/exports.md, "Channels"), or a custom property of one value. Rotations are in degrees.
+struct ChannelTarget {
+    enum class Property { location, rotation, scale, custom };
+    Property property = Property::location;
+    std::string custom_name;  // for `custom`
+};
+
 struct ExportRequest {
     ParameterCurve curve;          // the baked curve: one sample per scene frame
     std::optional<CurveFit> fit;   // set for --keys fit: the fitted keys (normalised P)
-    std::vector<int> axes;         // translation component per channel: 0 = x, 1 = y, 2 = z
+    std::optional<EasedFit> eased; // set for --keys eased: keys whose handles carry the ease (P)
+    ChannelTarget target;          // what the keys drive (default: location)
+    std::vector<int> axes;         // component per channel: 0 = x, 1 = y, 2 = z
     std::string node = "easecam_mover";  // object / node / prim name
     std::string take_name;         // for comments
     int ae_width = 1920, ae_height = 1080;  // After Effects "Source Width/Height"
@@ -32,6 +42,8 @@ struct ExportFormat {
     std::string extension;   // usual file extension, with the dot
     std::string description;
     bool fitted_keys;        // can carry fitted (Bezier/Hermite) keys, not only baked ones
+    // What --keys eased writes: nullopt = baked only; else how long the format lets a handle be.
+    std::optional<HandleLength> eased_handles = std::nullopt;
 };
 const std::vector<ExportFormat>& export_formats();
 const ExportFormat* find_format(const std::string& name);
@@ -41,6 +53,17 @@ const ExportFormat* format_for_path(const std::string& path);
 // Parses --axis "y" / "x,z" (or nullopt: the first N of x, y, z) for N channels.
 Expected<std::vector<int>> parse_axes(const std::optional<std::string>& text, int channels);
 char axis_letter(int axis);
+
+// Parses --channel ("location", "rotation.z", "scale", a custom property name) together with
+// --axis for N channels: the target and the component of each channel.
+struct ChannelChoice {
+    ChannelTarget target;
+    std::vector<int> axes;
+};
+Expected<ChannelChoice> parse_channel(const std::string& channel, const std::optional<std::string>& axis,
+                                      int channels);
+// "location.x", "rotation.z", "scale.y" or the custom name: what channel c drives.
+std::string channel_name(const ExportRequest& req, int channel);
 
 Expected<std::string> render_export(const std::string& format, const ExportRequest& req);
 
@@ -62,5 +85,13 @@ struct ChannelKey {
     double frame, value, slope;
 };
 std::vector<ChannelKey> channel_keys(const ExportRequest& req, int channel);
+
+// Eased keys in channel units: frame (scene frame), value, and each handle as its length in
+// frames and its slope in units per frame. `scale` multiplies values and slopes (e.g. degrees
+// to radians). The end keys carry the operator's values exactly.
+struct EasedChannelKey {
+    double frame, value, in_frames, in_slope, out_frames, out_slope;
+};
+std::vector<EasedChannelKey> eased_channel_keys(const ExportRequest& req, int channel, double scale = 1);
 
 }  // namespace easecam::host

@@ -67,9 +67,13 @@ Expected<std::string> render_gltf(const ExportRequest& req, bool binary) {
     m.asset.version = "2.0";
     m.asset.generator = "easecam export";
     tinygltf::Value::Object extras;
-    extras["easecam"] = tinygltf::Value(std::string(
-        "Node translation in metres, glTF axes (+Y up), values as given to --from/--to. Input times in "
-        "seconds: scene frame = seconds * " + fmt::format("{}", c.fps) + " fps."));
+    const std::string what = req.target.property == ChannelTarget::Property::location
+                                 ? "Node translation in metres"
+                             : req.target.property == ChannelTarget::Property::rotation
+                                 ? "Node rotation (quaternions of Euler XYZ angles given in degrees)"
+                                 : "Node scale";
+    extras["easecam"] = tinygltf::Value(what + ", glTF axes (+Y up), values as given to --from/--to. Input times in "
+                                               "seconds: scene frame = seconds * " + fmt::format("{}", c.fps) + " fps.");
     if (!req.take_name.empty()) extras["take"] = tinygltf::Value(req.take_name);
     m.asset.extras = tinygltf::Value(extras);
     m.buffers.emplace_back();
@@ -82,40 +86,76 @@ Expected<std::string> render_gltf(const ExportRequest& req, bool binary) {
     m.scenes.push_back(scene);
     m.defaultScene = 0;
 
+    // The node property the channels drive; components not keyed rest (0, or 1 for scale).
+    using Property = ChannelTarget::Property;
+    const Property property = req.target.property;
+    const float rest = property == Property::scale ? 1.0F : 0.0F;
     std::vector<float> times, outputs;
     std::string interpolation = "LINEAR";
-    if (req.fit) {
+    if (req.fit || req.eased) {
+        // CUBICSPLINE: per key (in-tangent, value, out-tangent), tangents in units per second; the
+        // spec's Hermite formula multiplies them by the key interval. Eased keys have their
+        // handles at 1/3 of each span (HandleLength::third_of_span), i.e. exactly this spline.
         interpolation = "CUBICSPLINE";
-        std::vector<std::vector<ChannelKey>> keys;
-        for (int ch = 0; ch < c.channels(); ++ch) keys.push_back(channel_keys(req, ch));
+        std::vector<std::vector<EasedChannelKey>> keys;
+        for (int ch = 0; ch < c.channels(); ++ch) {
+            if (req.eased) {
+                keys.push_back(eased_channel_keys(req, ch));
+            } else {
+                keys.emplace_back();
+                for (const ChannelKey& k : channel_keys(req, ch))
+                    keys.back().push_back({k.frame, k.value, 0, k.slope, 0, k.slope});
+            }
+        }
         const std::size_t n = keys[0].size();
         if (n < 2) return make_error("glTF CUBICSPLINE needs at least two keys");
         for (std::size_t i = 0; i < n; ++i) {
             times.push_back(static_cast<float>(keys[0][i].frame / c.fps));
-            std::array<float, 3> value{0, 0, 0}, tangent{0, 0, 0};
+            std::array<float, 3> value{rest, rest, rest}, in{0, 0, 0}, out{0, 0, 0};
             for (int ch = 0; ch < c.channels(); ++ch) {
                 const auto axis = static_cast<std::size_t>(req.axes[static_cast<std::size_t>(ch)]);
-                value[axis] = static_cast<float>(keys[static_cast<std::size_t>(ch)][i].value);
-                tangent[axis] = static_cast<float>(keys[static_cast<std::size_t>(ch)][i].slope * c.fps);
+                const EasedChannelKey& k = keys[static_cast<std::size_t>(ch)][i];
+                value[axis] = static_cast<float>(k.value);
+                in[axis] = static_cast<float>(k.in_slope * c.fps);
+                out[axis] = static_cast<float>(k.out_slope * c.fps);
             }
-            for (const auto* part : {&tangent, &value, &tangent})  // in-tangent, value, out-tangent
+            for (const auto* part : {&in, &value, &out})  // in-tangent, value, out-tangent
                 outputs.insert(outputs.end(), part->begin(), part->end());
         }
     } else {
+        std::array<double, 4> previous{0, 0, 0, 1};
         for (int k = 0; k < c.samples(); ++k) {
             times.push_back(static_cast<float>(c.seconds(k)));
-            std::array<float, 3> value{0, 0, 0};
+            std::array<double, 3> value{rest, rest, rest};
             for (int ch = 0; ch < c.channels(); ++ch)
                 value[static_cast<std::size_t>(req.axes[static_cast<std::size_t>(ch)])] =
-                    static_cast<float>(c.values[static_cast<std::size_t>(k)][static_cast<std::size_t>(ch)]);
-            outputs.insert(outputs.end(), value.begin(), value.end());
+                    c.values[static_cast<std::size_t>(k)][static_cast<std::size_t>(ch)];
+            if (property == Property::rotation) {
+                // Euler XYZ in degrees (x applied first, as Blender's XYZ mode) to a unit quaternion
+                // (x, y, z, w); its sign follows the previous key so LINEAR (slerp) takes the short way.
+                auto half = [&](std::size_t a) { return value[a] * 3.14159265358979323846 / 360; };
+                const double cx = std::cos(half(0)), sx = std::sin(half(0)), cy = std::cos(half(1)),
+                             sy = std::sin(half(1)), cz = std::cos(half(2)), sz = std::sin(half(2));
+                std::array<double, 4> q{sx * cy * cz - cx * sy * sz, cx * sy * cz + sx * cy * sz,
+                                        cx * cy * sz - sx * sy * cz, cx * cy * cz + sx * sy * sz};
+                double dot = 0;
+                for (std::size_t i = 0; i < 4; ++i) dot += q[i] * previous[i];
+                if (dot < 0)
+                    for (double& v : q) v = -v;
+                previous = q;
+                for (const double v : q) outputs.push_back(static_cast<float>(v));
+            } else {
+                for (const double v : value) outputs.push_back(static_cast<float>(v));
+            }
         }
     }
     for (std::size_t i = 1; i < times.size(); ++i)
         if (!(times[i] > times[i - 1]))
             return make_error("glTF key times must increase strictly; the frame rate is too high for float32 seconds");
     const int input = add_accessor(m, times, TINYGLTF_TYPE_SCALAR, times.size(), true);
-    const int output = add_accessor(m, outputs, TINYGLTF_TYPE_VEC3, outputs.size() / 3, false);
+    const bool quaternions = property == Property::rotation;
+    const int output = add_accessor(m, outputs, quaternions ? TINYGLTF_TYPE_VEC4 : TINYGLTF_TYPE_VEC3,
+                                    outputs.size() / (quaternions ? 4 : 3), false);
     m.buffers[0].name = "easecam_keys";
 
     tinygltf::Animation anim;
@@ -128,7 +168,7 @@ Expected<std::string> render_gltf(const ExportRequest& req, bool binary) {
     tinygltf::AnimationChannel channel;
     channel.sampler = 0;
     channel.target_node = 0;
-    channel.target_path = "translation";
+    channel.target_path = property == Property::rotation ? "rotation" : property == Property::scale ? "scale" : "translation";
     anim.channels.push_back(channel);
     m.animations.push_back(anim);
 

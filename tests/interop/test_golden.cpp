@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #define TINYGLTF_NO_STB_IMAGE
@@ -15,12 +16,15 @@
 #define TINYGLTF_NO_EXTERNAL_IMAGE
 #include <tiny_gltf.h>
 
+#include "curve_ease.h"
 #include "export_fixture.h"
 
 #include <CppUTest/TestHarness.h>
 
 using namespace easecam::host;
+using easecam::host::testing::eased_request;
 using easecam::host::testing::fixture_request;
+using easecam::host::testing::overshoot_request;
 
 namespace {
 
@@ -329,4 +333,259 @@ TEST(Golden, GltfReadsBackThroughTinygltf) {
         }
     }
     check_golden("curve.glb", render("glb", false));
+}
+
+// ---- Eased keys (issue 20, "What to build" 2) --------------------------------------------
+
+namespace {
+
+std::string render_eased(const std::string& format, const ExportRequest& r) {
+    auto text = render_export(format, r);
+    CHECK_TEXT(text.ok(), text.ok() ? "" : text.error().message.c_str());
+    return text.ok() ? *text : std::string();
+}
+
+// The eased curve of a Maya .anim channel as Maya would evaluate it: the key lines' weighted
+// fixed tangents turned back into Bezier handles (control point = key -/+ tangent / 3).
+EasedFit maya_curve(const std::string& text, std::size_t channel) {
+    EasedFit fit;
+    std::size_t seen = 0;
+    bool inside = false;
+    for (const std::string& line : lines_of(text)) {
+        if (line.rfind("anim ", 0) == 0) inside = seen++ == channel;
+        const auto t = tokens(line);
+        if (!inside || t.size() != 11 || t[2] != "fixed") continue;
+        auto handle = [](const std::string& angle, const std::string& weight, double& frames, double& slope) {
+            const double a = std::stod(angle) * 3.14159265358979323846 / 180, w = std::stod(weight);
+            frames = w * std::cos(a) / 3;
+            slope = std::tan(a);
+        };
+        EasedKey k;
+        k.frame = std::stod(t[0]);
+        k.value = std::stod(t[1]);
+        handle(t[7], t[8], k.in_frames, k.in_slope);
+        handle(t[9], t[10], k.out_frames, k.out_slope);
+        fit.keys.push_back(k);
+    }
+    return fit;
+}
+
+}  // namespace
+
+TEST(Golden, EasedKeysAreOneBezierWhereItFitsElseTheFewestThatDo) {
+    // An easeInOutCubic-like CSS curve fits one span exactly: two keys.
+    std::vector<double> one;
+    const CubicBezier b{0.42, 0, 0.58, 1};
+    for (int k = 0; k <= 30; ++k) one.push_back(evaluate(b, k / 30.0));
+    const EasedFit single = fit_eased_keys(one, 1e-3, HandleLength::free);
+    CHECK(single.one_bezier);
+    CHECK_EQUAL(2, static_cast<int>(single.keys.size()));
+    CHECK(single.max_error <= 1e-3);
+    DOUBLES_EQUAL(0.42 * 30, single.keys[0].out_frames, 0.3);
+    // glTF's handles sit at 1/3 of the span, which this ease is not: more keys, same tolerance.
+    const EasedFit thirds = fit_eased_keys(one, 1e-3, HandleLength::third_of_span);
+    CHECK_FALSE(thirds.one_bezier);
+    CHECK(thirds.keys.size() > 2);
+    CHECK(thirds.within_tolerance);
+    for (const EasedKey& k : thirds.keys)
+        if (k.frame > 0) DOUBLES_EQUAL(k.in_frames * 3, k.frame - thirds.keys[0].frame, k.frame);
+    // Every frame of both within tolerance, as the readers evaluate them.
+    for (int k = 0; k <= 30; ++k) {
+        DOUBLES_EQUAL(one[static_cast<std::size_t>(k)], evaluate_eased(single, k), 1e-3);
+        DOUBLES_EQUAL(one[static_cast<std::size_t>(k)], evaluate_eased(thirds, k), 1e-3);
+    }
+    // The overshooting move keeps its dip and its overshoot (no slope pinned at 0).
+    const ExportRequest back = overshoot_request(HandleLength::free);
+    CHECK(back.eased->within_tolerance);
+    double lo = 1, hi = 0;
+    for (int k = 0; k <= back.curve.frames(); ++k) {
+        lo = std::min(lo, evaluate_eased(*back.eased, k));
+        hi = std::max(hi, evaluate_eased(*back.eased, k));
+    }
+    CHECK(lo < -0.05);
+    CHECK(hi > 1.05);
+}
+
+TEST(Golden, EasedKeysInEveryPackageThatCarriesHandles) {
+    const ExportRequest r = eased_request(HandleLength::free);
+    CHECK(r.eased->within_tolerance);
+    const std::string bpy = render_eased("bpy", r), maya = render_eased("maya", r), json_text = render_eased("json", r);
+    check_golden("curve.eased.bpy.py", bpy);
+    check_golden("curve.eased.anim", maya);
+    check_golden("curve.eased.json", json_text);
+    STRCMP_CONTAINS("FITTED = True", bpy.c_str());
+    STRCMP_CONTAINS("ALIGNED = [", bpy.c_str());
+    // Maya: weighted fixed tangents; the curve they make is ours at every frame.
+    STRCMP_CONTAINS("weighted 1;", maya.c_str());
+    for (std::size_t c = 0; c < 2; ++c) {
+        const EasedFit got = maya_curve(maya, c);
+        CHECK_EQUAL(r.eased->keys.size(), got.keys.size());
+        for (int k = 0; k <= r.curve.frames(); ++k)
+            DOUBLES_EQUAL_TEXT(r.curve.values[static_cast<std::size_t>(k)][c], evaluate_eased(got, k),
+                               1e-3 * 7 + 1e-6, ("maya channel " + std::to_string(c) + " frame " + std::to_string(k)).c_str());
+    }
+    const auto j = nlohmann::json::parse(json_text);
+    CHECK_EQUAL(r.eased->keys.size(), j["eased"]["keys"].size());
+    CHECK(j["eased"]["max_error"].get<double>() <= 1e-3);
+    DOUBLES_EQUAL(7.0, j["eased"]["keys"].back()["values"][0].get<double>(), 0);
+}
+
+TEST(Golden, EasedGltfIsCubicSplineOfTheSameCurve) {
+    const ExportRequest r = eased_request(HandleLength::third_of_span);
+    const std::string text = render_eased("gltf", r);
+    check_golden("curve.eased.gltf", text);
+    tinygltf::TinyGLTF loader;
+    tinygltf::Model m;
+    std::string err, warn;
+    CHECK_TEXT(loader.LoadASCIIFromString(&m, &err, &warn, text.data(), static_cast<unsigned>(text.size()), ""),
+               err.c_str());
+    const auto& sampler = m.animations[0].samplers[0];
+    CHECK_EQUAL(std::string("CUBICSPLINE"), sampler.interpolation);
+    const auto& in = m.accessors[static_cast<std::size_t>(sampler.input)];
+    const auto& out = m.accessors[static_cast<std::size_t>(sampler.output)];
+    const auto* t = reinterpret_cast<const float*>(m.buffers[0].data.data() +
+                                                   m.bufferViews[static_cast<std::size_t>(in.bufferView)].byteOffset);
+    const auto* v = reinterpret_cast<const float*>(m.buffers[0].data.data() +
+                                                   m.bufferViews[static_cast<std::size_t>(out.bufferView)].byteOffset);
+    // The spec's CUBICSPLINE formula (Appendix C) at every frame: (a_k, v_k, b_k) per key, tangents
+    // scaled by the key interval td.
+    for (int f = 0; f <= r.curve.frames(); ++f) {
+        const double time = f / r.curve.fps;
+        std::size_t k = 0;
+        while (k + 2 < in.count && time >= t[k + 1]) ++k;
+        const double td = t[k + 1] - t[k], u = std::clamp((time - t[k]) / td, 0.0, 1.0);
+        const double u2 = u * u, u3 = u2 * u;
+        for (int axis = 1; axis <= 2; ++axis) {
+            const double vk = v[9 * k + 3 + axis], bk = v[9 * k + 6 + axis];
+            const double ak1 = v[9 * (k + 1) + axis], vk1 = v[9 * (k + 1) + 3 + axis];
+            const double p = (2 * u3 - 3 * u2 + 1) * vk + td * (u3 - 2 * u2 + u) * bk + (-2 * u3 + 3 * u2) * vk1 +
+                             td * (u3 - u2) * ak1;
+            DOUBLES_EQUAL_TEXT(r.curve.values[static_cast<std::size_t>(f)][static_cast<std::size_t>(axis - 1)], p,
+                               1e-3 * 7 + 1e-5, ("glTF frame " + std::to_string(f)).c_str());
+        }
+    }
+}
+
+TEST(Golden, FormatsWithoutTangentsRefuseEasedKeys) {
+    for (const char* f : {"chan", "houdini-chan", "mot", "usda", "ae", "csv"}) {
+        auto text = render_export(f, eased_request(HandleLength::free));
+        CHECK_FALSE(text.ok());
+        STRCMP_CONTAINS("takes baked keys only", text.error().message.c_str());
+    }
+    STRCMP_CONTAINS("no ease fields", render_export("ae", eased_request(HandleLength::free)).error().message.c_str());
+}
+
+// Values below 0 and above 1 of the move survive in every format.
+TEST(Golden, AnOvershootingMoveSurvivesInEveryFormat) {
+    for (const ExportFormat& f : export_formats()) {
+        const bool eased = f.eased_handles.has_value();
+        const ExportRequest r = overshoot_request(f.eased_handles);
+        auto text = render_export(f.name, r);
+        CHECK_TEXT(text.ok(), (f.name + ": " + (text.ok() ? "" : text.error().message)).c_str());
+        if (f.name == "glb" || !text.ok()) continue;
+        if (!eased) {
+            // The dip below 0 (x = 2 P_k): the lowest baked value is written as it is.
+            double lowest = 0;
+            for (const auto& row : r.curve.values) lowest = std::min(lowest, row[0]);
+            CHECK_TEXT(lowest < -0.1, f.name.c_str());
+        }
+        bool negative = false;  // a number below 0 written somewhere (a value, or a handle's slope)
+        for (std::size_t i = 1; i + 1 < text->size(); ++i)
+            negative = negative || ((*text)[i] == '-' && std::isdigit(static_cast<unsigned char>((*text)[i + 1])) &&
+                                    std::string(" \t\n(,:").find((*text)[i - 1]) != std::string::npos);
+        CHECK_TEXT(negative || f.name == "gltf", (f.name + " lost the negative values").c_str());
+    }
+    check_golden("overshoot.eased.bpy.py", render_eased("bpy", overshoot_request(HandleLength::free)));
+}
+
+// ---- --channel ------------------------------------------------------------------------------
+
+TEST(Golden, ChannelNamesWhatTheKeysDrive) {
+    auto ok = [](const std::string& text, const std::optional<std::string>& axis, int n) {
+        auto c = parse_channel(text, axis, n);
+        CHECK_TEXT(c.ok(), (text + ": " + (c.ok() ? "" : c.error().message)).c_str());
+        return c.ok() ? *c : ChannelChoice{};
+    };
+    CHECK(ok("location", std::nullopt, 2).axes == std::vector<int>({0, 1}));
+    CHECK(ok("rotation.z", std::nullopt, 1).axes == std::vector<int>({2}));
+    CHECK(ok("rotation.z", std::nullopt, 1).target.property == ChannelTarget::Property::rotation);
+    CHECK(ok("scale", std::nullopt, 3).target.property == ChannelTarget::Property::scale);
+    CHECK(ok("translate", std::string("z"), 1).axes == std::vector<int>({2}));
+    CHECK_EQUAL(std::string("influence"), ok("influence", std::nullopt, 1).target.custom_name);
+    for (const auto& [text, axis, n, why] : std::vector<std::tuple<std::string, std::optional<std::string>, int, std::string>>{
+             {"rotation.w", std::nullopt, 1, "must be x, y or z"},
+             {"rotation.z", std::string("z"), 1, "leave out --axis"},
+             {"rotation.z", std::nullopt, 2, "is one component"},
+             {"scale", std::nullopt, 1, "uniform scale"},
+             {"my prop", std::nullopt, 1, "is not a channel"},
+             {"foo.bar", std::nullopt, 1, "is not a channel"},
+             {"", std::nullopt, 1, "is not a channel"},
+             {"influence", std::nullopt, 2, "takes one value"},
+             {"influence", std::string("x"), 1, "--axis does not apply"},
+         }) {
+        auto c = parse_channel(text, axis, n);
+        CHECK_FALSE_TEXT(c.ok(), text.c_str());
+        if (!c.ok()) STRCMP_CONTAINS(why.c_str(), c.error().message.c_str());
+    }
+}
+
+namespace {
+
+ExportRequest on_channel(const std::string& channel, double from, double to) {
+    ExportRequest r = fixture_request(false);
+    r.curve = apply_timing({0.05, 0.15, 0.3, 0.3, 0.15, 0.05}, KeyValues{{from}, {to}}, 30, 0).value();
+    auto c = parse_channel(channel, std::nullopt, 1);
+    CHECK(c.ok());
+    r.target = c->target;
+    r.axes = c->axes;
+    return r;
+}
+
+}  // namespace
+
+TEST(Golden, EveryFormatWritesTheChannelOrSaysWhyNot) {
+    const ExportRequest rot = on_channel("rotation.z", 0, 90);
+    // Blender: rotation_euler[2] in radians.
+    const std::string bpy = render_eased("bpy", rot);
+    STRCMP_CONTAINS("fcurves.find(\"rotation_euler\", index=index)", bpy.c_str());
+    STRCMP_CONTAINS("(6, 1.5707963267948966)", bpy.c_str());
+    STRCMP_CONTAINS("anim rotate.rotateZ rotateZ Mover 0 1 2;\nanimData {\n  input time;\n  output angular;",
+                    render_eased("maya", rot).c_str());
+    STRCMP_CONTAINS("double3 xformOp:rotateXYZ.timeSamples", render_eased("usda", rot).c_str());
+    STRCMP_CONTAINS("Transform\tRotation\r\n\tFrame\tdegrees\t\r\n", render_eased("ae", rot).c_str());
+    STRCMP_CONTAINS("6\t0\t0\t0\t0\t0\t90\n", render_eased("chan", rot).c_str());
+    STRCMP_CONTAINS("\"rotation.z\"", render_eased("json", rot).c_str());
+    // LightWave: bank (channel 5) in radians.
+    const std::string mot = render_eased("mot", rot);
+    STRCMP_CONTAINS("Channel 5\n{ Envelope\n  7\n  Key 0 0 3", mot.c_str());
+    STRCMP_CONTAINS("Key 1.57079633 0.2 3", mot.c_str());
+    // glTF: a quaternion about z; at 90 degrees (0, 0, sin 45, cos 45).
+    const std::string gltf = render_eased("gltf", rot);
+    STRCMP_CONTAINS("\"path\": \"rotation\"", gltf.c_str());
+    ExportRequest eased_rot = rot;
+    eased_rot.eased = fit_eased_keys(rot.curve.cumulative, 1e-3, HandleLength::third_of_span);
+    STRCMP_CONTAINS("quaternions", render_export("gltf", eased_rot).error().message.c_str());
+
+    const ExportRequest sc = on_channel("scale.y", 1, 2);
+    STRCMP_CONTAINS("\"path\": \"scale\"", render_eased("gltf", sc).c_str());
+    STRCMP_CONTAINS("Transform\tScale\r\n\tFrame\tX percent\tY percent\t\r\n\t0\t100\t1\t\r\n",
+                    render_eased("ae", sc).c_str());
+    STRCMP_CONTAINS("6: (1, 2, 1),", render_eased("usda", sc).c_str());
+    STRCMP_CONTAINS("Channel 7\n{ Envelope\n  7\n", render_eased("mot", sc).c_str());
+    STRCMP_CONTAINS("the Nuke .chan holds translation and rotation only", render_export("chan", sc).error().message.c_str());
+
+    const ExportRequest custom = on_channel("influence", 0, 1);
+    const std::string cbpy = render_eased("bpy", custom);
+    STRCMP_CONTAINS("fcurves.find(\"[\\\"influence\\\"]\", index=index)", cbpy.c_str());
+    STRCMP_CONTAINS("if \"influence\" not in ob:\n    ob[\"influence\"] = float(CHANNELS[0][1][0][1])\n", cbpy.c_str());
+    STRCMP_CONTAINS("anim influence influence Mover 0 1 0;\nanimData {\n  input time;\n  output unitless;",
+                    render_eased("maya", custom).c_str());
+    STRCMP_CONTAINS("custom double influence.timeSamples", render_eased("usda", custom).c_str());
+    for (const char* f : {"gltf", "glb", "chan", "mot", "ae"}) {
+        auto refused = render_export(f, custom);
+        CHECK_FALSE_TEXT(refused.ok(), f);
+    }
+    STRCMP_CONTAINS("cannot be carried", render_export("gltf", custom).error().message.c_str());
+    // The default, location, writes what it always did.
+    CHECK_EQUAL(read_file(golden_path("curve.bpy.py")), render("bpy", false));
 }

@@ -16,6 +16,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include <sys/wait.h>
@@ -68,7 +69,7 @@ void skip(const std::string& why) {
 
 // The realistic request: the test take's curve at a 24 fps scene (48 frames), from frame 5,
 // y 0 -> 7 and z 1 -> -2.
-ExportRequest take_request(bool fitted) {
+ExportRequest take_request(bool fitted, std::optional<HandleLength> eased = std::nullopt) {
     auto take = load_take(EASECAM_SOURCE_DIR "/tests/host/fixtures/take-0007");
     CHECK(take.ok());
     CurveChoices c;
@@ -81,6 +82,7 @@ ExportRequest take_request(bool fitted) {
     r.node = "Mover";
     r.take_name = "take-0007";
     if (fitted) r.fit = fit_keys(r.curve.cumulative, 1e-3);
+    if (eased) r.eased = fit_eased_keys(r.curve.cumulative, 1e-3, *eased);
     return r;
 }
 
@@ -100,7 +102,9 @@ double ours(const ExportRequest& r, int channel, double frame) {
     const double xs = r.curve.keys.from[c], xe = r.curve.keys.to[c];
     const double k = frame - r.curve.start_frame;
     double P;
-    if (r.fit) {
+    if (r.eased) {
+        P = evaluate_eased(*r.eased, k);
+    } else if (r.fit) {
         P = evaluate_fit(*r.fit, k);
     } else {
         const int i = std::clamp(static_cast<int>(std::lround(k)), 0, r.curve.frames());
@@ -138,6 +142,10 @@ TEST(Readers, KhronosGltfValidatorReportsNoErrorsOrWarnings) {
         write_export("take.fit.gltf", "gltf", take_request(true)),
         write_export("take.fit.glb", "glb", take_request(true)),
         write_export("fixture.gltf", "gltf", easecam::host::testing::fixture_request(false)),
+        write_export("take.eased.gltf", "gltf", take_request(false, HandleLength::third_of_span)),
+        write_export("take.eased.glb", "glb", take_request(false, HandleLength::third_of_span)),
+        write_export("overshoot.eased.gltf", "gltf", easecam::host::testing::overshoot_request(HandleLength::third_of_span)),
+        write_export("overshoot.gltf", "gltf", easecam::host::testing::overshoot_request(std::nullopt)),
     };
     std::string cmd = *node + " " EASECAM_SOURCE_DIR "/tests/interop/validate_gltf.js " + prefix;
     for (const auto& f : files) cmd += " " + f;
@@ -222,6 +230,8 @@ TEST(Readers, BlenderPlaysEveryExportWithOurValues) {
     }
     const ExportRequest baked = take_request(false);
     const ExportRequest fitted = take_request(true);
+    const ExportRequest eased = take_request(false, HandleLength::free);
+    const ExportRequest eased_gltf = take_request(false, HandleLength::third_of_span);
     std::vector<int> frames;
     for (int f = baked.curve.start_frame - 2; f <= baked.curve.start_frame + baked.curve.frames() + 2; ++f)
         frames.push_back(f);
@@ -237,6 +247,20 @@ TEST(Readers, BlenderPlaysEveryExportWithOurValues) {
     job("chan", "chan", write_export("blender.chan", "chan", baked));
     job("bpy", "bpy", write_export("blender.py", "bpy", baked));
     job("bpy_fit", "bpy", write_export("blender.fit.py", "bpy", fitted));
+    job("bpy_eased", "bpy", write_export("blender.eased.py", "bpy", eased));
+    job("gltf_eased", "gltf", write_export("blender.eased.gltf", "gltf", eased_gltf));
+    // The overshooting move (x 0 -> 2, below 0 and above 2 between) at its own frames and rate.
+    const ExportRequest overshoot = easecam::host::testing::overshoot_request(std::nullopt, 3);
+    const ExportRequest overshoot_eased = easecam::host::testing::overshoot_request(HandleLength::free, 3);
+    std::vector<int> overshoot_frames;
+    for (int f = 1; f <= 3 + overshoot.curve.frames() + 2; ++f) overshoot_frames.push_back(f);
+    auto overshoot_job = [&](const std::string& id, const std::string& kind, const std::string& file) {
+        jobs.push_back({{"id", id}, {"kind", kind}, {"file", file}, {"fps", overshoot.curve.fps}, {"node", "Mover"},
+                        {"frames", overshoot_frames}});
+    };
+    overshoot_job("overshoot_bpy", "bpy", write_export("overshoot.py", "bpy", overshoot));
+    overshoot_job("overshoot_bpy_eased", "bpy", write_export("overshoot.eased.py", "bpy", overshoot_eased));
+    overshoot_job("overshoot_gltf", "gltf", write_export("overshoot.gltf", "gltf", overshoot));
     const auto& eases = named_eases();
     constexpr int kEaseFrames = 20;
     for (std::size_t i = 0; i < eases.size(); ++i) {
@@ -283,6 +307,38 @@ TEST(Readers, BlenderPlaysEveryExportWithOurValues) {
     check_locations("glb", baked, true, false);
     check_locations("bpy", baked, false, false);
     check_locations("bpy_fit", fitted, false, false);
+    // Eased keys: Blender plays the bpy script's handles as our curve at every frame; its glTF
+    // importer keeps the CUBICSPLINE key values and drops their tangents (below), so only keys.
+    check_locations("bpy_eased", eased, false, false);
+    {
+        ExportRequest keys_of = eased_gltf;
+        keys_of.fit = CurveFit{};
+        for (const EasedKey& k : eased_gltf.eased->keys) keys_of.fit->keys.push_back({k.frame, k.value, 0});
+        const json& got = res.at("gltf_eased");
+        for (std::size_t i = 0; i < frames.size(); ++i) {
+            const double f = frames[i];
+            bool key = false;
+            for (const FitKey& k : keys_of.fit->keys) key = key || f == eased_gltf.curve.start_frame + k.frame;
+            if (!key) continue;
+            const auto loc = got["location"][i].get<std::vector<double>>();
+            DOUBLES_EQUAL_TEXT(ours(eased_gltf, 0, f), loc[2], tolerance(eased_gltf), ("gltf_eased frame " + std::to_string(f)).c_str());
+        }
+    }
+    // The overshoot: x below 0 and above 2 where the curve dips and overshoots, in every reader.
+    for (const auto& [id, r, y_up] : std::vector<std::tuple<std::string, const ExportRequest*, bool>>{
+             {"overshoot_bpy", &overshoot, false}, {"overshoot_bpy_eased", &overshoot_eased, false},
+             {"overshoot_gltf", &overshoot, true}}) {
+        const json& got = res.at(id);
+        double lo = 0, hi = 0;
+        for (std::size_t i = 0; i < overshoot_frames.size(); ++i) {
+            const double x = got["location"][i].get<std::vector<double>>()[0];
+            DOUBLES_EQUAL_TEXT(ours(*r, 0, overshoot_frames[i]), x, 2 * 1e-4 * (y_up ? 10 : 1),
+                               (id + " frame " + std::to_string(overshoot_frames[i])).c_str());
+            lo = std::min(lo, x);
+            hi = std::max(hi, x);
+        }
+        CHECK_TEXT(lo < -0.1 && hi > 2.1, id.c_str());
+    }
     // Blender 3.4's glTF importer keeps CUBICSPLINE key values but drops their tangents
     // (io_scene_gltf2 .../gltf2_blender_animation_node.py, "TODO manage tangent?"), so only the
     // key values can match there.
