@@ -708,18 +708,18 @@ std::vector<ChannelKey> channel_keys(const ExportRequest& req, int channel) {
 const std::vector<ExportFormat>& export_formats() {
     constexpr auto kFree = HandleLength::free, kThird = HandleLength::third_of_span;
     static const std::vector<ExportFormat> list{
-        {"gltf", ".gltf", "glTF 2.0, embedded buffer: a node with an animated translation", true, kThird},
+        {"gltf", ".gltf", "glTF 2.0, embedded buffer: a node with an animated translation, rotation or scale", true, kThird},
         {"glb", ".glb", "glTF 2.0 binary container (same content as gltf)", true, kThird},
         {"chan", ".chan", "Nuke-style channel file: frame tx ty tz rx ry rz per line (Blender add-on reads it)", false},
         {"houdini-chan", ".chan", "Houdini chan: one row per frame, one column per channel, no frame column", false},
         {"mot", ".mot", "LightWave motion file (LWMO 3), nine channels, one linear key per frame", false},
         {"lw-envelope", ".env", "LightWave envelope block of one channel (file header unsourced: see docs)", false},
-        {"maya", ".anim", "Maya animImportExport .anim, linear key per frame", false, kFree},
+        {"maya", ".anim", "Maya animImportExport .anim: a linear key per frame, or eased weighted tangents", false, kFree},
         {"usda", ".usda", "USD text layer, xformOp:translate time samples", false},
         {"ae", ".txt", "After Effects keyframe clipboard text (Transform > Position)", false},
-        {"bpy", ".py", "Blender Python script that keys the active object's location", true, kFree},
+        {"bpy", ".py", "Blender Python script that keys a channel of the active object (location by default)", true, kFree},
         {"csv", ".csv", "CSV: frame, seconds, P and one column per channel", false},
-        {"json", ".json", "JSON: samples, timing and (with --keys fit) the fitted keys", true, kFree},
+        {"json", ".json", "JSON: samples, timing and (with --keys fit or eased) the fitted keys", true, kFree},
     };
     return list;
 }
