@@ -413,6 +413,211 @@ std::string render_ae(const ExportRequest& r) {
     return out;
 }
 
+}  // namespace
+
+// ---- After Effects ExtendScript (.jsx) -----------------------------------------------------
+// After Effects' temporal ease (Scripting Guide, KeyframeEase and the Keyframe Velocity dialog):
+// on each side of a key the value graph's Bezier handle spans `influence` percent of that
+// segment's duration and rises `speed` value units per second along it. So a handle of h frames
+// along slope s (units per frame) in a segment of S frames is influence = 100 h / S, speed = s fps.
+// AE takes influences in [0.1, 100]; a side without a segment (before the first key, after the
+// last) gets AE's default 100/3.
+AeEase ae_ease(double handle_frames, double slope_per_frame, double segment_frames, double fps) {
+    const double influence = segment_frames > 0 ? 100 * handle_frames / segment_frames : 100.0 / 3;
+    return {slope_per_frame * fps, std::clamp(influence, 0.1, 100.0)};
+}
+
+namespace {
+
+std::string ae_ease_text(const AeEase& e) { return exact(e.speed) + ", " + exact(e.influence); }
+
+// One key side's ease text "speed, influence" for key i of `keys` (frames, handles, slopes).
+template <typename Key>
+std::string ae_side(const std::vector<Key>& keys, std::size_t i, bool out, double slope_scale, double fps) {
+    const Key& k = keys[i];
+    const bool has_segment = out ? i + 1 < keys.size() : i > 0;
+    const double segment = has_segment ? (out ? keys[i + 1].frame - k.frame : k.frame - keys[i - 1].frame) : 0;
+    return ae_ease_text(ae_ease(out ? k.out_frames : k.in_frames, slope_scale * (out ? k.out_slope : k.in_slope),
+                                segment, fps));
+}
+
+// The script acts on the selected layer of the active comp and changes nothing but the keys of
+// the one property it is asked to key, inside the frames it writes (like the bpy script).
+std::string render_ae_jsx(const ExportRequest& r) {
+    const std::string target = drives(r, Property::location) ? "location" : drives(r, Property::rotation) ? "rotation" : "scale";
+    std::string out = "// " + summary_line(r) + "\n";
+    out += "// Run in After Effects (File > Scripts > Run Script File...) with the layer to key selected in its\n"
+           "// composition. It keys " + target + " of that layer at the comp frames below; keys outside them,\n"
+           "// other properties, and the comp (frame rate, duration, work area) stay as they are. A comp rate\n"
+           "// other than the curve's is reported, not changed. One undo step (Edit > Undo) takes it back.\n";
+    out += "var EASECAM = {\n";
+    out += "    fps: " + exact(r.curve.fps) + ",\n";
+    out += "    target: \"" + target + "\",  // location (Position), rotation (degrees) or scale (percent)\n";
+    out += "    eased: " + std::string(r.eased ? "true" : "false") + ",  // Bezier keys with temporal ease, else one linear key a frame\n";
+    out += "    // Per channel: [component (0 x, 1 y, 2 z), keys]. A key is [comp frame, value] and, eased,\n"
+           "    // [in speed, in influence %, out speed, out influence %] (speeds in units per second at fps).\n";
+    out += "    channels: [\n";
+    for (int c = 0; c < r.curve.channels(); ++c) {
+        out += "        [" + std::to_string(r.axes[static_cast<std::size_t>(c)]) + ", [";
+        if (r.eased) {
+            const auto keys = eased_channel_keys(r, c);
+            for (std::size_t i = 0; i < keys.size(); ++i)
+                out += "\n            [" + frame_text(keys[i].frame) + ", " + exact(keys[i].value) + ", " +
+                       ae_side(keys, i, false, 1, r.curve.fps) + ", " + ae_side(keys, i, true, 1, r.curve.fps) + "],";
+            out += "\n        ";
+        } else {
+            for (int k = 0; k < r.curve.samples(); ++k)
+                out += "[" + frame_text(r.curve.frame(k)) + ", " +
+                       exact(r.curve.values[static_cast<std::size_t>(k)][static_cast<std::size_t>(c)]) + "], ";
+        }
+        out += "]],\n";
+    }
+    out += "    ],\n";
+    // Position is a spatial property: one ease per key side, its speed along the straight path from
+    // the first key to the last (all keyed components at once; the move's length times dP/dt).
+    out += "    // Position (not separated): [in speed, in influence, out speed, out influence] along the path.\n";
+    out += "    path: [";
+    if (r.eased && drives(r, Property::location)) {
+        double length = 0;
+        for (int c = 0; c < r.curve.channels(); ++c) {
+            const auto i = static_cast<std::size_t>(c);
+            length = std::hypot(length, r.curve.keys.to[i] - r.curve.keys.from[i]);
+        }
+        for (std::size_t i = 0; i < r.eased->keys.size(); ++i)
+            out += "\n        [" + ae_side(r.eased->keys, i, false, length, r.curve.fps) + ", " +
+                   ae_side(r.eased->keys, i, true, length, r.curve.fps) + "],";
+        out += "\n    ";
+    }
+    out += "]\n};\n\n";
+    out += R"JS((function (E) {
+    function fail(message) {
+        alert("easecam: " + message + "\nNothing was changed.");
+    }
+    var comp = app.project.activeItem;
+    if (!(comp instanceof CompItem)) return fail("open the composition and select the layer to key.");
+    if (comp.selectedLayers.length !== 1)
+        return fail("select exactly one layer (" + comp.selectedLayers.length + " are selected).");
+    var layer = comp.selectedLayers[0];
+    var transform = layer.property("ADBE Transform Group");
+    // The properties to key (match names, the same in every language): each with the
+    // [dimension, channel] pairs it takes; a 1-D property has dimension -1.
+    var jobs = [], c;
+    if (E.target === "location") {
+        var position = transform.property("ADBE Position");
+        if (position.dimensionsSeparated) {
+            for (c = 0; c < E.channels.length; ++c)
+                jobs.push({ prop: transform.property("ADBE Position_" + E.channels[c][0]), dims: [[-1, c]] });
+        } else {
+            var dims = [];
+            for (c = 0; c < E.channels.length; ++c) dims.push([E.channels[c][0], c]);
+            jobs.push({ prop: position, dims: dims });
+        }
+    } else if (E.target === "rotation") {
+        var rotations = ["ADBE Rotate X", "ADBE Rotate Y", "ADBE Rotate Z"];
+        for (c = 0; c < E.channels.length; ++c)
+            jobs.push({ prop: transform.property(rotations[E.channels[c][0]]), dims: [[-1, c]] });
+    } else {
+        var scale = [];
+        for (c = 0; c < E.channels.length; ++c) scale.push([E.channels[c][0], c]);
+        jobs.push({ prop: transform.property("ADBE Scale"), dims: scale });
+    }
+    var j, d;
+    for (j = 0; j < jobs.length; ++j) {
+        var p = jobs[j].prop;
+        if (!p || !p.canVaryOverTime) return fail("layer '" + layer.name + "' has no " + E.target + " to key here.");
+        for (d = 0; d < jobs[j].dims.length; ++d)
+            if (jobs[j].dims[d][0] >= 0 && jobs[j].dims[d][0] >= p.value.length)
+                return fail("layer '" + layer.name + "' is 2D: make it 3D (or export without z) to key z.");
+        if (E.eased && p.isSpatial)
+            for (var k = 0; k < E.path.length; ++k)
+                if (E.path[k][0] < 0 || E.path[k][2] < 0)
+                    return fail("this curve overshoots, which Position's speed along its path cannot show: turn on " +
+                                "Separate Dimensions for Position, or export with --keys baked.");
+    }
+    // Keys land on the comp frames written; speeds per second at E.fps scale to the comp's rate.
+    var rate = comp.frameRate;
+    function timeOf(frame) { return frame / rate - comp.displayStartTime; }
+    var eps = 1e-3 / rate;
+
+    function keyProperty(p, dims) {
+        var keys = E.channels[dims[0][1]][1];
+        var n = keys.length, i, k, t;
+        var first = timeOf(keys[0][0]), last = timeOf(keys[n - 1][0]);
+        // Components not keyed keep what the property has at each key's time (read before any change).
+        var values = [];
+        for (k = 0; k < n; ++k) {
+            var v = p.valueAtTime(timeOf(keys[k][0]), true);
+            if (v instanceof Array) v = v.slice(0);
+            for (var d = 0; d < dims.length; ++d) {
+                var value = E.channels[dims[d][1]][1][k][1];
+                if (dims[d][0] < 0) v = value; else v[dims[d][0]] = value;
+            }
+            values.push(v);
+        }
+        // The keys inside [first, last] make way; a user's key at either end lends the new end key its
+        // outer side (interpolation and ease), so the motion into and out of the move stays as it was.
+        var atFirst = null, atLast = null;
+        for (i = p.numKeys; i >= 1; --i) {
+            t = p.keyTime(i);
+            if (t < first - eps || t > last + eps) continue;
+            if (Math.abs(t - first) <= eps) atFirst = [p.keyInInterpolationType(i), p.keyInTemporalEase(i)];
+            if (Math.abs(t - last) <= eps) atLast = [p.keyOutInterpolationType(i), p.keyOutTemporalEase(i)];
+            p.removeKey(i);
+        }
+        for (k = 0; k < n; ++k) p.setValueAtTime(timeOf(keys[k][0]), values[k]);
+        var type = E.eased ? KeyframeInterpolationType.BEZIER : KeyframeInterpolationType.LINEAR;
+        var width = p.isSpatial || !(p.value instanceof Array) ? 1 : p.value.length;
+        for (k = 0; k < n; ++k) {
+            i = p.nearestKeyIndex(timeOf(keys[k][0]));
+            var easeIn = p.keyInTemporalEase(i), easeOut = p.keyOutTemporalEase(i);
+            if (E.eased) {
+                easeIn = [];
+                easeOut = [];
+                for (var w = 0; w < width; ++w) {
+                    // Speed and influence of this dimension: the path's for Position, a keyed
+                    // component's own, or none (speed 0) for a component not keyed.
+                    var e = p.isSpatial ? E.path[k] : null;
+                    for (var d2 = 0; d2 < dims.length && !e; ++d2)
+                        if (dims[d2][0] < 0 || dims[d2][0] === w) e = E.channels[dims[d2][1]][1][k].slice(2);
+                    if (!e) e = [0, 100 / 3, 0, 100 / 3];
+                    var scale = rate / E.fps;
+                    easeIn.push(new KeyframeEase(e[0] * scale, e[1]));
+                    easeOut.push(new KeyframeEase(e[2] * scale, e[3]));
+                }
+            }
+            var typeIn = type, typeOut = type;
+            if (k === 0 && atFirst) { typeIn = atFirst[0]; easeIn = atFirst[1]; }
+            if (k === n - 1 && atLast) { typeOut = atLast[0]; easeOut = atLast[1]; }
+            p.setInterpolationTypeAtKey(i, typeIn, typeOut);
+            p.setTemporalEaseAtKey(i, easeIn, easeOut);
+            if (p.isSpatial) {
+                // A straight path between the keys, so the speed along it is the move's.
+                var zero = [];
+                for (var z = 0; z < p.value.length; ++z) zero.push(0);
+                p.setSpatialAutoBezierAtKey(i, false);
+                p.setSpatialTangentsAtKey(i, zero, zero);
+            }
+        }
+    }
+
+    app.beginUndoGroup("easecam: key " + E.target);
+    try {
+        for (j = 0; j < jobs.length; ++j) keyProperty(jobs[j].prop, jobs[j].dims);
+    } finally {
+        app.endUndoGroup();
+    }
+    if (Math.abs(rate - E.fps) > 1e-6 * E.fps) {
+        var keys0 = E.channels[0][1], frames = keys0[keys0.length - 1][0] - keys0[0][0];
+        alert("easecam: warning: the comp plays " + rate + " fps but these keys were made for " + E.fps +
+              " fps: frames " + keys0[0][0] + ".." + keys0[keys0.length - 1][0] + " last " + frames / rate +
+              " s here, not " + frames / E.fps + " s (the comp rate is left as it is; export with --fps " + rate +
+              " to match it).");
+    }
+})(EASECAM);
+)JS";
+    return out;
+}
+
 // ---- Blender bpy script (formats.md §8.1) -------------------------------------------------
 // The script is run inside the operator's shot, so it changes nothing but the channels it keys:
 // no scene rate, no frame range, no keys outside the frames it writes (docs/exports.md, "Into
@@ -589,7 +794,7 @@ std::optional<std::string> target_refusal(const std::string& format, const Expor
         return "the Nuke .chan holds translation and rotation only; " + channel + " goes to bpy, maya, usda or json";
     if (format == "mot" && drives(r, Property::custom))
         return "a LightWave motion holds move, rotation and scale only; use lw-envelope for one custom channel";
-    if (format == "ae" && drives(r, Property::custom))
+    if ((format == "ae" || format == "ae-jsx") && drives(r, Property::custom))
         return "the After Effects keyframe text is written for Position, Rotation and Scale only (an effect "
                "property's layout is not sourced); " + channel + " goes to bpy, maya, usda or json";
     return std::nullopt;
@@ -717,6 +922,7 @@ const std::vector<ExportFormat>& export_formats() {
         {"maya", ".anim", "Maya animImportExport .anim: a linear key per frame, or eased weighted tangents", false, kFree},
         {"usda", ".usda", "USD text layer, xformOp:translate time samples", false},
         {"ae", ".txt", "After Effects keyframe clipboard text (Transform > Position)", false},
+        {"ae-jsx", ".jsx", "After Effects script that keys a property of the selected layer (eased: influence and speed)", false, kFree},
         {"bpy", ".py", "Blender Python script that keys a channel of the active object (location by default)", true, kFree},
         {"csv", ".csv", "CSV: frame, seconds, P and one column per channel", false},
         {"json", ".json", "JSON: samples, timing and (with --keys fit or eased) the fitted keys", true, kFree},
@@ -746,9 +952,10 @@ Expected<std::string> render_export(const std::string& format, const ExportReque
                           "glb, bpy or json");
     if (req.eased && !f->eased_handles)
         return make_error("format " + format + " takes baked keys only (--keys baked): " +
-                          (format == "ae" ? std::string("After Effects' keyframe clipboard text has no ease fields")
+                          (format == "ae" ? std::string("After Effects' keyframe clipboard text has no ease fields "
+                                                        "(--format ae-jsx writes them)")
                                           : std::string("its keys carry no tangents")) +
-                          "; eased keys go to gltf, glb, bpy, maya or json (docs/exports.md)");
+                          "; eased keys go to gltf, glb, bpy, maya, ae-jsx or json (docs/exports.md)");
     if (req.eased && req.eased->handles != *f->eased_handles)
         return make_error("internal: eased keys fitted for other handles than format " + format + " takes");
     if (auto refusal = target_refusal(format, req)) return make_error(*refusal);
@@ -763,6 +970,7 @@ Expected<std::string> render_export(const std::string& format, const ExportReque
     if (format == "maya") return render_maya_anim(req);
     if (format == "usda") return render_usda(req);
     if (format == "ae") return render_ae(req);
+    if (format == "ae-jsx") return render_ae_jsx(req);
     if (format == "bpy") return render_bpy(req);
     if (format == "csv") return render_csv(req);
     return render_json(req);

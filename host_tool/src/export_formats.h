@@ -65,6 +65,14 @@ Expected<ChannelChoice> parse_channel(const std::string& channel, const std::opt
 // "location.x", "rotation.z", "scale.y" or the custom name: what channel c drives.
 std::string channel_name(const ExportRequest& req, int channel);
 
+// An After Effects key side's temporal ease (KeyframeEase): speed in value units per second,
+// influence in percent of the segment's duration (0.1..100). From a handle of `handle_frames`
+// along `slope_per_frame` in a segment of `segment_frames` (0: no segment on that side).
+struct AeEase {
+    double speed, influence;
+};
+AeEase ae_ease(double handle_frames, double slope_per_frame, double segment_frames, double fps);
+
 Expected<std::string> render_export(const std::string& format, const ExportRequest& req);
 
 // The Maya linear units animImport accepts (short names), for --maya-linear-unit.

@@ -589,3 +589,84 @@ TEST(Golden, EveryFormatWritesTheChannelOrSaysWhyNot) {
     // The default, location, writes what it always did.
     CHECK_EQUAL(read_file(golden_path("curve.bpy.py")), render("bpy", false));
 }
+
+// ---- After Effects script (ae-jsx): eased keys as influence and speed ---------------------
+
+namespace {
+
+// What After Effects plays through the script's keys of each channel, against `easecam apply`'s
+// baked values (within the fit's tolerance) and against the eased curve (exactly).
+void check_ae_script_plays(const ExportRequest& r, const std::string& script, const std::string& what) {
+    const auto channels = easecam::host::testing::ae_jsx_channels(script);
+    CHECK_EQUAL_TEXT(static_cast<std::size_t>(r.curve.channels()), channels.size(), what.c_str());
+    for (std::size_t c = 0; c < channels.size(); ++c) {
+        const double range = std::abs(r.curve.keys.to[c] - r.curve.keys.from[c]);
+        CHECK_EQUAL_TEXT(r.eased->keys.size(), channels[c].size(), what.c_str());
+        const EasedFit played = easecam::host::testing::ae_curve(channels[c], r.curve.fps);
+        for (int k = 0; k <= r.curve.frames(); ++k) {
+            const std::string where = what + " channel " + std::to_string(c) + " frame " + std::to_string(k);
+            const double got = evaluate_eased(played, r.curve.start_frame + k);
+            DOUBLES_EQUAL_TEXT(r.curve.values[static_cast<std::size_t>(k)][c], got, r.eased->tolerance * range + 1e-9,
+                               where.c_str());
+            const double eased = r.curve.keys.from[c] + (r.curve.keys.to[c] - r.curve.keys.from[c]) *
+                                                            evaluate_eased(*r.eased, k);
+            DOUBLES_EQUAL_TEXT(eased, got, 1e-9 * (1 + range), where.c_str());
+        }
+    }
+}
+
+}  // namespace
+
+TEST(Golden, AfterEffectsEaseIsInfluenceAndSpeed) {
+    // A 10-frame handle along 0.5 units a frame, in a 30-frame segment at 24 fps.
+    const AeEase e = ae_ease(10, 0.5, 30, 24);
+    DOUBLES_EQUAL(12.0, e.speed, 1e-12);
+    DOUBLES_EQUAL(100.0 / 3, e.influence, 1e-12);
+    DOUBLES_EQUAL(0.1, ae_ease(0, 0, 30, 24).influence, 0);      // AE's least influence
+    DOUBLES_EQUAL(100.0, ae_ease(40, 0, 30, 24).influence, 0);   // and its most
+    DOUBLES_EQUAL(100.0 / 3, ae_ease(5, 1, 0, 24).influence, 0); // no segment on that side
+}
+
+TEST(Golden, AfterEffectsScriptCarriesEasedKeys) {
+    const ExportRequest r = eased_request(HandleLength::free);
+    const std::string text = render_eased("ae-jsx", r);
+    check_golden("curve.eased.ae.jsx", text);
+    check_ae_script_plays(r, text, "curve.eased.ae.jsx");
+    for (const char* call : {"setValueAtTime(", "setTemporalEaseAtKey(", "new KeyframeEase(", "setInterpolationTypeAtKey(",
+                             "KeyframeInterpolationType.BEZIER", "app.beginUndoGroup(", "comp.selectedLayers[0]"})
+        STRCMP_CONTAINS(call, text.c_str());
+    // The comp is read, never set.
+    for (const char* set : {"frameRate =", "duration =", "workArea", "displayStartTime ="})
+        CHECK_TEXT(text.find(set) == std::string::npos, set);
+    // The overshooting move keeps its dip and overshoot: negative speeds, values below 0.
+    const ExportRequest back = overshoot_request(HandleLength::free);
+    const std::string overshoot = render_eased("ae-jsx", back);
+    check_ae_script_plays(back, overshoot, "overshoot");
+    bool negative_speed = false;
+    for (const auto& ch : easecam::host::testing::ae_jsx_channels(overshoot))
+        for (const auto& k : ch) negative_speed = negative_speed || k.out.speed < 0 || k.in.speed < 0;
+    CHECK(negative_speed);
+    // Rotation and scale go to their properties; a custom property and fitted keys are refused.
+    const std::string rotation = render_eased("ae-jsx", on_channel("rotation.z", 0, 90));
+    STRCMP_CONTAINS("target: \"rotation\"", rotation.c_str());
+    STRCMP_CONTAINS("\"ADBE Rotate Z\"", rotation.c_str());
+    STRCMP_CONTAINS("After Effects keyframe text is written for Position, Rotation and Scale only",
+                    render_export("ae-jsx", on_channel("influence", 0, 1)).error().message.c_str());
+    STRCMP_CONTAINS("baked keys only", render_export("ae-jsx", fixture_request(true)).error().message.c_str());
+}
+
+TEST(Golden, AfterEffectsScriptCarriesBakedKeys) {
+    const ExportRequest r = fixture_request(false);
+    const std::string text = render("ae-jsx", false);
+    check_golden("curve.ae.jsx", text);
+    STRCMP_CONTAINS("eased: false", text.c_str());
+    const auto channels = easecam::host::testing::ae_jsx_channels(text);
+    CHECK_EQUAL(2u, channels.size());
+    for (std::size_t c = 0; c < channels.size(); ++c) {
+        CHECK_EQUAL(static_cast<std::size_t>(r.curve.samples()), channels[c].size());
+        for (int k = 0; k < r.curve.samples() && k < static_cast<int>(channels[c].size()); ++k) {
+            DOUBLES_EQUAL(r.curve.frame(k), channels[c][static_cast<std::size_t>(k)].frame, 0);
+            DOUBLES_EQUAL(r.curve.values[static_cast<std::size_t>(k)][c], channels[c][static_cast<std::size_t>(k)].value, 0);
+        }
+    }
+}
