@@ -499,3 +499,145 @@ TEST(Readers, BlenderScriptChangesNothingButTheChannelItKeys) {
         }
     }
 }
+
+// ---- After Effects script (ae-jsx) under node, against a mock of the scripting API --------
+
+namespace {
+
+// Runs tests/interop/ae_mock.js on `script` in `scene`; its JSON report (comp, alerts, keys).
+nlohmann::json run_ae_mock(const std::string& node, const std::string& script, const nlohmann::json& scene,
+                           const std::string& id) {
+    const std::string scene_path = kDir + "/ae-mock." + id + ".json", log = kDir + "/ae-mock." + id + ".log";
+    std::ofstream(scene_path) << scene.dump(1);
+    const int rc = run_command(node + " " EASECAM_SOURCE_DIR "/tests/interop/ae_mock.js " + script + " " + scene_path, log);
+    const std::string out = read_file(log);
+    CHECK_EQUAL_TEXT(0, rc, out.c_str());
+    return rc == 0 ? nlohmann::json::parse(out) : nlohmann::json::object();
+}
+
+// The keys the mock recorded, at comp frames, with the value `value_of(key)` and the ease of
+// dimension `dim` (0 for Position's single, spatial one).
+template <typename ValueOf>
+std::vector<easecam::host::testing::AeKey> recorded_keys(const nlohmann::json& keys, double rate, std::size_t dim,
+                                                        ValueOf value_of) {
+    std::vector<easecam::host::testing::AeKey> out;
+    for (const auto& k : keys) {
+        const auto& in = k["easeIn"][dim];
+        const auto& o = k["easeOut"][dim];
+        out.push_back({k["time"].get<double>() * rate, value_of(k), {in["speed"].get<double>(), in["influence"].get<double>()},
+                       {o["speed"].get<double>(), o["influence"].get<double>()}});
+    }
+    return out;
+}
+
+nlohmann::json transform_scene(double rate, bool three_d, bool separated) {
+    using nlohmann::json;
+    json position = three_d ? json::array({500, 0, 0}) : json::array({960, 540});
+    json props = {{"ADBE Position", {{"value", position}, {"spatial", true}, {"separated", separated}}},
+                  {"ADBE Position_0", {{"value", 960}}}, {"ADBE Position_1", {{"value", 540}}},
+                  {"ADBE Position_2", {{"value", 0}}},   {"ADBE Rotate X", {{"value", 0}}},
+                  {"ADBE Rotate Y", {{"value", 0}}},     {"ADBE Rotate Z", {{"value", 0}}},
+                  {"ADBE Scale", {{"value", json::array({100, 100, 100})}, {"keys", json::array({json::array({1.5, json::array({50, 60, 70})})})}}}};
+    return {{"comp", {{"frameRate", rate}, {"duration", 12}, {"workAreaStart", 0.5}, {"workAreaDuration", 4},
+                      {"layers", json::array({{{"name", "Ball"}, {"selected", true}, {"threeD", three_d}, {"properties", props}}})}}}};
+}
+
+}  // namespace
+
+// The mock is not After Effects: this proves the script is valid JavaScript, calls the API as
+// the Scripting Guide describes it, and sets the keys and eases that play our curve (rebuilt
+// from the recorded speed and influence) while leaving the comp and the other keys alone.
+TEST(Readers, AfterEffectsScriptKeysTheSelectedLayerThroughTheScriptingApi) {
+    const auto node = find_program("node");
+    if (!node) {
+        skip("node not found (Debian package nodejs; scripts/install-deps.sh --with-interop)");
+        TEST_EXIT;
+    }
+    using nlohmann::json;
+    using easecam::host::testing::ae_curve;
+    // Eased y and z of a 3D layer's Position at 24 fps from frame 5: keys before, at the first
+    // frame, inside and after the move; x is not keyed.
+    const ExportRequest eased = take_request(false, HandleLength::free);
+    const double rate = eased.curve.fps;
+    json scene = transform_scene(rate, true, false);
+    scene["comp"]["layers"][0]["properties"]["ADBE Position"]["keys"] =
+        json::array({json::array({2 / rate, {500, 3, 3}}), json::array({5 / rate, {500, 4, 4}}),
+                     json::array({20 / rate, {500, 9, 9}}), json::array({80 / rate, {500, 6, 6}})});
+    const json before = scene;
+    json got = run_ae_mock(*node, write_export("ae.eased.jsx", "ae-jsx", eased), scene, "eased");
+    CHECK_TEXT(got["alerts"].empty(), got["alerts"].dump().c_str());
+    CHECK_EQUAL(1u, got["undo"].size());
+    for (const char* key : {"frameRate", "duration", "displayStartTime", "workAreaStart", "workAreaDuration"})
+        CHECK_TEXT(got["comp"][key] == (before["comp"].contains(key) ? before["comp"][key] : json(0)), key);
+    CHECK_EQUAL(1, got["properties"]["Ball/ADBE Scale"]["keys"].size());
+    DOUBLES_EQUAL(60, got["properties"]["Ball/ADBE Scale"]["keys"][0]["value"][1].get<double>(), 0);
+    const json& keys = got["properties"]["Ball/ADBE Position"]["keys"];
+    CHECK_EQUAL(eased.eased->keys.size() + 2, keys.size());
+    DOUBLES_EQUAL(2, keys.front()["time"].get<double>() * rate, 1e-9);  // the user's keys outside stay
+    DOUBLES_EQUAL(80, keys.back()["time"].get<double>() * rate, 1e-9);
+    DOUBLES_EQUAL(3, keys.front()["value"][1].get<double>(), 0);
+    // The user's key at the first frame lent its in side (linear, AE's default ease).
+    CHECK_EQUAL(6612, keys[1]["inType"].get<int>());
+    CHECK_EQUAL(6613, keys[1]["outType"].get<int>());
+    DOUBLES_EQUAL(16.666667, keys[1]["easeIn"][0]["influence"].get<double>(), 1e-9);
+    // Position's speed is along its straight path: rebuild the distance travelled, then y and z.
+    json ours_keys(keys.begin() + 1, keys.end() - 1);
+    const auto first = ours_keys.front()["value"].get<std::vector<double>>();
+    const auto last = ours_keys.back()["value"].get<std::vector<double>>();
+    const double dy = last[1] - first[1], dz = last[2] - first[2], length = std::hypot(dy, dz);
+    auto travelled = [&](const json& k) {
+        return ((k["value"][1].get<double>() - first[1]) * dy + (k["value"][2].get<double>() - first[2]) * dz) / length;
+    };
+    const EasedFit played = ae_curve(recorded_keys(ours_keys, rate, 0, travelled), rate);
+    for (int f = eased.curve.start_frame; f <= eased.curve.start_frame + eased.curve.frames(); ++f) {
+        const double s = evaluate_eased(played, f) / length;
+        const std::string where = "ae eased frame " + std::to_string(f);
+        DOUBLES_EQUAL_TEXT(ours(eased, 0, f), first[1] + s * dy, tolerance(eased), where.c_str());
+        DOUBLES_EQUAL_TEXT(ours(eased, 1, f), first[2] + s * dz, tolerance(eased), where.c_str());
+        DOUBLES_EQUAL_TEXT(500, ours_keys[0]["value"][0].get<double>(), 0, where.c_str());
+    }
+    for (const json& k : ours_keys) CHECK(k["inTangent"] == json::array({0, 0, 0}) && k["autoBezier"] == false);
+
+    // The overshooting move on a Position that is not separated: refused, nothing changed.
+    const ExportRequest back = easecam::host::testing::overshoot_request(HandleLength::free, 3);
+    const std::string back_file = write_export("ae.overshoot.jsx", "ae-jsx", back);
+    got = run_ae_mock(*node, back_file, transform_scene(back.curve.fps, false, false), "overshoot");
+    CHECK_EQUAL(1u, got["alerts"].size());
+    STRCMP_CONTAINS("Separate Dimensions", got["alerts"].dump().c_str());
+    CHECK(got["undo"].empty());
+    CHECK(got["properties"]["Ball/ADBE Position"]["keys"].empty());
+    // With Separate Dimensions on, X Position gets it, dip and overshoot included.
+    got = run_ae_mock(*node, back_file, transform_scene(back.curve.fps, false, true), "overshoot-separated");
+    CHECK_TEXT(got["alerts"].empty(), got["alerts"].dump().c_str());
+    CHECK(got["properties"]["Ball/ADBE Position"]["keys"].empty());
+    const EasedFit x = ae_curve(recorded_keys(got["properties"]["Ball/ADBE Position_0"]["keys"], back.curve.fps, 0,
+                                              [](const json& k) { return k["value"].get<double>(); }),
+                                back.curve.fps);
+    double lo = 0, hi = 0;
+    for (int f = 3; f <= 3 + back.curve.frames(); ++f) {
+        DOUBLES_EQUAL_TEXT(ours(back, 0, f), evaluate_eased(x, f), 2e-4, ("ae overshoot frame " + std::to_string(f)).c_str());
+        lo = std::min(lo, evaluate_eased(x, f));
+        hi = std::max(hi, evaluate_eased(x, f));
+    }
+    CHECK(lo < -0.1 && hi > 2.1);
+
+    // Baked Rotation (z) made for 24 fps in a 30 fps comp: one linear key a frame, on the frames
+    // written, and a warning instead of a changed comp.
+    ExportRequest rotation = take_request(false);
+    rotation.target.property = ChannelTarget::Property::rotation;
+    rotation.curve = apply_timing(from_cumulative(rotation.curve.cumulative), KeyValues{{0}, {90}}, 24, 5).value();
+    rotation.axes = {2};
+    got = run_ae_mock(*node, write_export("ae.rotation.jsx", "ae-jsx", rotation), transform_scene(30, false, false),
+                      "rotation");
+    CHECK_EQUAL(1u, got["alerts"].size());
+    STRCMP_CONTAINS("the comp plays 30 fps but these keys were made for 24 fps", got["alerts"].dump().c_str());
+    DOUBLES_EQUAL(30, got["comp"]["frameRate"].get<double>(), 0);
+    const json& rz = got["properties"]["Ball/ADBE Rotate Z"]["keys"];
+    CHECK_EQUAL(static_cast<std::size_t>(rotation.curve.samples()), rz.size());
+    for (int k = 0; k < rotation.curve.samples() && k < static_cast<int>(rz.size()); ++k) {
+        const json& key = rz[static_cast<std::size_t>(k)];
+        DOUBLES_EQUAL(rotation.curve.frame(k), key["time"].get<double>() * 30, 1e-9);
+        DOUBLES_EQUAL(rotation.curve.values[static_cast<std::size_t>(k)][0], key["value"].get<double>(), 1e-12);
+        CHECK_EQUAL(6612, key["outType"].get<int>());
+    }
+}
