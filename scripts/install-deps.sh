@@ -10,7 +10,7 @@
 #   --with-opencv:  Debian's OpenCV (the benchmark's and evaluation's peer)
 #   --with-eval:    ffmpeg (decodes the evaluation's videos and images; its ctest subset needs it)
 #   --with-interop: readers that check exported files (Blender + numpy for its glTF importer,
-#                   assimp, Node + the npm gltf-validator under ~/.cache/easecam/npm)
+#                   assimp, Node + the npm gltf-validator and three.js under ~/.cache/easecam/npm)
 #   --with-cross:   the aarch64 cross-build: arm64 -dev packages (multiarch) and qemu-user
 #                   (scripts/install-cross-deps.sh; qemu-user also counts aarch64 instructions)
 #   --with-board:   the board files' checks (systemd-analyze, udevadm, shellcheck, dpkg-shlibdeps)
@@ -51,14 +51,20 @@ for arg in "$@"; do
 done
 [ -z "$with_cross" ] || "$(dirname "$0")/install-cross-deps.sh"
 
-# The Khronos glTF-Validator comes from npm, into a cache folder (never the repo); the interop
-# tests look for it in $EASECAM_NPM_PREFIX, else ${XDG_CACHE_HOME:-$HOME/.cache}/easecam/npm.
+# The Khronos glTF-Validator and three.js (a glTF reader that plays CUBICSPLINE) come from npm,
+# pinned, into a cache folder (never the repo); the interop tests look for them in
+# $EASECAM_NPM_PREFIX, else ${XDG_CACHE_HOME:-$HOME/.cache}/easecam/npm.
 install_gltf_validator() {
   local prefix="${EASECAM_NPM_PREFIX:-${XDG_CACHE_HOME:-$HOME/.cache}/easecam/npm}"
-  if [ -f "$prefix/node_modules/gltf-validator/package.json" ]; then return 0; fi
-  echo "install-deps: npm install gltf-validator into $prefix"
-  mkdir -p "$prefix"
-  npm install --no-audit --no-fund --silent --prefix "$prefix" gltf-validator@2.0.0-dev.3.10 >/dev/null
+  local pkg name
+  for pkg in gltf-validator@2.0.0-dev.3.10 three@0.187.0; do
+    name="${pkg%@*}"
+    if [ -f "$prefix/node_modules/$name/package.json" ] &&
+       grep -q "\"version\": \"${pkg##*@}\"" "$prefix/node_modules/$name/package.json"; then continue; fi
+    echo "install-deps: npm install $pkg into $prefix"
+    mkdir -p "$prefix"
+    npm install --no-audit --no-fund --silent --prefix "$prefix" "$pkg" >/dev/null
+  done
 }
 with_interop=0
 for arg in "$@"; do case "$arg" in --with-interop|--all) with_interop=1 ;; esac; done

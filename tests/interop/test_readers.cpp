@@ -13,6 +13,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <fmt/format.h>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
@@ -60,6 +61,14 @@ std::string read_file(const std::string& path) {
 int run_command(const std::string& command, const std::string& log) {
     const int rc = std::system((command + " >" + log + " 2>&1").c_str());
     return WIFEXITED(rc) ? WEXITSTATUS(rc) : 128;
+}
+
+// Where scripts/install-deps.sh --with-interop puts the npm readers (gltf-validator, three).
+std::string npm_prefix() {
+    if (const char* p = std::getenv("EASECAM_NPM_PREFIX")) return p;
+    if (const char* x = std::getenv("XDG_CACHE_HOME")) return std::string(x) + "/easecam/npm";
+    if (const char* h = std::getenv("HOME")) return std::string(h) + "/.cache/easecam/npm";
+    return {};
 }
 
 void skip(const std::string& why) {
@@ -127,10 +136,7 @@ TEST_GROUP(Readers){};
 
 TEST(Readers, KhronosGltfValidatorReportsNoErrorsOrWarnings) {
     const auto node = find_program("node");
-    std::string prefix;
-    if (const char* p = std::getenv("EASECAM_NPM_PREFIX")) prefix = p;
-    else if (const char* x = std::getenv("XDG_CACHE_HOME")) prefix = std::string(x) + "/easecam/npm";
-    else if (const char* h = std::getenv("HOME")) prefix = std::string(h) + "/.cache/easecam/npm";
+    const std::string prefix = npm_prefix();
     if (!node || !fs::exists(prefix + "/node_modules/gltf-validator/package.json")) {
         skip("glTF-Validator not found (need node and " + prefix +
              "/node_modules/gltf-validator; run scripts/install-deps.sh --with-interop)");
@@ -164,6 +170,96 @@ TEST(Readers, KhronosGltfValidatorReportsNoErrorsOrWarnings) {
         ++reports;
     }
     CHECK_EQUAL(static_cast<int>(files.size()), reports);
+}
+
+// three.js (npm three, GLTFLoader + AnimationMixer) plays every glTF/GLB at every frame as we
+// do, CUBICSPLINE included: the reader of eased glTF keys, whose tangents Blender 3.4 drops.
+TEST(Readers, ThreeJsPlaysEveryGltfWithOurValues) {
+    const auto node = find_program("node");
+    const std::string prefix = npm_prefix();
+    if (!node || !fs::exists(prefix + "/node_modules/three/package.json")) {
+        skip("three.js not found (need node and " + prefix +
+             "/node_modules/three; run scripts/install-deps.sh --with-interop)");
+        TEST_EXIT;
+    }
+    using nlohmann::json;
+    struct Case {
+        std::string file;
+        ExportRequest r;
+        std::string interpolation;
+    };
+    const ExportRequest baked = take_request(false), eased = take_request(false, HandleLength::third_of_span);
+    const ExportRequest overshoot = easecam::host::testing::overshoot_request(HandleLength::third_of_span, 3);
+    const std::vector<Case> cases{
+        {write_export("three.gltf", "gltf", baked), baked, "LINEAR"},
+        {write_export("three.glb", "glb", baked), baked, "LINEAR"},
+        {write_export("three.fit.gltf", "gltf", take_request(true)), take_request(true), "CUBICSPLINE"},
+        {write_export("three.eased.gltf", "gltf", eased), eased, "CUBICSPLINE"},
+        {write_export("three.eased.glb", "glb", eased), eased, "CUBICSPLINE"},
+        {write_export("three.overshoot.eased.gltf", "gltf", overshoot), overshoot, "CUBICSPLINE"},
+    };
+    for (const Case& c : cases) {
+        const ExportRequest& r = c.r;
+        const int first = r.curve.start_frame - 2, last = r.curve.start_frame + r.curve.frames() + 2;
+        const std::string log = c.file + ".three.log";
+        const int rc = run_command(*node + " " EASECAM_SOURCE_DIR "/tests/interop/three_gltf.mjs " + prefix + " " + c.file +
+                                       " Mover " + fmt::format("{} {} {}", r.curve.fps, first, last),
+                                   log);
+        const std::string out = read_file(log);
+        CHECK_EQUAL_TEXT(0, rc, out.c_str());
+        if (rc != 0) continue;
+        const json got = json::parse(out);
+        CHECK_TEXT(got["interpolation"] == json::array({c.interpolation}), (c.file + ": " + got["interpolation"].dump()).c_str());
+        const double range = tolerance(r) / 1e-4;
+        for (int f = first; f <= last; ++f) {
+            const auto t = got["translation"][static_cast<std::size_t>(f - first)].get<std::vector<double>>();
+            const std::string where = c.file + " frame " + std::to_string(f);
+            // float32 keys: our curve within 1e-4 of the move; `easecam apply`'s baked values
+            // within the fit's tolerance.
+            const int k = std::clamp(f - r.curve.start_frame, 0, r.curve.frames());
+            for (int ch = 0; ch < r.curve.channels(); ++ch) {
+                const double v = t[static_cast<std::size_t>(r.axes[static_cast<std::size_t>(ch)])];
+                DOUBLES_EQUAL_TEXT(ours(r, ch, f), v, tolerance(r), where.c_str());
+                const double fit_tolerance = r.eased ? r.eased->tolerance : r.fit ? r.fit->tolerance : 0;
+                DOUBLES_EQUAL_TEXT(r.curve.values[static_cast<std::size_t>(k)][static_cast<std::size_t>(ch)], v,
+                                   (fit_tolerance + 1e-4) * range, where.c_str());
+            }
+            if (r.axes[0] != 0) DOUBLES_EQUAL_TEXT(0.0, t[0], 1e-9, where.c_str());
+        }
+    }
+    // Rotation: our degrees about z as a quaternion at every frame; scale: the values.
+    ExportRequest rotation = baked, scale = baked;
+    rotation.target.property = ChannelTarget::Property::rotation;
+    rotation.curve = apply_timing(from_cumulative(baked.curve.cumulative), KeyValues{{0}, {90}}, 24, 5).value();
+    rotation.axes = {2};
+    scale.target.property = ChannelTarget::Property::scale;
+    scale.curve = apply_timing(from_cumulative(baked.curve.cumulative), KeyValues{{1}, {2.5}}, 24, 5).value();
+    scale.axes = {1};
+    for (const ExportRequest* r : {&rotation, &scale}) {
+        const bool turn = r == &rotation;
+        const std::string file = write_export(turn ? "three.rotation.gltf" : "three.scale.gltf", "gltf", *r);
+        const int last = r->curve.start_frame + r->curve.frames();
+        const int rc = run_command(*node + " " EASECAM_SOURCE_DIR "/tests/interop/three_gltf.mjs " + prefix + " " + file +
+                                       " Mover 24 " + std::to_string(r->curve.start_frame) + " " + std::to_string(last),
+                                   file + ".three.log");
+        CHECK_EQUAL_TEXT(0, rc, read_file(file + ".three.log").c_str());
+        if (rc != 0) continue;
+        const json got = json::parse(read_file(file + ".three.log"));
+        for (int k = 0; k <= r->curve.frames(); ++k) {
+            const double v = r->curve.values[static_cast<std::size_t>(k)][0];
+            const std::string where = file + " frame " + std::to_string(k);
+            if (turn) {
+                const auto q = got["rotation"][static_cast<std::size_t>(k)].get<std::vector<double>>();
+                const double half = v * 3.14159265358979323846 / 360;
+                DOUBLES_EQUAL_TEXT(std::sin(half), q[2], 1e-6, where.c_str());
+                DOUBLES_EQUAL_TEXT(std::cos(half), q[3], 1e-6, where.c_str());
+            } else {
+                const auto s = got["scale"][static_cast<std::size_t>(k)].get<std::vector<double>>();
+                DOUBLES_EQUAL_TEXT(v, s[1], 1e-6, where.c_str());
+                DOUBLES_EQUAL_TEXT(1.0, s[0], 0, where.c_str());
+            }
+        }
+    }
 }
 
 namespace {
