@@ -794,9 +794,12 @@ std::optional<std::string> target_refusal(const std::string& format, const Expor
         return "the Nuke .chan holds translation and rotation only; " + channel + " goes to bpy, maya, usda or json";
     if (format == "mot" && drives(r, Property::custom))
         return "a LightWave motion holds move, rotation and scale only; use lw-envelope for one custom channel";
-    if ((format == "ae" || format == "ae-jsx") && drives(r, Property::custom))
+    if (format == "ae" && drives(r, Property::custom))
         return "the After Effects keyframe text is written for Position, Rotation and Scale only (an effect "
                "property's layout is not sourced); " + channel + " goes to bpy, maya, usda or json";
+    if (format == "ae-jsx" && drives(r, Property::custom))
+        return "the After Effects script keys a layer's Position, Rotation or Scale only (no effect or custom "
+               "property); " + channel + " goes to bpy, maya, usda or json";
     return std::nullopt;
 }
 
@@ -948,8 +951,9 @@ Expected<std::string> render_export(const std::string& format, const ExportReque
     const ExportFormat* f = find_format(format);
     if (!f) return make_error("unknown format '" + format + "' (see easecam export --list-formats)");
     if (req.fit && !f->fitted_keys)
-        return make_error("format " + format + " takes baked keys only (--keys baked); fitted keys go to gltf, "
-                          "glb, bpy or json");
+        return make_error("format " + format + (f->eased_handles ? " takes baked or eased keys (--keys baked, --keys eased)"
+                                                                 : " takes baked keys only (--keys baked)") +
+                          "; fitted keys go to gltf, glb, bpy or json");
     if (req.eased && !f->eased_handles)
         return make_error("format " + format + " takes baked keys only (--keys baked): " +
                           (format == "ae" ? std::string("After Effects' keyframe clipboard text has no ease fields "

@@ -650,9 +650,9 @@ TEST(Golden, AfterEffectsScriptCarriesEasedKeys) {
     const std::string rotation = render_eased("ae-jsx", on_channel("rotation.z", 0, 90));
     STRCMP_CONTAINS("target: \"rotation\"", rotation.c_str());
     STRCMP_CONTAINS("\"ADBE Rotate Z\"", rotation.c_str());
-    STRCMP_CONTAINS("After Effects keyframe text is written for Position, Rotation and Scale only",
+    STRCMP_CONTAINS("the After Effects script keys a layer's Position, Rotation or Scale only",
                     render_export("ae-jsx", on_channel("influence", 0, 1)).error().message.c_str());
-    STRCMP_CONTAINS("baked keys only", render_export("ae-jsx", fixture_request(true)).error().message.c_str());
+    STRCMP_CONTAINS("takes baked or eased keys", render_export("ae-jsx", fixture_request(true)).error().message.c_str());
 }
 
 TEST(Golden, AfterEffectsScriptCarriesBakedKeys) {
