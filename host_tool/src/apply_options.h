@@ -14,8 +14,9 @@ namespace easecam::host {
 struct ApplyArgs {
     std::string from, to;               // "xs" or "x,y,z"
     std::optional<int> start;           // scene frame of the first key; unset: default_start_frame()
-    std::optional<std::string> axis;    // translation components, e.g. "y" or "x,z"
-    std::string keys = "baked";         // baked | fit
+    std::optional<std::string> axis;    // components, e.g. "y" or "x,z"
+    std::string channel = "location";   // what the keys drive: location, rotation.z, scale, a custom name
+    std::string keys = "baked";         // baked | fit | eased
     double tolerance = 0.001;           // fit tolerance, fraction of the move
     std::string node = "easecam_mover";
 };
@@ -25,11 +26,13 @@ struct ApplyArgs {
 // json); 0 for After Effects, whose comps start at frame 0, and for glTF, whose clips start at 0 s.
 int default_start_frame(const std::string& format);
 
-// Adds --from --to --start --axis --keys --tolerance --node.
+// Adds --from --to --start --axis --channel --keys --tolerance --node.
 void add_apply_options(CLI::App& cmd, ApplyArgs& args);
 
-// The parameter curve (and fitted keys for --keys fit) of a derived curve, for `format`
-// (which only chooses the default --start).
-Expected<ExportRequest> build_request(const DerivedCurve& curve, const ApplyArgs& args, const std::string& format);
+// The parameter curve (and fitted keys for --keys fit, eased keys with handles as `handles`
+// allows for --keys eased) of a derived curve, for `format` (which only chooses the default
+// --start).
+Expected<ExportRequest> build_request(const DerivedCurve& curve, const ApplyArgs& args, const std::string& format,
+                                      HandleLength handles = HandleLength::free);
 
 }  // namespace easecam::host

@@ -21,7 +21,7 @@ struct ApplyCommandArgs {
 int run_apply(const ApplyCommandArgs& a) {
     auto d = load_and_derive("apply", a.take, a.library, a.choices);
     if (!d) return kExitUsage;
-    const std::string format = a.json || a.apply.keys == "fit" ? "json" : "csv";
+    const std::string format = a.json || a.apply.keys != "baked" ? "json" : "csv";
     auto req = build_request(*d, a.apply, format);
     if (!req) {
         report_error("apply", req.error().message);

@@ -13,9 +13,11 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <fmt/format.h>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include <sys/wait.h>
@@ -61,6 +63,14 @@ int run_command(const std::string& command, const std::string& log) {
     return WIFEXITED(rc) ? WEXITSTATUS(rc) : 128;
 }
 
+// Where scripts/install-deps.sh --with-interop puts the npm readers (gltf-validator, three).
+std::string npm_prefix() {
+    if (const char* p = std::getenv("EASECAM_NPM_PREFIX")) return p;
+    if (const char* x = std::getenv("XDG_CACHE_HOME")) return std::string(x) + "/easecam/npm";
+    if (const char* h = std::getenv("HOME")) return std::string(h) + "/.cache/easecam/npm";
+    return {};
+}
+
 void skip(const std::string& why) {
     UT_PRINT(("SKIPPED: " + why).c_str());
     std::printf("\nSKIPPED: %s\n", why.c_str());
@@ -68,7 +78,7 @@ void skip(const std::string& why) {
 
 // The realistic request: the test take's curve at a 24 fps scene (48 frames), from frame 5,
 // y 0 -> 7 and z 1 -> -2.
-ExportRequest take_request(bool fitted) {
+ExportRequest take_request(bool fitted, std::optional<HandleLength> eased = std::nullopt) {
     auto take = load_take(EASECAM_SOURCE_DIR "/tests/host/fixtures/take-0007");
     CHECK(take.ok());
     CurveChoices c;
@@ -81,6 +91,7 @@ ExportRequest take_request(bool fitted) {
     r.node = "Mover";
     r.take_name = "take-0007";
     if (fitted) r.fit = fit_keys(r.curve.cumulative, 1e-3);
+    if (eased) r.eased = fit_eased_keys(r.curve.cumulative, 1e-3, *eased);
     return r;
 }
 
@@ -100,7 +111,9 @@ double ours(const ExportRequest& r, int channel, double frame) {
     const double xs = r.curve.keys.from[c], xe = r.curve.keys.to[c];
     const double k = frame - r.curve.start_frame;
     double P;
-    if (r.fit) {
+    if (r.eased) {
+        P = evaluate_eased(*r.eased, k);
+    } else if (r.fit) {
         P = evaluate_fit(*r.fit, k);
     } else {
         const int i = std::clamp(static_cast<int>(std::lround(k)), 0, r.curve.frames());
@@ -123,10 +136,7 @@ TEST_GROUP(Readers){};
 
 TEST(Readers, KhronosGltfValidatorReportsNoErrorsOrWarnings) {
     const auto node = find_program("node");
-    std::string prefix;
-    if (const char* p = std::getenv("EASECAM_NPM_PREFIX")) prefix = p;
-    else if (const char* x = std::getenv("XDG_CACHE_HOME")) prefix = std::string(x) + "/easecam/npm";
-    else if (const char* h = std::getenv("HOME")) prefix = std::string(h) + "/.cache/easecam/npm";
+    const std::string prefix = npm_prefix();
     if (!node || !fs::exists(prefix + "/node_modules/gltf-validator/package.json")) {
         skip("glTF-Validator not found (need node and " + prefix +
              "/node_modules/gltf-validator; run scripts/install-deps.sh --with-interop)");
@@ -138,6 +148,10 @@ TEST(Readers, KhronosGltfValidatorReportsNoErrorsOrWarnings) {
         write_export("take.fit.gltf", "gltf", take_request(true)),
         write_export("take.fit.glb", "glb", take_request(true)),
         write_export("fixture.gltf", "gltf", easecam::host::testing::fixture_request(false)),
+        write_export("take.eased.gltf", "gltf", take_request(false, HandleLength::third_of_span)),
+        write_export("take.eased.glb", "glb", take_request(false, HandleLength::third_of_span)),
+        write_export("overshoot.eased.gltf", "gltf", easecam::host::testing::overshoot_request(HandleLength::third_of_span)),
+        write_export("overshoot.gltf", "gltf", easecam::host::testing::overshoot_request(std::nullopt)),
     };
     std::string cmd = *node + " " EASECAM_SOURCE_DIR "/tests/interop/validate_gltf.js " + prefix;
     for (const auto& f : files) cmd += " " + f;
@@ -156,6 +170,96 @@ TEST(Readers, KhronosGltfValidatorReportsNoErrorsOrWarnings) {
         ++reports;
     }
     CHECK_EQUAL(static_cast<int>(files.size()), reports);
+}
+
+// three.js (npm three, GLTFLoader + AnimationMixer) plays every glTF/GLB at every frame as we
+// do, CUBICSPLINE included: the reader of eased glTF keys, whose tangents Blender 3.4 drops.
+TEST(Readers, ThreeJsPlaysEveryGltfWithOurValues) {
+    const auto node = find_program("node");
+    const std::string prefix = npm_prefix();
+    if (!node || !fs::exists(prefix + "/node_modules/three/package.json")) {
+        skip("three.js not found (need node and " + prefix +
+             "/node_modules/three; run scripts/install-deps.sh --with-interop)");
+        TEST_EXIT;
+    }
+    using nlohmann::json;
+    struct Case {
+        std::string file;
+        ExportRequest r;
+        std::string interpolation;
+    };
+    const ExportRequest baked = take_request(false), eased = take_request(false, HandleLength::third_of_span);
+    const ExportRequest overshoot = easecam::host::testing::overshoot_request(HandleLength::third_of_span, 3);
+    const std::vector<Case> cases{
+        {write_export("three.gltf", "gltf", baked), baked, "LINEAR"},
+        {write_export("three.glb", "glb", baked), baked, "LINEAR"},
+        {write_export("three.fit.gltf", "gltf", take_request(true)), take_request(true), "CUBICSPLINE"},
+        {write_export("three.eased.gltf", "gltf", eased), eased, "CUBICSPLINE"},
+        {write_export("three.eased.glb", "glb", eased), eased, "CUBICSPLINE"},
+        {write_export("three.overshoot.eased.gltf", "gltf", overshoot), overshoot, "CUBICSPLINE"},
+    };
+    for (const Case& c : cases) {
+        const ExportRequest& r = c.r;
+        const int first = r.curve.start_frame - 2, last = r.curve.start_frame + r.curve.frames() + 2;
+        const std::string log = c.file + ".three.log";
+        const int rc = run_command(*node + " " EASECAM_SOURCE_DIR "/tests/interop/three_gltf.mjs " + prefix + " " + c.file +
+                                       " Mover " + fmt::format("{} {} {}", r.curve.fps, first, last),
+                                   log);
+        const std::string out = read_file(log);
+        CHECK_EQUAL_TEXT(0, rc, out.c_str());
+        if (rc != 0) continue;
+        const json got = json::parse(out);
+        CHECK_TEXT(got["interpolation"] == json::array({c.interpolation}), (c.file + ": " + got["interpolation"].dump()).c_str());
+        const double range = tolerance(r) / 1e-4;
+        for (int f = first; f <= last; ++f) {
+            const auto t = got["translation"][static_cast<std::size_t>(f - first)].get<std::vector<double>>();
+            const std::string where = c.file + " frame " + std::to_string(f);
+            // float32 keys: our curve within 1e-4 of the move; `easecam apply`'s baked values
+            // within the fit's tolerance.
+            const int k = std::clamp(f - r.curve.start_frame, 0, r.curve.frames());
+            for (int ch = 0; ch < r.curve.channels(); ++ch) {
+                const double v = t[static_cast<std::size_t>(r.axes[static_cast<std::size_t>(ch)])];
+                DOUBLES_EQUAL_TEXT(ours(r, ch, f), v, tolerance(r), where.c_str());
+                const double fit_tolerance = r.eased ? r.eased->tolerance : r.fit ? r.fit->tolerance : 0;
+                DOUBLES_EQUAL_TEXT(r.curve.values[static_cast<std::size_t>(k)][static_cast<std::size_t>(ch)], v,
+                                   (fit_tolerance + 1e-4) * range, where.c_str());
+            }
+            if (r.axes[0] != 0) DOUBLES_EQUAL_TEXT(0.0, t[0], 1e-9, where.c_str());
+        }
+    }
+    // Rotation: our degrees about z as a quaternion at every frame; scale: the values.
+    ExportRequest rotation = baked, scale = baked;
+    rotation.target.property = ChannelTarget::Property::rotation;
+    rotation.curve = apply_timing(from_cumulative(baked.curve.cumulative), KeyValues{{0}, {90}}, 24, 5).value();
+    rotation.axes = {2};
+    scale.target.property = ChannelTarget::Property::scale;
+    scale.curve = apply_timing(from_cumulative(baked.curve.cumulative), KeyValues{{1}, {2.5}}, 24, 5).value();
+    scale.axes = {1};
+    for (const ExportRequest* r : {&rotation, &scale}) {
+        const bool turn = r == &rotation;
+        const std::string file = write_export(turn ? "three.rotation.gltf" : "three.scale.gltf", "gltf", *r);
+        const int last = r->curve.start_frame + r->curve.frames();
+        const int rc = run_command(*node + " " EASECAM_SOURCE_DIR "/tests/interop/three_gltf.mjs " + prefix + " " + file +
+                                       " Mover 24 " + std::to_string(r->curve.start_frame) + " " + std::to_string(last),
+                                   file + ".three.log");
+        CHECK_EQUAL_TEXT(0, rc, read_file(file + ".three.log").c_str());
+        if (rc != 0) continue;
+        const json got = json::parse(read_file(file + ".three.log"));
+        for (int k = 0; k <= r->curve.frames(); ++k) {
+            const double v = r->curve.values[static_cast<std::size_t>(k)][0];
+            const std::string where = file + " frame " + std::to_string(k);
+            if (turn) {
+                const auto q = got["rotation"][static_cast<std::size_t>(k)].get<std::vector<double>>();
+                const double half = v * 3.14159265358979323846 / 360;
+                DOUBLES_EQUAL_TEXT(std::sin(half), q[2], 1e-6, where.c_str());
+                DOUBLES_EQUAL_TEXT(std::cos(half), q[3], 1e-6, where.c_str());
+            } else {
+                const auto s = got["scale"][static_cast<std::size_t>(k)].get<std::vector<double>>();
+                DOUBLES_EQUAL_TEXT(v, s[1], 1e-6, where.c_str());
+                DOUBLES_EQUAL_TEXT(1.0, s[0], 0, where.c_str());
+            }
+        }
+    }
 }
 
 namespace {
@@ -222,6 +326,8 @@ TEST(Readers, BlenderPlaysEveryExportWithOurValues) {
     }
     const ExportRequest baked = take_request(false);
     const ExportRequest fitted = take_request(true);
+    const ExportRequest eased = take_request(false, HandleLength::free);
+    const ExportRequest eased_gltf = take_request(false, HandleLength::third_of_span);
     std::vector<int> frames;
     for (int f = baked.curve.start_frame - 2; f <= baked.curve.start_frame + baked.curve.frames() + 2; ++f)
         frames.push_back(f);
@@ -237,6 +343,20 @@ TEST(Readers, BlenderPlaysEveryExportWithOurValues) {
     job("chan", "chan", write_export("blender.chan", "chan", baked));
     job("bpy", "bpy", write_export("blender.py", "bpy", baked));
     job("bpy_fit", "bpy", write_export("blender.fit.py", "bpy", fitted));
+    job("bpy_eased", "bpy", write_export("blender.eased.py", "bpy", eased));
+    job("gltf_eased", "gltf", write_export("blender.eased.gltf", "gltf", eased_gltf));
+    // The overshooting move (x 0 -> 2, below 0 and above 2 between) at its own frames and rate.
+    const ExportRequest overshoot = easecam::host::testing::overshoot_request(std::nullopt, 3);
+    const ExportRequest overshoot_eased = easecam::host::testing::overshoot_request(HandleLength::free, 3);
+    std::vector<int> overshoot_frames;
+    for (int f = 1; f <= 3 + overshoot.curve.frames() + 2; ++f) overshoot_frames.push_back(f);
+    auto overshoot_job = [&](const std::string& id, const std::string& kind, const std::string& file) {
+        jobs.push_back({{"id", id}, {"kind", kind}, {"file", file}, {"fps", overshoot.curve.fps}, {"node", "Mover"},
+                        {"frames", overshoot_frames}});
+    };
+    overshoot_job("overshoot_bpy", "bpy", write_export("overshoot.py", "bpy", overshoot));
+    overshoot_job("overshoot_bpy_eased", "bpy", write_export("overshoot.eased.py", "bpy", overshoot_eased));
+    overshoot_job("overshoot_gltf", "gltf", write_export("overshoot.gltf", "gltf", overshoot));
     const auto& eases = named_eases();
     constexpr int kEaseFrames = 20;
     for (std::size_t i = 0; i < eases.size(); ++i) {
@@ -283,6 +403,38 @@ TEST(Readers, BlenderPlaysEveryExportWithOurValues) {
     check_locations("glb", baked, true, false);
     check_locations("bpy", baked, false, false);
     check_locations("bpy_fit", fitted, false, false);
+    // Eased keys: Blender plays the bpy script's handles as our curve at every frame; its glTF
+    // importer keeps the CUBICSPLINE key values and drops their tangents (below), so only keys.
+    check_locations("bpy_eased", eased, false, false);
+    {
+        ExportRequest keys_of = eased_gltf;
+        keys_of.fit = CurveFit{};
+        for (const EasedKey& k : eased_gltf.eased->keys) keys_of.fit->keys.push_back({k.frame, k.value, 0});
+        const json& got = res.at("gltf_eased");
+        for (std::size_t i = 0; i < frames.size(); ++i) {
+            const double f = frames[i];
+            bool key = false;
+            for (const FitKey& k : keys_of.fit->keys) key = key || f == eased_gltf.curve.start_frame + k.frame;
+            if (!key) continue;
+            const auto loc = got["location"][i].get<std::vector<double>>();
+            DOUBLES_EQUAL_TEXT(ours(eased_gltf, 0, f), loc[2], tolerance(eased_gltf), ("gltf_eased frame " + std::to_string(f)).c_str());
+        }
+    }
+    // The overshoot: x below 0 and above 2 where the curve dips and overshoots, in every reader.
+    for (const auto& [id, r, y_up] : std::vector<std::tuple<std::string, const ExportRequest*, bool>>{
+             {"overshoot_bpy", &overshoot, false}, {"overshoot_bpy_eased", &overshoot_eased, false},
+             {"overshoot_gltf", &overshoot, true}}) {
+        const json& got = res.at(id);
+        double lo = 0, hi = 0;
+        for (std::size_t i = 0; i < overshoot_frames.size(); ++i) {
+            const double x = got["location"][i].get<std::vector<double>>()[0];
+            DOUBLES_EQUAL_TEXT(ours(*r, 0, overshoot_frames[i]), x, 2 * 1e-4 * (y_up ? 10 : 1),
+                               (id + " frame " + std::to_string(overshoot_frames[i])).c_str());
+            lo = std::min(lo, x);
+            hi = std::max(hi, x);
+        }
+        CHECK_TEXT(lo < -0.1 && hi > 2.1, id.c_str());
+    }
     // Blender 3.4's glTF importer keeps CUBICSPLINE key values but drops their tangents
     // (io_scene_gltf2 .../gltf2_blender_animation_node.py, "TODO manage tangent?"), so only the
     // key values can match there.
@@ -441,5 +593,147 @@ TEST(Readers, BlenderScriptChangesNothingButTheChannelItKeys) {
             else if (f >= settle && (f < first || f > last))
                 DOUBLES_EQUAL_TEXT(before["x"][i].get<double>(), got, 1e-5, where.c_str());
         }
+    }
+}
+
+// ---- After Effects script (ae-jsx) under node, against a mock of the scripting API --------
+
+namespace {
+
+// Runs tests/interop/ae_mock.js on `script` in `scene`; its JSON report (comp, alerts, keys).
+nlohmann::json run_ae_mock(const std::string& node, const std::string& script, const nlohmann::json& scene,
+                           const std::string& id) {
+    const std::string scene_path = kDir + "/ae-mock." + id + ".json", log = kDir + "/ae-mock." + id + ".log";
+    std::ofstream(scene_path) << scene.dump(1);
+    const int rc = run_command(node + " " EASECAM_SOURCE_DIR "/tests/interop/ae_mock.js " + script + " " + scene_path, log);
+    const std::string out = read_file(log);
+    CHECK_EQUAL_TEXT(0, rc, out.c_str());
+    return rc == 0 ? nlohmann::json::parse(out) : nlohmann::json::object();
+}
+
+// The keys the mock recorded, at comp frames, with the value `value_of(key)` and the ease of
+// dimension `dim` (0 for Position's single, spatial one).
+template <typename ValueOf>
+std::vector<easecam::host::testing::AeKey> recorded_keys(const nlohmann::json& keys, double rate, std::size_t dim,
+                                                        ValueOf value_of) {
+    std::vector<easecam::host::testing::AeKey> out;
+    for (const auto& k : keys) {
+        const auto& in = k["easeIn"][dim];
+        const auto& o = k["easeOut"][dim];
+        out.push_back({k["time"].get<double>() * rate, value_of(k), {in["speed"].get<double>(), in["influence"].get<double>()},
+                       {o["speed"].get<double>(), o["influence"].get<double>()}});
+    }
+    return out;
+}
+
+nlohmann::json transform_scene(double rate, bool three_d, bool separated) {
+    using nlohmann::json;
+    json position = three_d ? json::array({500, 0, 0}) : json::array({960, 540});
+    json props = {{"ADBE Position", {{"value", position}, {"spatial", true}, {"separated", separated}}},
+                  {"ADBE Position_0", {{"value", 960}}}, {"ADBE Position_1", {{"value", 540}}},
+                  {"ADBE Position_2", {{"value", 0}}},   {"ADBE Rotate X", {{"value", 0}}},
+                  {"ADBE Rotate Y", {{"value", 0}}},     {"ADBE Rotate Z", {{"value", 0}}},
+                  {"ADBE Scale", {{"value", json::array({100, 100, 100})}, {"keys", json::array({json::array({1.5, json::array({50, 60, 70})})})}}}};
+    return {{"comp", {{"frameRate", rate}, {"duration", 12}, {"workAreaStart", 0.5}, {"workAreaDuration", 4},
+                      {"layers", json::array({{{"name", "Ball"}, {"selected", true}, {"threeD", three_d}, {"properties", props}}})}}}};
+}
+
+}  // namespace
+
+// The mock is not After Effects: this proves the script is valid JavaScript, calls the API as
+// the Scripting Guide describes it, and sets the keys and eases that play our curve (rebuilt
+// from the recorded speed and influence) while leaving the comp and the other keys alone.
+TEST(Readers, AfterEffectsScriptKeysTheSelectedLayerThroughTheScriptingApi) {
+    const auto node = find_program("node");
+    if (!node) {
+        skip("node not found (Debian package nodejs; scripts/install-deps.sh --with-interop)");
+        TEST_EXIT;
+    }
+    using nlohmann::json;
+    using easecam::host::testing::ae_curve;
+    // Eased y and z of a 3D layer's Position at 24 fps from frame 5: keys before, at the first
+    // frame, inside and after the move; x is not keyed.
+    const ExportRequest eased = take_request(false, HandleLength::free);
+    const double rate = eased.curve.fps;
+    json scene = transform_scene(rate, true, false);
+    scene["comp"]["layers"][0]["properties"]["ADBE Position"]["keys"] =
+        json::array({json::array({2 / rate, {500, 3, 3}}), json::array({5 / rate, {500, 4, 4}}),
+                     json::array({20 / rate, {500, 9, 9}}), json::array({80 / rate, {500, 6, 6}})});
+    const json before = scene;
+    json got = run_ae_mock(*node, write_export("ae.eased.jsx", "ae-jsx", eased), scene, "eased");
+    CHECK_TEXT(got["alerts"].empty(), got["alerts"].dump().c_str());
+    CHECK_EQUAL(1u, got["undo"].size());
+    for (const char* key : {"frameRate", "duration", "displayStartTime", "workAreaStart", "workAreaDuration"})
+        CHECK_TEXT(got["comp"][key] == (before["comp"].contains(key) ? before["comp"][key] : json(0)), key);
+    CHECK_EQUAL(1, got["properties"]["Ball/ADBE Scale"]["keys"].size());
+    DOUBLES_EQUAL(60, got["properties"]["Ball/ADBE Scale"]["keys"][0]["value"][1].get<double>(), 0);
+    const json& keys = got["properties"]["Ball/ADBE Position"]["keys"];
+    CHECK_EQUAL(eased.eased->keys.size() + 2, keys.size());
+    DOUBLES_EQUAL(2, keys.front()["time"].get<double>() * rate, 1e-9);  // the user's keys outside stay
+    DOUBLES_EQUAL(80, keys.back()["time"].get<double>() * rate, 1e-9);
+    DOUBLES_EQUAL(3, keys.front()["value"][1].get<double>(), 0);
+    // The user's key at the first frame lent its in side (linear, AE's default ease).
+    CHECK_EQUAL(6612, keys[1]["inType"].get<int>());
+    CHECK_EQUAL(6613, keys[1]["outType"].get<int>());
+    DOUBLES_EQUAL(16.666667, keys[1]["easeIn"][0]["influence"].get<double>(), 1e-9);
+    // Position's speed is along its straight path: rebuild the distance travelled, then y and z.
+    json ours_keys(keys.begin() + 1, keys.end() - 1);
+    const auto first = ours_keys.front()["value"].get<std::vector<double>>();
+    const auto last = ours_keys.back()["value"].get<std::vector<double>>();
+    const double dy = last[1] - first[1], dz = last[2] - first[2], length = std::hypot(dy, dz);
+    auto travelled = [&](const json& k) {
+        return ((k["value"][1].get<double>() - first[1]) * dy + (k["value"][2].get<double>() - first[2]) * dz) / length;
+    };
+    const EasedFit played = ae_curve(recorded_keys(ours_keys, rate, 0, travelled), rate);
+    for (int f = eased.curve.start_frame; f <= eased.curve.start_frame + eased.curve.frames(); ++f) {
+        const double s = evaluate_eased(played, f) / length;
+        const std::string where = "ae eased frame " + std::to_string(f);
+        DOUBLES_EQUAL_TEXT(ours(eased, 0, f), first[1] + s * dy, tolerance(eased), where.c_str());
+        DOUBLES_EQUAL_TEXT(ours(eased, 1, f), first[2] + s * dz, tolerance(eased), where.c_str());
+        DOUBLES_EQUAL_TEXT(500, ours_keys[0]["value"][0].get<double>(), 0, where.c_str());
+    }
+    for (const json& k : ours_keys) CHECK(k["inTangent"] == json::array({0, 0, 0}) && k["autoBezier"] == false);
+
+    // The overshooting move on a Position that is not separated: refused, nothing changed.
+    const ExportRequest back = easecam::host::testing::overshoot_request(HandleLength::free, 3);
+    const std::string back_file = write_export("ae.overshoot.jsx", "ae-jsx", back);
+    got = run_ae_mock(*node, back_file, transform_scene(back.curve.fps, false, false), "overshoot");
+    CHECK_EQUAL(1u, got["alerts"].size());
+    STRCMP_CONTAINS("Separate Dimensions", got["alerts"].dump().c_str());
+    CHECK(got["undo"].empty());
+    CHECK(got["properties"]["Ball/ADBE Position"]["keys"].empty());
+    // With Separate Dimensions on, X Position gets it, dip and overshoot included.
+    got = run_ae_mock(*node, back_file, transform_scene(back.curve.fps, false, true), "overshoot-separated");
+    CHECK_TEXT(got["alerts"].empty(), got["alerts"].dump().c_str());
+    CHECK(got["properties"]["Ball/ADBE Position"]["keys"].empty());
+    const EasedFit x = ae_curve(recorded_keys(got["properties"]["Ball/ADBE Position_0"]["keys"], back.curve.fps, 0,
+                                              [](const json& k) { return k["value"].get<double>(); }),
+                                back.curve.fps);
+    double lo = 0, hi = 0;
+    for (int f = 3; f <= 3 + back.curve.frames(); ++f) {
+        DOUBLES_EQUAL_TEXT(ours(back, 0, f), evaluate_eased(x, f), 2e-4, ("ae overshoot frame " + std::to_string(f)).c_str());
+        lo = std::min(lo, evaluate_eased(x, f));
+        hi = std::max(hi, evaluate_eased(x, f));
+    }
+    CHECK(lo < -0.1 && hi > 2.1);
+
+    // Baked Rotation (z) made for 24 fps in a 30 fps comp: one linear key a frame, on the frames
+    // written, and a warning instead of a changed comp.
+    ExportRequest rotation = take_request(false);
+    rotation.target.property = ChannelTarget::Property::rotation;
+    rotation.curve = apply_timing(from_cumulative(rotation.curve.cumulative), KeyValues{{0}, {90}}, 24, 5).value();
+    rotation.axes = {2};
+    got = run_ae_mock(*node, write_export("ae.rotation.jsx", "ae-jsx", rotation), transform_scene(30, false, false),
+                      "rotation");
+    CHECK_EQUAL(1u, got["alerts"].size());
+    STRCMP_CONTAINS("the comp plays 30 fps but these keys were made for 24 fps", got["alerts"].dump().c_str());
+    DOUBLES_EQUAL(30, got["comp"]["frameRate"].get<double>(), 0);
+    const json& rz = got["properties"]["Ball/ADBE Rotate Z"]["keys"];
+    CHECK_EQUAL(static_cast<std::size_t>(rotation.curve.samples()), rz.size());
+    for (int k = 0; k < rotation.curve.samples() && k < static_cast<int>(rz.size()); ++k) {
+        const json& key = rz[static_cast<std::size_t>(k)];
+        DOUBLES_EQUAL(rotation.curve.frame(k), key["time"].get<double>() * 30, 1e-9);
+        DOUBLES_EQUAL(rotation.curve.values[static_cast<std::size_t>(k)][0], key["value"].get<double>(), 1e-12);
+        CHECK_EQUAL(6612, key["outType"].get<int>());
     }
 }
