@@ -41,7 +41,7 @@ Status locate_pass(SpeedEngine& engine, FrameSource& source, const EngineConfig&
             best_t = i;
         }
     }
-    if (best < kMinLocateScoreQ8 || best_t < 0) return Status::ok();
+    if (best < kMinLocateScoreQ8 || best_t < 0) return Status::success();
     // Walk back to where the motion first reached a quarter of its peak, following the best box:
     // a box more than half a window from the last one followed is another mover (a shadow's
     // edge while the hand still starts slowly). One or two such frames are stepped over (the
@@ -82,7 +82,7 @@ Status locate_pass(SpeedEngine& engine, FrameSource& source, const EngineConfig&
     where.found = true;
     where.frame = placed - kStackFrames / 2;  // scores were stored at push index; centre frame is 2 behind
     where.position = out.marker[static_cast<std::size_t>(placed)];
-    return Status::ok();
+    return Status::success();
 }
 
 }  // namespace
@@ -101,17 +101,17 @@ Status analyse_timing(const AnalysisConfig& config, TakeAnalysis& out) {
     if (config.segment_given) {
         out.segment = config.segment;
     } else if (Status s = find_main_gesture(series, out.offset_q8, out.segment); !s) {
-        return Status::ok();  // no gesture: not an error, segment_found stays false
+        return Status::success();  // no gesture: not an error, segment_found stays false
     }
     const Status s = timing_curve(series, out.offset_q8, out.segment,
                                   std::span<int32_t>(out.timing_q30.data(), out.timing_q30.size()));
     if (!s) {
         if (config.segment_given) return s;
-        return Status::ok();
+        return Status::success();
     }
     out.segment_found = true;
     out.timing_count = out.segment.frames();
-    return Status::ok();
+    return Status::success();
 }
 
 Status analyse_take(SpeedEngine& engine, FrameSource& source, const AnalysisConfig& config,

@@ -46,7 +46,7 @@ Status validate(const EngineConfig& c) {
                            t.marker.x_q8 > (c.width - 1) * kOneQ8 ||
                            t.marker.y_q8 > (c.height - 1) * kOneQ8))
         return {StatusCode::kInvalidArgument, "marker outside the frame"};
-    return Status::ok();
+    return Status::success();
 }
 
 void resolve_window_size(const EngineConfig& c, int& window_w, int& window_h) {

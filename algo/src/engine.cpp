@@ -69,7 +69,7 @@ Status SpeedEngine::configure(const EngineConfig& config) {
     locator_.configure(kLocatorLevel, window_w_, window_h_,
                        reliability_limit_q8(config_.flow, kLocatorLevel));
     reset();
-    return Status::ok();
+    return Status::success();
 }
 
 void SpeedEngine::reset() {
@@ -277,13 +277,13 @@ Status SpeedEngine::push_locate(const GrayFrame& frame, int32_t& score_q8, Point
     ++pushed_;
     score_q8 = 0;
     position = marker_;
-    if (!ring_.full()) return Status::ok();
+    if (!ring_.full()) return Status::success();
     region_ = {0, 0, config_.width, config_.height};
     flow_to(locator_.level(), region_, region_);
     const LocatorResult r = locator_.evaluate(located_flow());
     score_q8 = r.score_q8;
     position = r.position;
-    return Status::ok();
+    return Status::success();
 }
 
 Status SpeedEngine::push(const GrayFrame& frame, FrameOutput& out) {
@@ -296,7 +296,7 @@ Status SpeedEngine::push(const GrayFrame& frame, FrameOutput& out) {
     if (!ring_.full()) {
         out.marker = marker_;
         out.window = window_at(marker_);
-        return Status::ok();
+        return Status::success();
     }
     const Rect full{0, 0, config_.width, config_.height};
     if (!marker_placed_) {
@@ -307,7 +307,7 @@ Status SpeedEngine::push(const GrayFrame& frame, FrameOutput& out) {
         out.marker = marker_;
         out.window = window_at(marker_);
         out.marker_placed = marker_placed_;
-        if (!marker_placed_) return Status::ok();
+        if (!marker_placed_) return Status::success();
     }
     const Rect win = window_at(marker_);
     region_ = config_.tracker.mode == RegionMode::kFullFrame ? full : win;
@@ -321,7 +321,7 @@ Status SpeedEngine::push(const GrayFrame& frame, FrameOutput& out) {
         marker_.x_q8 = clamp_i32(marker_.x_q8 + out.marker_flow.u_q8, 0, (config_.width - 1) << kQ8);
         marker_.y_q8 = clamp_i32(marker_.y_q8 + out.marker_flow.v_q8, 0, (config_.height - 1) << kQ8);
     }
-    return Status::ok();
+    return Status::success();
 }
 
 }  // namespace easecam::algo

@@ -26,9 +26,9 @@ namespace easecam::algo {
 
 namespace {
 
-// In-place insertion sort for the selections below (five speeds around a frame, or up to
-// kMaxTakeFrames once per take; never per camera frame). Shell gaps keep it fast enough for a
-// 7200-frame take.
+// In-place Shell sort (insertion sorts over shrinking gaps) for the selections below (five
+// speeds around a frame, or up to kMaxTakeFrames once per take; never per camera frame): the
+// gaps keep it fast enough for a 7200-frame take without a heap or recursion.
 void sort_i32(int32_t* a, int n) {
     static constexpr int kGaps[] = {1750, 701, 301, 132, 57, 23, 10, 4, 1};
     for (int gap : kGaps) {
@@ -285,7 +285,7 @@ Status estimate_rest_offset(const SpeedSeries& s, int32_t& offset_q8) {
         return true;
     });
     offset_q8 = refined.count >= 5 ? refined.level_q8 : r.level_q8;
-    return Status::ok();
+    return Status::success();
 }
 
 int find_gestures(const SpeedSeries& s, int32_t offset_q8, std::span<Segment> out) {
@@ -311,7 +311,7 @@ Status find_main_gesture(const SpeedSeries& s, int32_t offset_q8, Segment& segme
         }
     }
     segment = g[static_cast<std::size_t>(best)];
-    return Status::ok();
+    return Status::success();
 }
 
 Status timing_curve(const SpeedSeries& s, int32_t offset_q8, Segment seg, std::span<int32_t> p_q30) {
@@ -351,7 +351,7 @@ Status timing_curve(const SpeedSeries& s, int32_t offset_q8, Segment seg, std::s
         p_q30[static_cast<std::size_t>(i)] = static_cast<int32_t>(r - prev);
         prev = r;
     }
-    return Status::ok();
+    return Status::success();
 }
 
 }  // namespace easecam::algo

@@ -286,7 +286,7 @@ algo::Status MemoryFrameSource::frame(int index, algo::GrayFrame& out) {
     if (index < 0 || index >= frame_count())
         return {algo::StatusCode::kSourceFailed, "frame index out of range"};
     out = {frames_[static_cast<std::size_t>(index)].data(), width_, height_, width_};
-    return algo::Status::ok();
+    return algo::Status::success();
 }
 
 Expected<Y4mFileSource> Y4mFileSource::open(const std::string& path) {
@@ -322,7 +322,7 @@ algo::Status Y4mFileSource::frame(int index, algo::GrayFrame& out) {
     }
     const Y4mInfo& i = reader_.info();
     out = {luma_.data(), i.width, i.height, i.width};
-    return algo::Status::ok();
+    return algo::Status::success();
 }
 
 }  // namespace easecam::media

@@ -21,7 +21,7 @@
 #include "easecam/common/y4m.h"
 #include "engine_options.h"
 #include "host_io.h"
-#include "text_format.h"
+#include "sparkline.h"
 #include "video_decoder.h"
 
 namespace easecam::host {

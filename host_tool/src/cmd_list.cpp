@@ -11,7 +11,7 @@
 #include "host_paths.h"
 #include "link_options.h"
 #include "take_library.h"
-#include "text_format.h"
+#include "sparkline.h"
 
 namespace easecam::host {
 

@@ -11,7 +11,7 @@
 #include "host_io.h"
 #include "host_paths.h"
 #include "take_input.h"
-#include "text_format.h"
+#include "sparkline.h"
 
 namespace easecam::host {
 

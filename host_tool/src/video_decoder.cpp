@@ -389,7 +389,7 @@ algo::Status VideoFileSource::frame(int index, algo::GrayFrame& out) {
         }
     }
     out = {luma_.data(), info_.width, info_.height, info_.width};
-    return algo::Status::ok();
+    return algo::Status::success();
 }
 
 }  // namespace easecam::host

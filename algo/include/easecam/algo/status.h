@@ -16,7 +16,9 @@ class Status {
 public:
     constexpr Status() = default;
     constexpr Status(StatusCode code, const char* message) : code_(code), message_(message) {}
-    static constexpr Status ok() { return {}; }
+    // A factory, not a query (the query is is_ok() or the bool): easecam::Status::ok() asks, so a
+    // factory of the same name let `if (!s.ok())` compile on an algo::Status and never fire.
+    static constexpr Status success() { return {}; }
 
     constexpr bool is_ok() const { return code_ == StatusCode::kOk; }
     constexpr explicit operator bool() const { return is_ok(); }

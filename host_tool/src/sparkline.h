@@ -1,4 +1,4 @@
-// Small text renderings for terminals: sparklines of speed series.
+// Sparklines of speed series for terminals (list, show, extract).
 #pragma once
 
 #include <string>

@@ -1,4 +1,4 @@
-#include "text_format.h"
+#include "sparkline.h"
 
 #include <algorithm>
 
