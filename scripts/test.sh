@@ -12,10 +12,10 @@ scripts/install-deps.sh
 cmake --preset "$preset" >/dev/null
 cmake --build --preset "$preset" -j"$(nproc)"
 ctest --preset "$preset" -j"$(nproc)" "$@"
-# ctest shows pass/fail only; list the tests that passed by skipping part of their work (they
-# print "SKIPPED: why", e.g. without ../shared/data or an optional package).
+# A test that could not do all of its work prints "SKIPPED: why" (e.g. without ../shared/data or
+# an optional package) and ctest reports it as skipped (tests/CMakeLists.txt); list the reasons.
 case "$preset" in default) dir=build ;; *) dir="build-$preset" ;; esac
-if grep -q 'SKIPPED:' "$dir/Testing/Temporary/LastTest.log" 2>/dev/null; then
+if grep -q 'SKIPPED: ' "$dir/Testing/Temporary/LastTest.log" 2>/dev/null; then
   echo "== skipped in this run =="
-  grep -o 'SKIPPED:.*' "$dir/Testing/Temporary/LastTest.log" | sort | uniq -c
+  grep -o 'SKIPPED: .*' "$dir/Testing/Temporary/LastTest.log" | sort | uniq -c
 fi
