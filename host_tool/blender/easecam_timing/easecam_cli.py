@@ -28,16 +28,6 @@ class Curve:
         self.fit_max_error = fit_max_error
 
 
-def default_library():
-    """easecam's own default library (docs/cli.md, `pull`): $EASECAM_LIBRARY, else
-    $XDG_DATA_HOME/easecam/takes, else ~/.local/share/easecam/takes."""
-    if os.environ.get("EASECAM_LIBRARY"):
-        return os.environ["EASECAM_LIBRARY"]
-    if os.environ.get("XDG_DATA_HOME"):
-        return os.path.join(os.environ["XDG_DATA_HOME"], "easecam", "takes")
-    return os.path.join(os.path.expanduser("~"), ".local", "share", "easecam", "takes")
-
-
 def _first_lines(text, count=3):
     lines = [line.strip() for line in text.splitlines() if line.strip()]
     return "; ".join(lines[:count])
@@ -109,8 +99,8 @@ def curve(binary, take, frames, fps, tolerance, library=""):
 
 def pull_newest(binary, library="", port=""):
     """Pulls the newest take the designer did not reject from the appliance into the library and
-    returns its take folder. `easecam list --json` says which it is (oldest first)."""
-    library = library or default_library()
+    returns its take id, which easecam looks up in the same library (the preference, else
+    easecam's own default). `easecam list --json` says which take it is (oldest first)."""
     link = ["--port", port] if port else []
     listing = run(binary, ["list", "--json"] + link, library)
     try:
@@ -123,7 +113,4 @@ def pull_newest(binary, library="", port=""):
     newest = kept[-1]
     take_id = str(newest.get("name") or newest.get("id"))
     run(binary, ["pull", take_id] + link, library, PULL_TIMEOUT_S)
-    folder = os.path.join(library, "takes", take_id)
-    if not os.path.isfile(os.path.join(folder, "analysis.json")):
-        raise EasecamError("easecam pull reported success but %s has no analysis.json" % folder)
-    return folder
+    return take_id
