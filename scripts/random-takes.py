@@ -14,6 +14,7 @@ The same seed gives the same takes. Takes under r 0.98 are listed at the end.
   scripts/random-takes.py                          40 takes, seed 7, build/ binaries
   scripts/random-takes.py --count 114 --seed 11 --json after.json
   scripts/random-takes.py --compare before.json --json after.json
+  scripts/random-takes.py --gestures 2 --count 40    two tries per take, each scored
         (before.json from another binary: --easecam /path/to/old/easecam)
 
 Renders are cached in --work (default build/random-takes) by their parameters. Standard library
@@ -32,7 +33,7 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 STENCIL = (28, 100, 100, 28)  # interval weights of the 5-frame stencil (/256), see algo/src/timing.cpp
 
 
-def draw_takes(seed, count):
+def draw_takes(seed, count, gestures=1):
     rng = random.Random(seed)
     takes = []
     for i in range(count):
@@ -63,6 +64,8 @@ def draw_takes(seed, count):
                 value = {"--noise": str(rng.choice([1, 2, 3])), "--flicker": "0.05", "--blur": "0.5",
                          "--light-change": "0.05", "--jitter": "0.3"}.get(option)
                 args += [option] + ([value] if value else [])
+        if gestures == 2:  # a second try: back to the start after 0.3-2 s of rest
+            args += ["--retry-after", str(round(rng.uniform(0.3, 2.0) * fps))]
         args += ["--seed", str(1000 + i)]
         takes.append((f"t{i}", {"h": "H", "v": "V", "d": "D", "t": "T"}[direction], size, ease, args))
     return takes
@@ -106,6 +109,15 @@ def run_take(take, easecam, synth, work):
             continue
         j = json.loads(out.stdout)
         result["r_" + label] = timing_r(j["timing"], truth["timing_abs"], at_end) if j["timing"] else float("nan")
+        if label == "auto" and len(truth.get("gestures", [])) > 1:
+            # Each true gesture against the found one that overlaps it most, by its own timing.
+            result["gestures_found"] = len(j["gestures"])
+            result["r_gestures"] = []
+            for g in truth["gestures"]:
+                overlap = lambda f: min(f["te"], g["te"]) - max(f["ts"], g["ts"])
+                best = max(j["gestures"], key=overlap, default=None)
+                ok = best is not None and overlap(best) > 0 and best.get("timing")
+                result["r_gestures"].append(timing_r(best["timing"], g["timing_abs"], at_end) if ok else float("nan"))
         if label == "auto":
             result["segment"] = [j["segment"]["ts"], j["segment"]["te"]] if j["segment"] else None
             x, y = truth["x"], truth["y"]
@@ -128,6 +140,9 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--seed", type=int, default=7, help="generator seed: the same seed draws the same takes (default 7)")
     ap.add_argument("--count", type=int, default=40, help="how many takes (default 40)")
+    ap.add_argument("--gestures", type=int, choices=(1, 2), default=1,
+                    help="gestures per take: 2 adds a second try back to the start after 0.3-2 s of rest, "
+                         "and scores each gesture by its own timing (default 1)")
     ap.add_argument("--easecam", default=os.path.join(ROOT, "build/host_tool/easecam"), help="the easecam binary to score")
     ap.add_argument("--synth", default=os.path.join(ROOT, "build/tests/easecam_synth"), help="the renderer")
     ap.add_argument("--work", default=os.path.join(ROOT, "build/random-takes"), help="where renders are cached")
@@ -139,7 +154,7 @@ def main():
         if not os.access(tool, os.X_OK):
             sys.exit(f"random-takes: {tool} is not built (cmake --build --preset default)")
     os.makedirs(opt.work, exist_ok=True)
-    takes = draw_takes(opt.seed, opt.count)
+    takes = draw_takes(opt.seed, opt.count, opt.gestures)
     with concurrent.futures.ThreadPoolExecutor(max_workers=opt.jobs) as pool:
         results = list(pool.map(lambda t: run_take(t, opt.easecam, opt.synth, opt.work), takes))
     before = {}
@@ -161,6 +176,12 @@ def main():
             was_low = [n for n, r in before.items() if not r["r_" + label] >= 0.98]
             text += f" (before: {len(was_low)})"
         print(text)
+    multi = [r for r in results if "r_gestures" in r]
+    if multi:
+        two = [r for r in multi if r["gestures_found"] == 2]
+        good = [r for r in two if all(x >= 0.98 for x in r["r_gestures"])]
+        print(f"two-gesture takes: {len(two)} of {len(multi)} found as two, {len(good)} with both r >= 0.98; "
+              f"not: {' '.join(r['name'] + '(' + str(r['gestures_found']) + ':' + ','.join(fmt_r(x).strip() for x in r['r_gestures']) + ')' for r in multi if r not in good)}")
     for direction in "HVDT":
         for size in ("160x120", "320x240"):
             ratios = sorted(r["speed_ratio"] for r in results if r["direction"] == direction and r["size"] == size

@@ -273,11 +273,22 @@ public:
         start_y_ = spec.start_y ? *spec.start_y : (spec.height - 1) / 2.0 - spec.dy / 2 + 8 * k;
         ts_ = spec.rest_before;
         te_ = spec.rest_before + spec.move_frames;
+        if (spec.retry_after > 0) {
+            ts2_ = te_ + spec.retry_after;
+            te2_ = ts2_ + spec.move_frames;
+        }
+    }
+
+    // Fraction of the travel made by time t: the move out, less the retry's way back.
+    double progress(double t) const {
+        const auto at = [&](int start) {
+            return ease_position(spec_.ease, std::clamp((t - start) / spec_.move_frames, 0.0, 1.0));
+        };
+        return at(ts_) - (retry() ? at(ts2_) : 0.0);
     }
 
     void position(double t, double& x, double& y) const {
-        const double s = std::clamp((t - ts_) / spec_.move_frames, 0.0, 1.0);
-        const double p = ease_position(spec_.ease, s);
+        const double p = progress(t);
         x = start_x_ + spec_.dx * p;
         y = start_y_ + spec_.dy * p;
         double w, dw;
@@ -295,10 +306,13 @@ public:
     // the two one-sided derivatives.
     double speed(double t) const {
         const double f = spec_.move_frames;
-        double ease_v = 0;
-        if (t > ts_ && t < te_) ease_v = ease_velocity(spec_.ease, (t - ts_) / f);
-        else if (t == ts_) ease_v = 0.5 * ease_velocity(spec_.ease, 0.0);
-        else if (t == te_) ease_v = 0.5 * ease_velocity(spec_.ease, 1.0);
+        const auto velocity = [&](int a, int b) {
+            if (t > a && t < b) return ease_velocity(spec_.ease, (t - a) / f);
+            if (t == a) return 0.5 * ease_velocity(spec_.ease, 0.0);
+            if (t == b) return 0.5 * ease_velocity(spec_.ease, 1.0);
+            return 0.0;
+        };
+        const double ease_v = velocity(ts_, te_) - (retry() ? velocity(ts2_, te2_) : 0.0);
         double vx = spec_.dx * ease_v / f, vy = spec_.dy * ease_v / f;
         double w, dw;
         tremor_window(t, w, dw);
@@ -316,12 +330,14 @@ public:
     // The hand's image scale at time t relative to hand_scale (1 without hand_scale_end).
     double relative_scale(double t) const {
         if (spec_.hand_scale_end <= 0) return 1;
-        const double s = std::clamp((t - ts_) / spec_.move_frames, 0.0, 1.0);
-        return 1 + (spec_.hand_scale_end / spec_.hand_scale - 1) * ease_position(spec_.ease, s);
+        return 1 + (spec_.hand_scale_end / spec_.hand_scale - 1) * progress(t);
     }
 
     int ts() const { return ts_; }
     int te() const { return te_; }
+    bool retry() const { return te2_ > ts2_; }
+    int retry_ts() const { return ts2_; }
+    int retry_te() const { return te2_; }
 
 private:
     // 1 at rest, 0 during the move, raised-cosine ramps in the rest frames next to it; `dw` is
@@ -329,20 +345,25 @@ private:
     void tremor_window(double t, double& w, double& dw) const {
         w = dw = 0;
         if (tremor_.freq_cpf.empty() || (t >= ts_ && t <= te_)) return;
+        if (retry() && t >= ts2_ && t <= te2_) return;
         const double T = kJitterTaperFrames;
-        const double gap = t < ts_ ? ts_ - t : t - te_;
+        // The nearer move: the first, or the retry once t is past the first's end.
+        const bool second = retry() && t > te_ && t - te_ > ts2_ - t;
+        const int a = second ? ts2_ : ts_, b = second ? te2_ : te_;
+        const double gap = t < a ? a - t : t - b;
         if (gap >= T) {
             w = 1;
             return;
         }
         w = 0.5 * (1 - std::cos(kPi * gap / T));
-        dw = 0.5 * kPi / T * std::sin(kPi * gap / T) * (t < ts_ ? -1 : 1);
+        dw = 0.5 * kPi / T * std::sin(kPi * gap / T) * (t < a ? -1 : 1);
     }
 
     GestureSpec spec_;
     Tremor tremor_;
     double start_x_ = 0, start_y_ = 0;
     int ts_ = 0, te_ = 0;
+    int ts2_ = 0, te2_ = 0;  // the retry, when there is one
 };
 
 // --- output ------------------------------------------------------------------------------------
@@ -487,13 +508,33 @@ std::vector<double> illumination_gain(const Illumination& light, int width, int 
     return gain;
 }
 
+// The unsigned timing of the move from frame ts to te (Gesture::timing_abs): palm travel per
+// interval over the path length; towards or away from the camera, the ease itself (a pure scale
+// change has no palm travel to measure it by), counted unsigned like the travel.
+static std::vector<double> unsigned_timing(const GestureSpec& spec, const Gesture& g, int ts, int te) {
+    std::vector<double> p;
+    double total = 0;
+    for (int i = 1; i <= te - ts; ++i) {
+        const double s0 = double(i - 1) / spec.move_frames, s1 = double(i) / spec.move_frames;
+        const std::size_t a = std::size_t(ts + i - 1), b = std::size_t(ts + i);
+        p.push_back(spec.hand_scale_end > 0 ? std::fabs(ease_position(spec.ease, s1) - ease_position(spec.ease, s0))
+                                            : std::hypot(g.x[b] - g.x[a], g.y[b] - g.y[a]));
+        total += p.back();
+    }
+    if (total > 0)
+        for (double& v : p) v /= total;
+    return p;
+}
+
 Gesture render_gesture(const GestureSpec& spec_in) {
     GestureSpec spec = spec_in;
     spec.rest_before = std::max(0, spec.rest_before);
     spec.move_frames = std::max(1, spec.move_frames);
     spec.rest_after = std::max(1, spec.rest_after);
     const int w = spec.width, h = spec.height;
-    const int frames = spec.rest_before + spec.move_frames + spec.rest_after;
+    spec.retry_after = std::max(0, spec.retry_after);
+    const int frames = spec.rest_before + spec.move_frames + spec.rest_after +
+                       (spec.retry_after > 0 ? spec.retry_after + spec.move_frames : 0);
     const Trajectory path(spec);
 
     Gesture g;
@@ -509,23 +550,13 @@ Gesture render_gesture(const GestureSpec& spec_in) {
         g.y.push_back(y);
         g.speed.push_back(path.speed(t));
     }
-    double path_length = 0;
     for (int i = 1; i <= g.te - g.ts; ++i) {
         const double s0 = double(i - 1) / spec.move_frames, s1 = double(i) / spec.move_frames;
         g.timing.push_back(ease_position(spec.ease, s1) - ease_position(spec.ease, s0));
-        const std::size_t a = std::size_t(g.ts + i - 1), b = std::size_t(g.ts + i);
-        g.timing_abs.push_back(std::hypot(g.x[b] - g.x[a], g.y[b] - g.y[a]));
-        path_length += g.timing_abs.back();
     }
-    if (spec.hand_scale_end > 0) {
-        // Towards or away from the camera: the move's progress is the ease itself (a pure
-        // scale change has no palm travel to measure it by); like the travel, counted unsigned.
-        double total = 0;
-        for (std::size_t i = 0; i < g.timing.size(); ++i) total += std::fabs(g.timing[i]);
-        for (std::size_t i = 0; i < g.timing.size(); ++i) g.timing_abs[i] = total > 0 ? std::fabs(g.timing[i]) / total : 0;
-    } else if (path_length > 0) {
-        for (double& v : g.timing_abs) v /= path_length;
-    }
+    g.timing_abs = unsigned_timing(spec, g, g.ts, g.te);
+    g.gestures.push_back({g.ts, g.te, g.timing_abs});
+    if (path.retry()) g.gestures.push_back({path.retry_ts(), path.retry_te(), unsigned_timing(spec, g, path.retry_ts(), path.retry_te())});
 
     // The static background at sub-cell resolution, and its pixel averages.
     const int sw = w * kSub, sh = h * kSub;

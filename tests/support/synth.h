@@ -77,6 +77,15 @@ struct GestureSpec {
                               // before ts and in over 6 frames after te; zero during the move)
     double exposure = 0;      // 0 = instantaneous, 1 = shutter open the whole frame time
     uint32_t seed = 1;
+    // A second try: after this many frames of rest from the end of the move, the hand moves back
+    // to where it started, with the same ease and length (0 = one gesture). rest_after follows it.
+    int retry_after = 0;
+};
+
+// One gesture's truth: the move from frame ts to te and its unsigned timing (see timing_abs).
+struct GestureTruth {
+    int ts = 0, te = 0;
+    std::vector<double> timing_abs;
 };
 
 struct Gesture {
@@ -95,6 +104,8 @@ struct Gesture {
     // speed-based extractor can recover (equals `timing` unless the move reverses). With
     // hand_scale_end (towards or away from the camera) it is |timing| normalised instead.
     std::vector<double> timing_abs;
+    // Every gesture of the take in order: the move above, then the retry (GestureSpec::retry_after).
+    std::vector<GestureTruth> gestures;
 };
 
 Gesture render_gesture(const GestureSpec& spec);

@@ -40,7 +40,7 @@ int main(int argc, char** argv) {
     double start_x = NAN, start_y = NAN;
 
     CLI::App app{"Renders a synthetic hand gesture with exactly known motion to a mono Y4M file, "
-                 "and its truth (fps, width, height, frames, ts, te, speed, timing, x, y) to JSON."};
+                 "and its truth (fps, width, height, frames, ts, te, speed, timing, x, y, gestures) to JSON."};
     app.add_option("-o,--output", out_path, "Y4M file to write")->required();
     app.add_option("--truth", truth_path, "JSON file for the truth");
     app.add_option("--size", size, "frame size WxH")->capture_default_str();
@@ -53,6 +53,10 @@ int main(int argc, char** argv) {
     app.add_option("--start-y", start_y, "palm centre y at rest before (default: move centred)");
     app.add_option("--frames", frames, "REST_BEFORE,MOVE,REST_AFTER frame counts")
         ->capture_default_str();
+    app.add_option("--retry-after", spec.retry_after,
+                   "a second gesture: after this many frames of rest the hand moves back to its start "
+                   "with the same ease and length (0: one gesture)")
+        ->capture_default_str()->check(CLI::NonNegativeNumber);
     app.add_option("--hand-scale", spec.hand_scale, "hand size factor")->capture_default_str()
         ->check(CLI::Range(0.2, 5.0));
     app.add_option("--hand-scale-end", spec.hand_scale_end,
@@ -111,6 +115,9 @@ int main(int argc, char** argv) {
         j["timing_abs"] = g.timing_abs;
         j["x"] = g.x;
         j["y"] = g.y;
+        j["gestures"] = nlohmann::json::array();
+        for (const auto& each : g.gestures)
+            j["gestures"].push_back({{"ts", each.ts}, {"te", each.te}, {"timing_abs", each.timing_abs}});
         std::ofstream out(truth_path);
         out << j.dump(1) << '\n';
         out.close();
