@@ -42,6 +42,14 @@ Status locate_pass(SpeedEngine& engine, FrameSource& source, const EngineConfig&
         }
     }
     if (best < kMinLocateScoreQ8 || best_t < 0) return Status::success();
+    // Start from the first frame that reaches half the peak, not from the peak: the marker is
+    // placed from frame 0 on, so where the designer tried the move twice it must be on the first
+    // try (placed on the second, the window waits where the first ends and misses its start).
+    for (int i = 0; i < best_t; ++i)
+        if (out.speed_q8[static_cast<std::size_t>(i)] >= best / 2) {
+            best_t = i;
+            break;
+        }
     // Walk back to where the motion first reached a quarter of its peak, following the best box:
     // a box more than half a window from the last one followed is another mover (a shadow's
     // edge while the hand still starts slowly). One or two such frames are stepped over (the

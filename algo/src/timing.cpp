@@ -184,6 +184,93 @@ int32_t refine_ramp_end(const SpeedSeries& s, int32_t offset_q8, Segment g, int3
     return at;
 }
 
+// The kernel fit, the last word on each gesture end. Where the hand leaves (reaches) rest, V is
+// the stencil's weights (28, 100, 100, 28 /256 over the four intervals around a frame) applied to
+// the interval displacements d_j, which are zero on the rest side. Model the last kEndFitIntervals
+// intervals before a candidate end e as a ramp with non-negative ends, fit it to V by least
+// squares over a window that is the same for every candidate, and move the end to e0 - 1 or
+// e0 + 1 only where that fits decisively better (by 1/kEndFitMargin of the window's sum of
+// squares): on a smooth ease into rest every candidate fits alike and the threshold end stays.
+constexpr int kEndFitIntervals = 4;
+constexpr int kEndFitMargin = 200;
+constexpr int32_t kStencilWeights[4] = {28, 100, 100, 28};
+
+// Residual sum of squares of the best ramp d_j = (u (j - jlo) + z (e - 1 - j)) / L, u, z >= 0,
+// for the end candidate `e`, against y over frames [t0, t0 + count). `v(t)` is the offset-free
+// speed in the end's orientation (the start is fitted in mirrored time).
+template <class Speed>
+i128 ramp_fit_residual(Speed v, int e, int jlo, int t0, int count) {
+    int64_t pp = 0, pq = 0, qq = 0, py = 0, qy = 0, yy = 0;
+    for (int t = t0; t < t0 + count; ++t) {
+        int64_t p = 0, q = 0;
+        for (int i = 0; i < 4; ++i) {
+            const int j = t - 2 + i;
+            if (j < jlo || j >= e) continue;
+            p += kStencilWeights[i] * (j - jlo);
+            q += kStencilWeights[i] * (e - 1 - j);
+        }
+        const int64_t y = v(t);
+        pp += p * p;
+        pq += p * q;
+        qq += q * q;
+        py += p * y;
+        qy += q * y;
+        yy += y * y;
+    }
+    i128 explained = 0;  // the largest yy - residual over the feasible fits
+    const i128 det = static_cast<i128>(pp) * qq - static_cast<i128>(pq) * pq;
+    if (det > 0) {
+        const i128 u = static_cast<i128>(qq) * py - static_cast<i128>(pq) * qy;
+        const i128 z = static_cast<i128>(pp) * qy - static_cast<i128>(pq) * py;
+        if (u >= 0 && z >= 0) explained = (u * py + z * qy) / det;
+    }
+    if (pp > 0 && py > 0 && static_cast<i128>(py) * py / pp > explained) explained = static_cast<i128>(py) * py / pp;
+    if (qq > 0 && qy > 0 && static_cast<i128>(qy) * qy / qq > explained) explained = static_cast<i128>(qy) * qy / qq;
+    return static_cast<i128>(yy) - explained;
+}
+
+// The end among e0 - 1, e0, e0 + 1 (in the end's orientation: later is further from the
+// gesture) that the ramp fits decisively best; `lo` and `hi` bound the candidates. A candidate
+// e is possible only where frame e + 2 reads rest (at most `rest_q8`): the stencil there sees
+// no interval of the move. (Fast accelerations read steeper than the kernel says, and the fit
+// alone moved such starts a frame late past a frame that plainly moved.)
+template <class Speed>
+int fit_gesture_end(Speed v, int e0, int lo, int hi, int32_t rest_q8) {
+    const int jlo = e0 - 1 - kEndFitIntervals;
+    const int t0 = jlo + 2, count = (e0 + 4) - t0 + 1;
+    int64_t yy = 0;
+    for (int t = t0; t < t0 + count; ++t) yy += int64_t{v(t)} * v(t);
+    const i128 at_e0 = ramp_fit_residual(v, e0, jlo, t0, count);
+    int best = e0;
+    i128 best_residual = at_e0;
+    for (int e : {e0 - 1, e0 + 1}) {
+        if (e < lo || e > hi || v(e + 2) > rest_q8) continue;
+        const i128 r = ramp_fit_residual(v, e, jlo, t0, count);
+        if (r < best_residual) {
+            best = e;
+            best_residual = r;
+        }
+    }
+    return at_e0 <= best_residual + yy / kEndFitMargin ? e0 : best;
+}
+
+// Frames at rest that part two tries: the stencil spreads motion over four frames, so an
+// overshoot's turn, which stops only for an instant, leaves fewer between its two runs.
+constexpr int kRestBetweenTries = 4;
+
+// Whether `b` moves the window back the way `a` moved it: the marker displacements of the two
+// point more than about 135 degrees apart (cosine below -0.7; the window wanders across the
+// hand, so the two stages of one move can read up to 110 degrees apart). False without a marker.
+bool moves_back(const SpeedSeries& s, Segment a, Segment b) {
+    if (static_cast<int>(s.marker.size()) < s.size() || b.te >= static_cast<int>(s.marker.size())) return false;
+    const auto at = [&](int t) { return s.marker[static_cast<std::size_t>(t)]; };
+    const int64_t ax = at(a.te).x_q8 - at(a.ts).x_q8, ay = at(a.te).y_q8 - at(a.ts).y_q8;
+    const int64_t bx = at(b.te).x_q8 - at(b.ts).x_q8, by = at(b.te).y_q8 - at(b.ts).y_q8;
+    const i128 dot = static_cast<i128>(ax) * bx + static_cast<i128>(ay) * by;
+    const i128 norms = static_cast<i128>(ax * ax + ay * ay) * (bx * bx + by * by);
+    return dot < 0 && 100 * dot * dot > 49 * norms;
+}
+
 int find_gestures_with(const SpeedSeries& s, int32_t offset_q8, int32_t spread_q8, std::span<Segment> out) {
     const int n = s.size();
     int32_t peak = 0;
@@ -238,7 +325,8 @@ int find_gestures_with(const SpeedSeries& s, int32_t offset_q8, int32_t spread_q
         }
         t = b + 1;
     }
-    // Merge gestures separated by a short pause (a two-stage move is one gesture).
+    // Merge gestures separated by a short pause (a two-stage move is one gesture), unless the
+    // hand came back after a rest: that is a second try (or the way back before one).
     int m = 0;
     for (int i = 0; i < count; ++i) {
         if (m > 0) {
@@ -246,7 +334,8 @@ int find_gestures_with(const SpeedSeries& s, int32_t offset_q8, int32_t spread_q
             const Segment& cur = found[static_cast<std::size_t>(i)];
             const int gap = cur.ts - prev.te;
             const int shorter = prev.frames() < cur.frames() ? prev.frames() : cur.frames();
-            if (gap * 3 <= prev.frames() + cur.frames() && gap <= shorter) {
+            const bool came_back = gap >= kRestBetweenTries && moves_back(s, prev, cur);
+            if (gap * 3 <= prev.frames() + cur.frames() && gap <= shorter && !came_back) {
                 prev.te = cur.te;
                 continue;
             }
@@ -258,6 +347,12 @@ int find_gestures_with(const SpeedSeries& s, int32_t offset_q8, int32_t spread_q
         const int32_t floor_ts = i > 0 ? found[static_cast<std::size_t>(i - 1)].te : 0;
         g.ts = refine_ramp_end(s, offset_q8, g, floor_ts, +1);
         g.te = refine_ramp_end(s, offset_q8, g, g.ts, -1);
+        const int32_t ceil_te = i + 1 < m ? found[static_cast<std::size_t>(i + 1)].ts : n - 1;
+        // The start in mirrored time (frame -t), so one fit serves both ends.
+        const auto mirrored = [&](int f) { return offset_free(s, -f, offset_q8); };
+        const auto forward = [&](int f) { return offset_free(s, f, offset_q8); };
+        g.ts = -fit_gesture_end(mirrored, -g.ts, -(g.te - kMinFramesForEndExtrapolation), -floor_ts, 3 * spread_q8);
+        g.te = fit_gesture_end(forward, g.te, g.ts + kMinFramesForEndExtrapolation, ceil_te, 3 * spread_q8);
     }
     const int written = m < static_cast<int>(out.size()) ? m : static_cast<int>(out.size());
     for (int i = 0; i < written; ++i) out[static_cast<std::size_t>(i)] = found[static_cast<std::size_t>(i)];

@@ -1,6 +1,9 @@
 #include "easecam/common/analysis_json.h"
 
+#include <vector>
+
 #include "easecam/algo/fixed_point.h"
+#include "easecam/algo/timing.h"
 
 namespace easecam {
 
@@ -35,10 +38,18 @@ nlohmann::json analysis_to_json(const algo::TakeAnalysis& a, const algo::EngineC
     for (int i = 0; i < a.timing_count; ++i)
         timing.push_back(q30_to_double(a.timing_q30[static_cast<std::size_t>(i)]));
     j["timing"] = std::move(timing);
+    // Each gesture with its own p(i), so a take tried twice keeps both tries' timing.
     json gestures = json::array();
-    for (int g = 0; g < a.gesture_count; ++g)
-        gestures.push_back({{"ts", a.gestures[static_cast<std::size_t>(g)].ts},
-                            {"te", a.gestures[static_cast<std::size_t>(g)].te}});
+    std::vector<int32_t> p_q30(static_cast<std::size_t>(a.frames));
+    for (int g = 0; g < a.gesture_count; ++g) {
+        const algo::Segment& seg = a.gestures[static_cast<std::size_t>(g)];
+        json each = {{"ts", seg.ts}, {"te", seg.te}};
+        json p = json::array();
+        if (algo::timing_curve(a.series(), a.offset_q8, seg, p_q30))
+            for (int i = 0; i < seg.frames(); ++i) p.push_back(q30_to_double(p_q30[static_cast<std::size_t>(i)]));
+        each["timing"] = std::move(p);
+        gestures.push_back(std::move(each));
+    }
     j["gestures"] = std::move(gestures);
     j["marker_auto"] = a.marker_automatic;
     j["marker_frame"] = a.marker_frame;

@@ -82,6 +82,18 @@ Expected<TakeInput> from_analysis(const json& j, const std::string& path) {
     if (static_cast<int>(t.speed_px_per_frame.size()) != t.frames)
         return bad(path, "'speed' has " + std::to_string(t.speed_px_per_frame.size()) +
                              " values but 'frames' is " + std::to_string(t.frames));
+    if (j.contains("marker")) {
+        const json& m = j["marker"];
+        // A position inside any frame this build could hold, with room to spare (q8 must fit).
+        const auto finite = [](const json& v) { return v.is_number() && std::fabs(v.get<double>()) <= 65536; };
+        if (!m.is_array() || static_cast<int>(m.size()) != t.frames)
+            return bad(path, "'marker' is not a list of one [x, y] per frame");
+        for (std::size_t i = 0; i < m.size(); ++i) {
+            if (!m[i].is_array() || m[i].size() != 2 || !finite(m[i][0]) || !finite(m[i][1]))
+                return bad(path, "marker[" + std::to_string(i) + "] is not [x, y] within +-65536 px");
+            t.marker_px.push_back({m[i][0].get<double>(), m[i][1].get<double>()});
+        }
+    }
     auto offset = number_at(j, "offset", path);
     if (!offset) return offset.error();
     t.offset_px_per_frame = *offset;

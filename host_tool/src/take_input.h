@@ -5,6 +5,7 @@
 //   - a CSV with a "p" column (e.g. a reference curve keyed by hand), or one number per line.
 #pragma once
 
+#include <array>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
@@ -29,6 +30,9 @@ struct TakeInput {
     double fps = 0;       // capture frames per second (0 when a CSV did not say)
     int frames = 0;       // video frames (analysis) or curve length (curve)
     std::vector<std::optional<double>> speed_px_per_frame;  // analysis only; nullopt = undefined
+    // The marker [x, y] at each frame (px), which tells a second try from a two-stage move when
+    // gestures are found again; empty when the file has none (then every pause is one move).
+    std::vector<std::array<double, 2>> marker_px;
     double offset_px_per_frame = 0;
     bool offset_auto = false;
     std::optional<FrameSpan> segment;

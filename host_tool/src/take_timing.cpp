@@ -30,7 +30,9 @@ Expected<TimingRecompute> recompute_timing(const TakeInput& take, const std::opt
         speed_q8.push_back(v ? to_q8(*v) : 0);
         valid.push_back(v ? 1 : 0);
     }
-    const algo::SpeedSeries series{speed_q8, valid};
+    std::vector<algo::PointQ8> marker_q8;
+    for (const auto& m : take.marker_px) marker_q8.push_back({to_q8(m[0]), to_q8(m[1])});
+    const algo::SpeedSeries series{speed_q8, valid, marker_q8};
     TimingRecompute r;
     int32_t offset_q8 = to_q8(take.offset_px_per_frame);
     if (offset && *offset == "auto") {

@@ -408,3 +408,44 @@ TEST(SpeedAccuracy, TwoStageMoveWithTheLongerSecondStageIsFollowedFromItsStart) 
         CHECK(r.speed_error <= 0.05);
     }
 }
+
+// A designer tries the move twice: the hand moves, rests 0.4 s or 1.5 s, and moves back. Both
+// tries are gestures of their own, each with its own timing curve (what analysis.json's
+// `gestures` carry), and each is as good as a single move's: r >= 0.98 against its own truth.
+TEST(SpeedAccuracy, ASecondTryIsASecondGestureWithItsOwnTiming) {
+    std::printf("\n");
+    for (const double rest_s : {0.4, 1.5}) {
+        for (const synth::Ease ease : {synth::Ease::kEaseInOut, synth::Ease::kEaseOut}) {
+            synth::GestureSpec spec;
+            spec.ease = ease;
+            spec.dx = 60;
+            spec.move_frames = 25;
+            spec.noise_sigma = 1;
+            spec.retry_after = static_cast<int>(rest_s * spec.fps);
+            spec.seed = 77;
+            const synth::Gesture g = synth::render_gesture(spec);
+            CHECK_EQUAL(2, static_cast<int>(g.gestures.size()));
+            test::EngineWithDense engine;
+            auto a = std::make_unique<TakeAnalysis>();
+            media::MemoryFrameSource source(g.width, g.height);
+            for (const auto& f : g.frames) source.add(f);
+            AnalysisConfig config;
+            config.engine.width = g.width;
+            config.engine.height = g.height;
+            CHECK(analyse_take(*engine, source, config, *a).is_ok());
+            CHECK_EQUAL(2, a->gesture_count);
+            for (int k = 0; k < a->gesture_count && k < 2; ++k) {
+                const Segment seg = a->gestures[static_cast<std::size_t>(k)];
+                std::vector<int32_t> p_q30(static_cast<std::size_t>(seg.frames()));
+                CHECK(timing_curve(a->series(), a->offset_q8, seg, p_q30).is_ok());
+                std::vector<double> p;
+                for (const int32_t v : p_q30) p.push_back(v / double(kOneQ30));
+                const synth::GestureTruth& truth = g.gestures[static_cast<std::size_t>(k)];
+                const double r = synth::timing_r(p, truth.timing_abs, synth::paper_alignment(ease));
+                std::printf("  try %d of a take with %.1f s between tries, ease %d: frames %d..%d (true %d..%d), r %.4f\n",
+                            k + 1, rest_s, static_cast<int>(ease), seg.ts, seg.te, truth.ts, truth.te, r);
+                CHECK(r >= 0.98);
+            }
+        }
+    }
+}

@@ -121,6 +121,26 @@ TEST(Timing, SmoothEndsAreFoundOnTheirFrame) {
     }
 }
 
+// A move that stops at speed (an ease-in): the frame after the stop reads only the stencil's echo
+// of the last interval, 28/128 of it at most, but blur and the flow's response at 5 px/frame make
+// it read a little more (here 10 %), which put the end a frame late by the echo rule alone. The
+// kernel fit of the stop puts it on its frame, and the start of the same move played backwards.
+TEST(Timing, AStopAtSpeedIsFoundOnItsFrameByTheKernelFit) {
+    const int ts = 20, te = 35, n = 50;
+    auto d = [&](int j) { return j >= ts && j < te ? 0.2 + 5.1 * (j - ts) / (te - 1 - ts) : 0.0; };
+    std::vector<double> v(n);
+    for (int t = 0; t < n; ++t) v[static_cast<std::size_t>(t)] = (28 * d(t - 2) + 100 * d(t - 1) + 100 * d(t) + 28 * d(t + 1)) / 256;
+    v[te + 1] *= 1.1;
+    for (const bool backwards : {false, true}) {
+        Series s;
+        for (int t = 0; t < n; ++t) s.add(v[static_cast<std::size_t>(backwards ? n - 1 - t : t)]);
+        Segment g;
+        CHECK(find_main_gesture(s.view(), 0, g).is_ok());
+        CHECK_EQUAL(backwards ? n - 1 - te : ts, g.ts);
+        CHECK_EQUAL(backwards ? n - 1 - ts : te, g.te);
+    }
+}
+
 // A shadow edge or a spotlight crossing the window reads as a one- or two-frame burst of speed.
 // A moving hand cannot make one (the stencil spreads each interval over four frames), so the
 // timing maths count such a frame as the median of its five: the curve is the clean one's, and

@@ -58,7 +58,8 @@ struct TakeAnalysis {
 
     SpeedSeries series() const {
         return {{speed_q8.data(), static_cast<std::size_t>(frames)},
-                {speed_valid.data(), static_cast<std::size_t>(frames)}};
+                {speed_valid.data(), static_cast<std::size_t>(frames)},
+                {marker.data(), static_cast<std::size_t>(frames)}};
     }
 };
 

@@ -5,14 +5,17 @@
 #include <cstdint>
 #include <span>
 
+#include "easecam/algo/image.h"
 #include "easecam/algo/status.h"
 
 namespace easecam::algo {
 
-// A speed series: speed_q8[t] is v(t) in px/frame x 256, defined where valid[t] != 0.
+// A speed series: speed_q8[t] is v(t) in px/frame x 256, defined where valid[t] != 0; marker[t]
+// the window's position at frame t, which tells a move from the way back (empty: not known).
 struct SpeedSeries {
     std::span<const int32_t> speed_q8;
     std::span<const uint8_t> valid;
+    std::span<const PointQ8> marker = {};
     int size() const { return static_cast<int>(speed_q8.size()); }
     bool defined(int t) const { return t >= 0 && t < size() && valid[t] != 0; }
 };
