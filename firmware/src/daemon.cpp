@@ -487,9 +487,9 @@ void Daemon::deliver_analysis() {
     if (result->ok()) {
         status_.last_take = result->value();
         if (handler_) handler_->on_take_stored(result->value());
-        machine_.on_analysis_done({}, clock_->now_ns());
+        machine_.on_analysis_done({}, analysis_->segment_found, clock_->now_ns());
     } else {
-        machine_.on_analysis_done(result->error(), clock_->now_ns());
+        machine_.on_analysis_done(result->error(), false, clock_->now_ns());
     }
 }
 

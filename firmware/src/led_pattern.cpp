@@ -13,6 +13,7 @@ struct Phases {
 constexpr int32_t kBlinkMs[] = {125, 125};
 constexpr int32_t kStoredMs[] = {80, 80, 80, 80, 80, 80};
 constexpr int32_t kRejectedMs[] = {900, 100};
+constexpr int32_t kNoGestureMs[] = {400, 300, 400, 300};
 constexpr int32_t kCameraMs[] = {150, 150, 150, 1550};
 constexpr int32_t kStorageMs[] = {150, 150, 150, 150, 150, 1250};
 constexpr int32_t kConfigMs[] = {50, 50};
@@ -22,6 +23,7 @@ Phases phases(LedPattern p) {
         case LedPattern::kBlink: return {kBlinkMs, 2, 0};
         case LedPattern::kStored: return {kStoredMs, 6, 1};
         case LedPattern::kRejected: return {kRejectedMs, 2, 1};
+        case LedPattern::kNoGesture: return {kNoGestureMs, 4, 1};
         case LedPattern::kErrorCamera: return {kCameraMs, 4, 0};
         case LedPattern::kErrorStorage: return {kStorageMs, 6, 0};
         case LedPattern::kErrorConfig: return {kConfigMs, 2, 0};
@@ -41,6 +43,7 @@ const char* led_pattern_name(LedPattern p) {
         case LedPattern::kBlink: return "blink";
         case LedPattern::kStored: return "stored";
         case LedPattern::kRejected: return "rejected";
+        case LedPattern::kNoGesture: return "no-gesture";
         case LedPattern::kErrorCamera: return "error-camera";
         case LedPattern::kErrorStorage: return "error-storage";
         case LedPattern::kErrorConfig: return "error-config";

@@ -16,6 +16,7 @@ enum class LedPattern {
     kBlink,          // analysing: 4 Hz
     kStored,         // take stored: three quick flashes, then off
     kRejected,       // last take marked rejected: one long flash, then off
+    kNoGesture,      // take stored, but no gesture found in it: two slow flashes, then off
     kErrorCamera,    // two flashes every 2 s
     kErrorStorage,   // three flashes every 2 s
     kErrorConfig,    // fast 10 Hz blink

@@ -177,15 +177,15 @@ void TakeMachine::on_camera_ready(int64_t now_ns) {
     if (state_ == State::kError && error_ == ErrorKind::kCamera) enter(State::kIdle, "camera back", now_ns);
 }
 
-void TakeMachine::on_analysis_done(const Status& result, int64_t now_ns) {
+void TakeMachine::on_analysis_done(const Status& result, bool gesture_found, int64_t now_ns) {
     if (state_ != State::kAnalysing) return;
     frames_ = 0;
     if (!result) {
         fail(ErrorKind::kStorage, result.error().message, now_ns);
         return;
     }
-    effects_.show(LedPattern::kStored, now_ns);
-    enter(State::kIdle, "stored", now_ns);
+    effects_.show(gesture_found ? LedPattern::kStored : LedPattern::kNoGesture, now_ns);
+    enter(State::kIdle, gesture_found ? "stored" : "stored, no gesture found", now_ns);
     if (camera_lost_in_take_) fail(ErrorKind::kCamera, camera_lost_reason_, now_ns);
 }
 

@@ -69,7 +69,8 @@ public:
     // of a recording (no error; no further takes).
     void on_camera_ended(bool lost, const std::string& reason, int64_t now_ns);
     void on_camera_ready(int64_t now_ns);
-    void on_analysis_done(const Status& result, int64_t now_ns);
+    // `gesture_found`: the analysis found a gesture in the take (the LED says when it did not).
+    void on_analysis_done(const Status& result, bool gesture_found, int64_t now_ns);
     // Host requests (the link's second way to trigger).
     Status request_start(int64_t now_ns);
     Status request_stop(int64_t now_ns);

@@ -2,6 +2,7 @@
 // the local library already holds it.
 #include <cstdio>
 #include <memory>
+#include <optional>
 
 #include <nlohmann/json.hpp>
 
@@ -38,10 +39,24 @@ int run_list(const ListArgs& args) {
     if (!c) return report_error("list", c.error().message);
     auto rows = c->client->list_takes();
     if (!rows) return report_error("list", c->port + ": " + rows.error().message);
+    // How many gestures each take holds is in its details (TAKE_META), not in the list's
+    // summaries; a take deleted in between has none to show.
+    std::vector<std::optional<uint32_t>> gestures;
+    for (const auto& r : *rows) {
+        auto details = c->client->take(r.id());
+        if (details) {
+            gestures.emplace_back(details->gesture_count);
+        } else if (c->client->last_error_code() == protocol::ErrorCode::kNotFound) {
+            gestures.emplace_back(std::nullopt);
+        } else {
+            return report_error("list", c->port + ": " + details.error().message);
+        }
+    }
     const std::string library = library_or_default(args.library);
     if (args.json) {
         nlohmann::json out = nlohmann::json::array();
-        for (const auto& r : *rows) {
+        for (std::size_t i = 0; i < rows->size(); ++i) {
+            const auto& r = (*rows)[i];
             const auto& s = r.summary;
             const LibraryState local = library_state(library, r);
             std::vector<int> spark(s.spark.begin(), s.spark.begin() + s.spark_count);
@@ -60,6 +75,7 @@ int run_list(const ListArgs& args) {
                                            ? nlohmann::json{{"ts", s.segment_ts}, {"te", s.segment_te}}
                                            : nlohmann::json(nullptr)},
                            {"offset", q8(s.offset_q8)},
+                           {"gestures", gestures[i] ? nlohmann::json(*gestures[i]) : nlohmann::json(nullptr)},
                            {"peak_speed", q8(s.peak_speed_q8)},
                            {"sparkline", spark},
                            {"pulled", local == LibraryState::kPulled},
@@ -72,9 +88,10 @@ int run_list(const ListArgs& args) {
         std::printf("no takes on %s\n", c->port.c_str());
         return kExitOk;
     }
-    std::printf("%-12s %-19s %7s %6s %5s %-9s %6s  %-24s %s\n", "TAKE", "RECORDED (UTC)", "LENGTH", "FRAMES", "DROPS",
-                "SEGMENT", "PEAK", "SPEED", "NOTES");
-    for (const auto& r : *rows) {
+    std::printf("%-12s %-19s %7s %6s %5s %-9s %8s %6s  %-24s %s\n", "TAKE", "RECORDED (UTC)", "LENGTH", "FRAMES",
+                "DROPS", "SEGMENT", "GESTURES", "PEAK", "SPEED", "NOTES");
+    for (std::size_t i = 0; i < rows->size(); ++i) {
+        const auto& r = (*rows)[i];
         const auto& s = r.summary;
         std::vector<double> spark(s.spark.begin(), s.spark.begin() + s.spark_count);
         char segment[24] = "-";
@@ -88,9 +105,11 @@ int run_list(const ListArgs& args) {
         const std::string line = sparkline(spark, static_cast<int>(protocol::kSparkPoints));
         // the sparkline is UTF-8: pad by characters, not bytes
         const std::size_t pad = protocol::kSparkPoints > spark.size() ? protocol::kSparkPoints - spark.size() : 0;
-        std::printf("%-12s %-19s %6.2fs %6u %5u %-9s %6.2f  %s%s %s\n", store::take_dir_name(s.id).c_str(),
+        const std::string count = gestures[i] ? std::to_string(*gestures[i]) : "-";
+        if (gestures[i] && *gestures[i] == 0) notes += "no-gesture ";
+        std::printf("%-12s %-19s %6.2fs %6u %5u %-9s %8s %6.2f  %s%s %s\n", store::take_dir_name(s.id).c_str(),
                     short_time(r.time_utc).c_str(), s.duration_ms / 1000.0, s.frames, s.dropped_frames, segment,
-                    q8(s.peak_speed_q8), line.c_str(), std::string(pad, ' ').c_str(), notes.c_str());
+                    count.c_str(), q8(s.peak_speed_q8), line.c_str(), std::string(pad, ' ').c_str(), notes.c_str());
     }
     return kExitOk;
 }

@@ -103,9 +103,21 @@ TEST(TakeMachine, ADayWithTheDevice) {
     m.on_button({false, now + 80 * kNsPerMs});  // its release does nothing
     frames(m, 5);                                // frames while analysing are not recorded
     CHECK_EQUAL(30, fx.frames);
-    m.on_analysis_done({}, now);
+    m.on_analysis_done({}, true, now);
     CHECK(m.state() == State::kIdle);
     CHECK(fx.led == LedPattern::kStored);
+}
+
+TEST(TakeMachine, ATakeWithNoGestureIsStoredWithItsOwnSignal) {
+    TakeMachine m(cfg, fx);
+    m.start(now);
+    press(m);  // start
+    frames(m, 30);
+    m.on_button({true, now});  // press down stops at once
+    CHECK(m.state() == State::kAnalysing);
+    m.on_analysis_done({}, false, now);
+    CHECK(m.state() == State::kIdle);
+    CHECK(fx.led == LedPattern::kNoGesture);
 }
 
 TEST(TakeMachine, LongPressWhileIdleRejectsTheLastTake) {
@@ -201,7 +213,7 @@ TEST(TakeMachine, CameraLostMidTakeKeepsTheTakeThenErrorsUntilBack) {
     m.on_camera_ended(true, "/dev/video0 vanished", now);
     CHECK(m.state() == State::kAnalysing);
     CHECK_EQUAL(std::string("end camera_lost"), fx.log.back());
-    m.on_analysis_done({}, now);
+    m.on_analysis_done({}, true, now);
     CHECK(m.state() == State::kError);
     CHECK(m.error() == ErrorKind::kCamera);
     CHECK(m.error_message().find("vanished") != std::string::npos);
@@ -237,7 +249,7 @@ TEST(TakeMachine, EndOfARecordingIsNoError) {
     frames(m, 20);
     m.on_camera_ended(false, "end of recording", now);
     CHECK_EQUAL(std::string("end camera_end"), fx.log.back());
-    m.on_analysis_done({}, now);
+    m.on_analysis_done({}, true, now);
     CHECK(m.state() == State::kIdle);
     press(m);
     CHECK(m.state() == State::kIdle);  // nothing left to record
@@ -262,7 +274,7 @@ TEST(TakeMachine, AnalysisFailureIsAStorageError) {
     press(m);
     frames(m, 12);
     press(m);
-    m.on_analysis_done(make_error("cannot commit: No space left on device"), now);
+    m.on_analysis_done(make_error("cannot commit: No space left on device"), false, now);
     CHECK(m.state() == State::kError);
     CHECK(m.error() == ErrorKind::kStorage);
 }
@@ -288,6 +300,19 @@ TEST(LedPatterns, BlinkAndOneShotPatterns) {
         was = on;
     }
     CHECK_EQUAL(2, flashes);
+    // No gesture: two slow flashes, then off for ever (unlike three quick ones for a stored take).
+    flashes = 0;
+    was = false;
+    int64_t lit_ns = 0;
+    for (int64_t t = 0; t < 5000 * kNsPerMs; t += 10 * kNsPerMs) {
+        const bool on = LedDriver::level_at(LedPattern::kNoGesture, t, until);
+        flashes += on && !was;
+        lit_ns += on ? 10 * kNsPerMs : 0;
+        was = on;
+    }
+    CHECK_EQUAL(2, flashes);
+    CHECK_EQUAL(800 * kNsPerMs, lit_ns);
+    CHECK_EQUAL(hal::kNever, until);
 }
 
 TEST(LedPatterns, DriverSetsTheLedOnlyOnChanges) {
