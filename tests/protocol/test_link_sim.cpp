@@ -120,6 +120,12 @@ TEST(LinkSim, RecordTwoTakesPullThemByteForByte) {
     CHECK(j[0]["pulled"] == true);
     CHECK(j[0]["segment"].is_object());
     CHECK(j[0]["sparkline"].size() > 0);
+    // and how many gestures each take holds, as its analysis on the appliance found them
+    for (store::TakeId id : {1u, 2u}) {
+        const auto a = nlohmann::json::parse(slurp(store_dir + "/takes/" + store::take_dir_name(id) + "/analysis.json"));
+        CHECK_EQUAL(a["gestures"].size(), j[id - 1]["gestures"].get<std::size_t>());
+    }
+    CHECK(j[0]["gestures"].get<int>() >= 1);
     // a damaged local copy is found and pulled again
     const std::string frames = lib + "/takes/take-000002/frames.y4m";
     std::string bytes = slurp(frames);
