@@ -4,6 +4,7 @@
 
 #include "apply_options.h"
 #include "command_line.h"
+#include "export_file.h"
 #include "commands.h"
 #include "host_io.h"
 #include "host_paths.h"
@@ -43,17 +44,6 @@ nlohmann::json export_summary(const std::string& output, const ExportFormat& for
     return j;
 }
 
-// "unknown --format 'gltff'; did you mean 'gltf'?" and where the list is.
-std::string unknown_format_message(const std::string& name) {
-    std::vector<std::string> names;
-    for (const ExportFormat& f : export_formats()) names.push_back(f.name);
-    std::string text = "unknown --format '" + name + "'";
-    const std::vector<std::string> close = closest_names(name, names);
-    for (std::size_t i = 0; i < close.size(); ++i)
-        text += (i == 0 ? "; did you mean '" : "' or '") + close[i] + (i + 1 == close.size() ? "'?" : "");
-    return text + " (see --list-formats)";
-}
-
 int run_export(const ExportArgs& a) {
     const ExportFormat* format = a.format.empty() ? format_for_path(a.output) : find_format(a.format);
     if (!format) {
@@ -65,36 +55,20 @@ int run_export(const ExportArgs& a) {
     if (a.json && a.output == "-")
         return report_error("export", "--json prints on standard output, which -o - already fills; give -o FILE",
                             kExitUsage);
-    auto d = load_and_derive("export", a.take, a.library, a.choices);
-    if (!d) return kExitUsage;
-    auto req = build_request(*d, a.apply, format->name, format->eased_handles.value_or(HandleLength::free));
-    if (!req) {
-        report_error("export", req.error().message);
-        return kExitUsage;
-    }
-    int w = 0, h = 0;
-    if (std::sscanf(a.ae_size.c_str(), "%dx%d", &w, &h) != 2 || w <= 0 || h <= 0) {
-        report_error("export", "--ae-size '" + a.ae_size + "' is not WxH");
-        return kExitUsage;
-    }
-    req->ae_width = w;
-    req->ae_height = h;
-    if (a.maya_linear_unit != "scene") req->maya_linear_unit = a.maya_linear_unit;
-    auto text = render_export(format->name, *req);
-    if (!text) {
-        report_error("export", text.error().message);
-        return kExitUsage;
-    }
-    if (auto st = write_output(a.output, *text); !st) {
+    auto take = load_take(a.take, a.library);
+    if (!take) return report_error("export", take.error().message, kExitUsage);
+    const ExportOptions options{a.choices, a.apply, format->name, a.ae_size, a.maya_linear_unit};
+    auto rendered = render_take_export(*take, options);
+    if (!rendered) return report_error("export", rendered.error().message, kExitUsage);
+    const ExportRequest* req = &rendered->request;
+    if (auto st = write_output(a.output, rendered->bytes); !st) {
         report_error("export", st.error().message);
         return kExitFailure;
     }
     // On stderr, so `-o -` keeps standard output the file alone.
-    const double take_fps = d->derivation.value("take_fps", 0.0);
-    const std::vector<std::string> warnings = export_warnings(format->name, *req, take_fps, a.choices.fps.has_value());
-    for (const std::string& warning : warnings) report_error("export", "warning: " + warning);
+    for (const std::string& warning : rendered->warnings) report_error("export", "warning: " + warning);
     if (a.json) {
-        fmt::print("{}\n", export_summary(a.output, *format, *req, warnings).dump(1));
+        fmt::print("{}\n", export_summary(a.output, *format, *req, rendered->warnings).dump(1));
     } else if (a.output != "-") {
         fmt::print("{}: {} ({}), frames {}..{} at {:g} fps, {} channel(s)", a.output, format->name,
                    format->description, req->curve.start_frame, req->curve.start_frame + req->curve.frames(),

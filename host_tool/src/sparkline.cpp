@@ -6,8 +6,7 @@
 
 namespace easecam::host {
 
-std::string sparkline(const std::vector<double>& values, int width) {
-    static const char* kBars[] = {" ", "\u2581", "\u2582", "\u2583", "\u2584", "\u2585", "\u2586", "\u2587", "\u2588"};
+std::vector<double> sparkline_bins(const std::vector<double>& values, int width) {
     if (values.empty() || width <= 0) return {};
     const int n = static_cast<int>(values.size());
     const int cols = std::min(width, n);
@@ -18,6 +17,13 @@ std::string sparkline(const std::vector<double>& values, int width) {
         for (int i = a; i < b; ++i) m = std::max(m, values[static_cast<std::size_t>(i)]);
         bins[static_cast<std::size_t>(c)] = m;
     }
+    return bins;
+}
+
+std::string sparkline(const std::vector<double>& values, int width) {
+    static const char* kBars[] = {" ", "\u2581", "\u2582", "\u2583", "\u2584", "\u2585", "\u2586", "\u2587", "\u2588"};
+    const std::vector<double> bins = sparkline_bins(values, width);
+    if (bins.empty()) return {};
     const double peak = *std::max_element(bins.begin(), bins.end());
     std::string out;
     for (double v : bins) {

@@ -8,6 +8,9 @@
 
 namespace easecam::host {
 
+// The bins a sparkline draws: `values` cut into min(width, size) equal bins, each the bin's
+// largest value (what the web page draws as bars).
+std::vector<double> sparkline_bins(const std::vector<double>& values, int width);
 // A sparkline (Unicode block characters) of values, `width` characters wide.
 std::string sparkline(const std::vector<double>& values, int width = 60);
 // The sparkline of an analysis' speed series (undefined speeds count as 0).

@@ -234,6 +234,15 @@ Expected<TakeInput> load_take(const std::string& arg, const std::string& library
     }
 }
 
+Expected<TakeInput> take_from_analysis(const json& j, const std::string& path) {
+    if (!j.is_object()) return make_error(path + ": top level is not a JSON object");
+    try {
+        return from_analysis(j, path);
+    } catch (const nlohmann::json::exception& e) {
+        return make_error(path + ": unexpected JSON shape (" + e.what() + ")");
+    }
+}
+
 json curve_to_json(const TimingCurve& p, double fps, const std::string& name, const json& derivation) {
     json j;
     j["format"] = "easecam-curve";

@@ -49,6 +49,10 @@ Expected<std::string> resolve_take_argument(const std::string& arg, const std::s
 // Reads and checks a TAKE argument (resolved as above). Errors name the file and key.
 Expected<TakeInput> load_take(const std::string& arg, const std::string& library_dir = {});
 
+// An analysis document (analysis.json, `extract --json`) already parsed, checked as load_take
+// checks a file; `path` names it in errors.
+Expected<TakeInput> take_from_analysis(const nlohmann::json& j, const std::string& path);
+
 // The JSON of a derived curve (what `easecam curve --json-out` writes and load_take reads back).
 nlohmann::json curve_to_json(const TimingCurve& p, double fps, const std::string& name,
                              const nlohmann::json& derivation);
