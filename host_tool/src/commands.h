@@ -32,6 +32,8 @@ void register_rm(CLI::App& app, CommandResult& result);
 void register_record(CLI::App& app, CommandResult& result);
 void register_watch(CLI::App& app, CommandResult& result);
 void register_config(CLI::App& app, CommandResult& result);
+// Re-cutting a stored take (the library is the one source of truth).
+void register_cut(CLI::App& app, CommandResult& result);
 // Hidden: prints the bash or zsh completion script made from the commands above (packaging).
 void register_completion(CLI::App& app, CommandResult& result);
 
