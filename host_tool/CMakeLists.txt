@@ -12,14 +12,33 @@ pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo cairo-svg cairo-png)
 pkg_check_modules(LIBSERIALPORT REQUIRED IMPORTED_TARGET libserialport)
 # `easecam extract` decodes MP4/MOV/MKV through Debian's FFmpeg libraries (video_decoder.cpp).
 pkg_check_modules(FFMPEG REQUIRED IMPORTED_TARGET libavformat libavcodec libavutil libswscale)
+# `easecam serve` (docs/web.md): Debian's cpp-httplib, built as a library with OpenSSL, zlib
+# and brotli; its pkg-config flags must be used so the header's classes match the library's.
+pkg_check_modules(HTTPLIB IMPORTED_TARGET cpp-httplib)
+if(NOT HTTPLIB_FOUND)
+  message(FATAL_ERROR "easecam serve needs cpp-httplib: apt-get install libcpp-httplib-dev "
+                      "(scripts/install-deps.sh installs it)")
+endif()
 
 file(GLOB EASECAM_HOST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 list(REMOVE_ITEM EASECAM_HOST_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/src/main.cpp)
-add_library(easecam_host STATIC ${EASECAM_HOST_SOURCES} ${CMAKE_CURRENT_SOURCE_DIR}/src/commands.h)
+# The web page's files, compiled in as byte arrays (no build step for the page, no CDN).
+set(EASECAM_WEB_FILES index.html app.js style.css)
+set(EASECAM_WEB_SOURCES ${EASECAM_WEB_FILES})
+list(TRANSFORM EASECAM_WEB_SOURCES PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/web/)
+set(EASECAM_WEB_ASSETS_CPP ${CMAKE_CURRENT_BINARY_DIR}/web_assets.cpp)
+add_custom_command(OUTPUT ${EASECAM_WEB_ASSETS_CPP}
+  COMMAND ${CMAKE_COMMAND} -DOUTPUT=${EASECAM_WEB_ASSETS_CPP} -DBASE=${CMAKE_CURRENT_SOURCE_DIR}/web
+          "-DFILES=${EASECAM_WEB_FILES}" -P ${PROJECT_SOURCE_DIR}/cmake/EmbedWebAssets.cmake
+  DEPENDS ${EASECAM_WEB_SOURCES} ${PROJECT_SOURCE_DIR}/cmake/EmbedWebAssets.cmake
+  COMMENT "Embedding the web page (host_tool/web/) into web_assets.cpp"
+  VERBATIM)
+add_library(easecam_host STATIC ${EASECAM_HOST_SOURCES} ${EASECAM_WEB_ASSETS_CPP} ${CMAKE_CURRENT_SOURCE_DIR}/src/commands.h)
 target_include_directories(easecam_host PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(easecam_host PUBLIC easecam_common easecam_algo CLI11::CLI11
                       nlohmann_json::nlohmann_json Eigen3::Eigen fmt::fmt
-                      TinyGLTF::TinyGLTF PkgConfig::CAIRO PkgConfig::LIBSERIALPORT PkgConfig::FFMPEG)
+                      TinyGLTF::TinyGLTF PkgConfig::CAIRO PkgConfig::LIBSERIALPORT PkgConfig::FFMPEG
+                      PkgConfig::HTTPLIB)
 easecam_target_warnings(easecam_host)
 
 add_executable(easecam src/main.cpp)

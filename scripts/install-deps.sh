@@ -8,11 +8,13 @@
 #                   CLI (its test encodes clips with it), the firmware's hardware
 #                   libraries (libinih, libgpiod, libcamera, libsystemd), Google Highway (the
 #                   SIMD layer; the purity test compiles samples with it) and valgrind
-#                   (callgrind counts instructions: scripts/count-instructions.sh)
+#                   (callgrind counts instructions: scripts/count-instructions.sh), cpp-httplib
+#                   (easecam serve's web server)
 #   --with-opencv:  Debian's OpenCV (the benchmark's and evaluation's peer)
 #   --with-eval:    ffmpeg (decodes the evaluation's videos and images; its ctest subset needs it)
 #   --with-interop: readers that check exported files (Blender + numpy for its glTF importer,
 #                   assimp, Node + the npm gltf-validator and three.js under ~/.cache/easecam/npm)
+#                   and Chromium (headless, drives easecam serve's page)
 #   --with-cross:   the aarch64 cross-build: arm64 -dev packages (multiarch) and qemu-user
 #                   (scripts/install-cross-deps.sh; qemu-user also counts aarch64 instructions)
 #   --with-board:   the board files' checks (systemd-analyze, udevadm, shellcheck, dpkg-shlibdeps)
@@ -30,10 +32,10 @@ base=(build-essential cmake ninja-build pkg-config git
       libavformat-dev libavcodec-dev libavutil-dev libswscale-dev ffmpeg
       g++-aarch64-linux-gnu binutils-aarch64-linux-gnu
       zlib1g-dev libinih-dev libgpiod-dev libcamera-dev libsystemd-dev
-      libhwy-dev valgrind)
+      libhwy-dev valgrind libcpp-httplib-dev)
 opencv=(libopencv-dev)
 eval_tools=(ffmpeg)
-interop=(blender python3-numpy assimp-utils nodejs npm)
+interop=(blender python3-numpy assimp-utils nodejs npm chromium)
 board=(systemd udev shellcheck dpkg-dev)
 kernel=(qemu-system-x86 busybox-static kmod cpio xz-utils file)
 fuzz=(clang libclang-rt-14-dev)  # libclang-rt holds libFuzzer (-fsanitize=fuzzer)
@@ -52,7 +54,7 @@ for arg in "$@"; do
     --with-kernel) want+=("${kernel[@]}") ;;
     --with-fuzz) want+=("${fuzz[@]}") ;;
     --with-package) want+=("${package[@]}") ;;
-    -h|--help) sed -n '2,24p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,26p' "$0"; exit 0 ;;
     *) echo "install-deps: unknown option '$arg' (see --help)" >&2; exit 2 ;;
   esac
 done

@@ -185,6 +185,15 @@ target_compile_definitions(host_cli_tests PRIVATE EASECAM_SOURCE_DIR="${PROJECT_
                            EASECAM_SYNTH_TOOL="$<TARGET_FILE:easecam_synth>")
 add_dependencies(host_cli_tests easecam easecam_synth)
 
+# `easecam serve`'s routes through a real HTTP client on a scratch library, and `easecam cut`
+# and `rm --local`, the command-line twins of the page's re-cut and delete.
+easecam_add_test(host_serve_tests
+  SOURCES host/test_serve.cpp protocol/take_fixture.cpp
+  LIBS easecam_host easecam_test_support
+  LABELS host serve)
+target_compile_definitions(host_serve_tests PRIVATE EASECAM_BINARY="$<TARGET_FILE:easecam>")
+add_dependencies(host_serve_tests easecam)
+
 # `easecam extract` on clips Debian's ffmpeg encodes (MP4, MOV, MKV) and on bad videos.
 easecam_add_test(host_video_tests
   SOURCES host/test_extract_video.cpp protocol/process.cpp
@@ -230,6 +239,18 @@ add_dependencies(blender_addon_tests easecam easecam_blender_addon)
 if(TARGET easecamd)  # the simulated appliance, for "newest take from the appliance"
   target_compile_definitions(blender_addon_tests PRIVATE EASECAM_DAEMON="$<TARGET_FILE:easecamd>")
   add_dependencies(blender_addon_tests easecamd)
+endif()
+# `easecam serve`'s page in headless Chromium: the demo's take recorded by the simulated
+# appliance, browsed, re-cut by a drag, exported; skips loudly without Chromium.
+if(TARGET easecamd)
+  easecam_add_test(serve_page_tests
+    SOURCES interop/test_serve_page.cpp
+    LIBS easecam_host easecam_test_support
+    LABELS interop host serve)
+  target_compile_definitions(serve_page_tests PRIVATE EASECAM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                             EASECAM_BINARY="$<TARGET_FILE:easecam>" EASECAM_DAEMON="$<TARGET_FILE:easecamd>"
+                             EASECAM_SYNTH_TOOL="$<TARGET_FILE:easecam_synth>")
+  add_dependencies(serve_page_tests easecam easecamd easecam_synth)
 endif()
 endif()  # TARGET easecam_host
 if(TARGET easecam)

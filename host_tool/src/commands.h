@@ -32,8 +32,9 @@ void register_rm(CLI::App& app, CommandResult& result);
 void register_record(CLI::App& app, CommandResult& result);
 void register_watch(CLI::App& app, CommandResult& result);
 void register_config(CLI::App& app, CommandResult& result);
-// Re-cutting a stored take (the library is the one source of truth).
+// Re-cutting a stored take, and the take library as a local web page (docs/web.md).
 void register_cut(CLI::App& app, CommandResult& result);
+void register_serve(CLI::App& app, CommandResult& result);
 // Hidden: prints the bash or zsh completion script made from the commands above (packaging).
 void register_completion(CLI::App& app, CommandResult& result);
 

@@ -24,6 +24,7 @@ int main(int argc, char** argv) {
     easecam::host::register_watch(app, result);
     easecam::host::register_config(app, result);
     easecam::host::register_cut(app, result);
+    easecam::host::register_serve(app, result);
     easecam::host::register_completion(app, result);
     easecam::host::register_help(app, result);
     return easecam::host::run_command_line(app, result, argc, argv);
