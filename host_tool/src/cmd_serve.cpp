@@ -2,11 +2,14 @@
 // compare, export and the appliance's live view as a web page on 127.0.0.1 (docs/web.md).
 #include <pthread.h>
 #include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
 
 #include <atomic>
 #include <chrono>
 #include <cstdio>
-#include <cstdlib>
 #include <memory>
 #include <thread>
 
@@ -27,6 +30,30 @@ struct ServeArgs {
     LinkOptions link;
 };
 
+// xdg-open ADDRESS, without a shell; reaped by a detached thread (the browser may stay open).
+void open_in_browser(const std::string& address) {
+    std::string program = "xdg-open", url = address;
+    char* argv[] = {program.data(), url.data(), nullptr};
+    // The browser must not inherit serve's blocked SIGINT and SIGTERM.
+    posix_spawnattr_t attr;
+    posix_spawnattr_init(&attr);
+    sigset_t none;
+    sigemptyset(&none);
+    posix_spawnattr_setsigmask(&attr, &none);
+    posix_spawnattr_setflags(&attr, POSIX_SPAWN_SETSIGMASK);
+    pid_t pid = -1;
+    const int failed = posix_spawnp(&pid, "xdg-open", nullptr, &attr, argv, environ);
+    posix_spawnattr_destroy(&attr);
+    if (failed != 0) {
+        report_error("serve", "warning: could not start a browser (xdg-open); open " + address + " yourself");
+        return;
+    }
+    std::thread([pid] {
+        int status = 0;
+        ::waitpid(pid, &status, 0);
+    }).detach();
+}
+
 int run_serve(const ServeArgs& args) {
     ServeOptions options;
     options.library = library_or_default(args.library);
@@ -44,11 +71,7 @@ int run_serve(const ServeArgs& args) {
     if (!port) return report_error("serve", port.error().message);
     std::printf("easecam serve: %s (library %s; Ctrl-C stops)\n", server.address().c_str(), options.library.c_str());
     std::fflush(stdout);
-    if (args.open) {
-        // The address is digits and punctuation only, so the shell sees nothing to expand.
-        const std::string command = "xdg-open '" + server.address() + "' >/dev/null 2>&1 &";
-        if (std::system(command.c_str()) != 0) report_error("serve", "warning: could not start a browser (xdg-open)");
-    }
+    if (args.open) open_in_browser(server.address());
     std::atomic<bool> done{false};
     std::thread waiter([&] {
         const timespec tick{0, 200'000'000};

@@ -1,5 +1,6 @@
 #include "library_edit.h"
 
+#include <cstdio>
 #include <filesystem>
 #include <memory>
 
@@ -46,6 +47,15 @@ Expected<store::TakeStore> open_for_change(const std::string& root, EditFailure*
 
 }  // namespace
 
+bool is_recorded_analysis(const nlohmann::json& document, uint64_t size, uint32_t crc32) {
+    const nlohmann::json* recut = document.contains(kRecutKey) ? &document[kRecutKey] : nullptr;
+    if (!recut || !recut->is_object() || !recut->contains("recorded_analysis")) return false;
+    const nlohmann::json& r = (*recut)["recorded_analysis"];
+    char crc[9];
+    std::snprintf(crc, sizeof crc, "%08x", crc32);
+    return r.is_object() && r.value("size", uint64_t{0}) == size && r.value("crc32", std::string()) == crc;
+}
+
 Expected<CutResult> cut_take(store::TakeStore& store, store::TakeId id, FrameSpan segment, EditFailure* why) {
     if (why) *why = EditFailure::none;
     if (!store.contains(id))
@@ -60,6 +70,16 @@ Expected<CutResult> cut_take(store::TakeStore& store, store::TakeId id, FrameSpa
     auto timing = recompute_timing(*take, std::nullopt, segment, std::nullopt);
     if (!timing) return failure(why, EditFailure::bad_input, timing.error());
     CutResult result{take->segment, timing->segment, timing->p, timing->offset_px_per_frame};
+    // The analysis as recorded (the first cut keeps it): `pull` compares the device's file with
+    // it, so the re-cut copy counts as complete rather than being fetched over.
+    if (!doc.contains(kRecutKey)) {
+        const store::ManifestEntry* recorded = stored->manifest.find(store::kAnalysisFile);
+        if (!recorded) return failure(why, EditFailure::failed, make_error(where + ": the MANIFEST lists no analysis.json"));
+        char crc[9];
+        std::snprintf(crc, sizeof crc, "%08x", recorded->crc32);
+        doc[kRecutKey] = {{"recorded_analysis", {{"size", recorded->size}, {"crc32", crc}}},
+                          {"recorded_segment", doc.value("segment", nlohmann::json(nullptr))}};
+    }
     doc["segment"] = {{"ts", result.after.ts}, {"te", result.after.te}};
     doc["timing"] = result.timing;
     // The document must read back as the firmware's integers (q30 values) before it replaces

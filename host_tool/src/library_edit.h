@@ -47,6 +47,13 @@ Expected<CutResult> cut_take(store::TakeStore& store, store::TakeId id, FrameSpa
 Expected<CutResult> cut_take(const std::string& root, store::TakeId id, FrameSpan segment,
                              EditFailure* why = nullptr);
 
+// analysis.json's key that a cut adds: {"recorded_analysis": {size, crc32}, "recorded_segment"},
+// the file as it was recorded (and its segment), kept across later cuts.
+inline constexpr const char* kRecutKey = "recut";
+// Whether a device's analysis.json of `size` and `crc32` is the one this re-cut `document` was
+// cut from: then the library's copy is complete, not out of date (TakeLibrary::check).
+bool is_recorded_analysis(const nlohmann::json& document, uint64_t size, uint32_t crc32);
+
 // Removes a take from the store at `root` (TakeStore::remove: it disappears atomically).
 Status remove_take(const std::string& root, store::TakeId id, EditFailure* why = nullptr);
 

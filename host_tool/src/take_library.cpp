@@ -11,6 +11,7 @@
 #include <set>
 
 #include "easecam/common/fd.h"
+#include "library_edit.h"
 
 namespace easecam::host {
 
@@ -64,6 +65,9 @@ LocalCheck TakeLibrary::check(const TakeDetails& remote, bool want_frames) const
         const store::ManifestEntry* mine = local->manifest.find(f.name);
         // a file the local copy holds is kept in step even when not asked for (frames pulled before)
         if (!mine && !wanted(f)) continue;
+        // A take re-cut in the library (easecam cut) keeps its analysis while the device's is the
+        // one it was cut from.
+        if (mine && f.name == store::kAnalysisFile && is_recorded_analysis(local->document, f.size, f.crc32)) continue;
         if (!mine || mine->size != f.size || mine->crc32 != f.crc32) c.fetch.push_back(f.name);
     }
     c.state = c.fetch.empty() ? LocalCheck::State::kComplete : LocalCheck::State::kNeedsFiles;

@@ -21,6 +21,7 @@
 #include "support/scratch_dir.h"
 #include "take_catalog.h"
 #include "progress.h"
+#include "library_edit.h"
 #include "take_library.h"
 
 #include <CppUTest/TestHarness.h>
@@ -395,6 +396,34 @@ TEST(Pull, WithoutFramesThenFramesLater) {
     o.ids = {ids[0]};
     auto b = pull(o);
     CHECK_EQUAL(1u, b.pulled.size());
+    check_same(ids[0], true);
+}
+
+// The library is the one source of truth: a take re-cut there (easecam cut, serve's drag) is
+// complete for pull, not out of date, until the device's own analysis changes.
+TEST(Pull, ATakeReCutInTheLibraryKeepsItsCut) {
+    connect({});
+    host::PullOptions o;
+    o.frames = true;
+    pull(o);
+    const std::string lib_take = library_dir.path() + "/takes/" + store::take_dir_name(ids[0]);
+    auto cut = host::cut_take(library_dir.path(), ids[0], host::FrameSpan{12, 28});
+    CHECK_TRUE_TEXT(cut.ok(), cut.ok() ? "" : cut.error().message.c_str());
+    const std::string recut = file_bytes(lib_take + "/analysis.json");
+    CHECK(recut != file_bytes(device->take_path(ids[0]) + "/analysis.json"));
+    auto again = pull(o);
+    CHECK_EQUAL(0u, again.pulled.size());
+    CHECK_EQUAL(2u, again.up_to_date.size());
+    CHECK(file_bytes(lib_take + "/analysis.json") == recut);
+    // A second cut keeps the recorded analysis's fingerprint: still up to date.
+    CHECK(host::cut_take(library_dir.path(), ids[0], host::FrameSpan{14, 26}).ok());
+    CHECK_EQUAL(0u, pull(o).pulled.size());
+    // The device's analysis changes (the designer rejects the take): the library follows it.
+    CHECK(device->set_rejected(ids[0], true).ok());
+    CHECK(catalog->refresh().ok());
+    o.include_rejected = true;
+    auto after = pull(o);
+    CHECK(std::find(after.pulled.begin(), after.pulled.end(), ids[0]) != after.pulled.end());
     check_same(ids[0], true);
 }
 
