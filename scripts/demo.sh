@@ -4,7 +4,8 @@
 #   2. the appliance in simulation: easecamd records it from a scripted button press, analyses
 #      and stores it, and serves its pseudo-terminal link;
 #   3. the operator's host tool: finds the take over the link, pulls it into a library, and
-#      exports its curve (glTF for Blender and any glTF viewer, Maya .anim, CSV) plus a plot.
+#      exports its curve (glTF for Blender and any glTF viewer, Maya .anim, CSV) plus a plot;
+#   4. how to see the take in the web page (easecam serve, docs/web.md).
 # Output goes to ${DEMO_OUT:-out/demo}. Installs what it needs first (scripts/install-deps.sh).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -38,3 +39,5 @@ $B/host_tool/easecam export "$take" --format maya --from 0 --to 10 -o "$out/move
 $B/host_tool/easecam export "$take" --format csv --from 0 --to 1 -o "$out/move.csv"
 $B/host_tool/easecam plot "$take" -o "$out/take.svg"
 echo "demo: pulled $take; wrote $out/move.gltf, move.anim, move.csv and take.svg"
+echo "demo: to see the take in a web page: $B/host_tool/easecam serve -L $out/library"
+echo "demo:   then open http://127.0.0.1:8421/ (Ctrl-C stops the server; docs/web.md)"
