@@ -413,7 +413,7 @@ TEST(Serve, CompareGivesRBetweenEveryPair) {
 TEST(Serve, LiveWithoutAnApplianceSaysWhy) {
     Served s;
     auto c = s.client();
-    CHECK_EQUAL("off", body_of(c.Get("/api/live"))["state"].get<std::string>());
+    CHECK_EQUAL(std::string("off"), body_of(c.Get("/api/live"))["state"].get<std::string>());
     check_error(post_json(c, "/api/live", {{"on", "yes"}}), 400);
     CHECK_EQUAL(200, post_json(c, "/api/live", {{"on", true}})->status);
     json j;
