@@ -1,6 +1,7 @@
 #include "web_server.h"
 
 #include <httplib.h>
+#include <sys/socket.h>
 
 #include <algorithm>
 #include <atomic>
@@ -635,6 +636,12 @@ void WebServer::Impl::install_routes() {
     using httplib::Request;
     using httplib::Response;
     server.set_payload_max_length(options.max_body_bytes);
+    // SO_REUSEADDR only: httplib's default adds SO_REUSEPORT, with which a second server (any
+    // program of this user) could bind the same port and take a share of the page's requests.
+    server.set_socket_options([](socket_t sock) {
+        int yes = 1;
+        ::setsockopt(sock, SOL_SOCKET, SO_REUSEADDR, &yes, sizeof yes);
+    });
     const int threads = std::max(1, options.threads);
     server.new_task_queue = [threads] { return new httplib::ThreadPool(static_cast<std::size_t>(threads)); };
     server.set_pre_routing_handler([this](const Request& req, Response& res) {

@@ -308,6 +308,18 @@ TEST(Serve, OnlyLoopbackListens) {
     }
 }
 
+TEST(Serve, ASecondServerCannotShareThePort) {
+    Served s;
+    easecam::host::ServeOptions options;
+    options.library = s.library;
+    easecam::host::WebServer other(options);
+    auto bound = other.bind(s.port);
+    CHECK_FALSE(bound.ok());
+    CHECK_TEXT(bound.error().message.find("cannot listen on 127.0.0.1:" + std::to_string(s.port)) != std::string::npos,
+               bound.error().message.c_str());
+    CHECK_FALSE(other.bind(70000).ok());
+}
+
 TEST(Serve, ConcurrentCutsAndReadsLeaveOneWholeTake) {
     Served s;
     std::atomic<int> ok{0}, bad{0};

@@ -61,16 +61,29 @@ void skip(const std::string& why) {
     std::printf("\nSKIPPED: %s\n", why.c_str());
 }
 
+// Programs started for the test. A failed CHECK leaves the test by longjmp, past destructors:
+// the group's teardown stops what is left.
+std::vector<pid_t> g_started;
+
+void stop_process(pid_t pid) {
+    ::kill(pid, SIGTERM);
+    int status = 0;
+    ::waitpid(pid, &status, 0);
+}
+
 // A program started for the test, stopped with SIGTERM when the test ends.
 struct Background {
     pid_t pid = -1;
     Background(const std::vector<std::string>& argv, const std::string& log)
-        : pid(easecam::test::spawn_process(argv, log)) {}
+        : pid(easecam::test::spawn_process(argv, log)) {
+        g_started.push_back(pid);
+    }
     Background(const Background&) = delete;
     Background& operator=(const Background&) = delete;
     // SIGTERM, then the exit status (-1 when it died of a signal).
     int stop() {
         if (pid <= 0) return -1;
+        std::erase(g_started, pid);
         ::kill(pid, SIGTERM);
         int status = 0;
         ::waitpid(pid, &status, 0);
@@ -125,7 +138,12 @@ Pixels read_png(const std::string& path) {
 
 }  // namespace
 
-TEST_GROUP(ServePage){};
+TEST_GROUP(ServePage) {
+    void teardown() override {
+        for (pid_t pid : g_started) stop_process(pid);
+        std::vector<pid_t>().swap(g_started);  // its memory too: CppUTest counts it as a leak
+    }
+};
 
 TEST(ServePage, TheOperatorBrowsesReCutsAndExportsTheDemosTake) {
     const auto chromium = find_program("chromium");
