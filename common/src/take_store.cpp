@@ -1,8 +1,6 @@
+// The take store: opening, repair, listing, reading and verifying takes, replacing files of a
+// committed take, removal and the space budget (docs/take-store.md).
 #include "easecam/common/take_store.h"
-
-#include "easecam/algo/fixed_point.h"
-#include "easecam/common/crc32.h"
-#include "easecam/common/io_fault.h"
 
 #include <fcntl.h>
 #include <sys/file.h>
@@ -12,18 +10,18 @@
 
 #include <algorithm>
 #include <cerrno>
-#include <cinttypes>
-#include <cmath>
-#include <cstdio>
-#include <cstring>
-#include <ctime>
 #include <filesystem>
 #include <system_error>
+
+#include "easecam/common/crc32.h"
+#include "easecam/common/io_fault.h"
+#include "take_files.h"
 
 namespace easecam::store {
 
 namespace fs = std::filesystem;
 using nlohmann::json;
+using namespace detail;
 
 namespace {
 
@@ -34,61 +32,14 @@ constexpr std::string_view kTakesDir = "takes";
 constexpr std::string_view kTmpDir = "tmp";
 constexpr std::string_view kTrashDir = "trash";
 constexpr std::string_view kStoreMagic = "easecam-take-store";
-constexpr std::string_view kManifestMagic = "easecam-take";
 constexpr std::string_view kPartialSuffix = ".partial";
 constexpr std::string_view kNewSuffix = ".new";
-
-std::string join(const std::string& dir, std::string_view name) {
-    std::string p = dir;
-    if (!p.empty() && p.back() != '/') p += '/';
-    p += name;
-    return p;
-}
 
 Status make_dir(const std::string& path) {
     const bool made = io_fault::proceed(io_fault::Op::kMkdir, path.c_str()) && ::mkdir(path.c_str(), 0755) == 0;
     if (!made && errno != EEXIST)
         return errno_error("cannot create directory", path);
     return {};
-}
-
-Status remove_tree(const std::string& path) {
-    if (!io_fault::proceed(io_fault::Op::kRemove, path.c_str())) return errno_error("cannot remove", path);
-    std::error_code ec;
-    fs::remove_all(path, ec);
-    if (ec) return make_error("cannot remove '" + path + "': " + ec.message());
-    return {};
-}
-
-// Names in a directory (no "." or ".."), sorted; a missing directory is empty.
-std::vector<std::string> dir_names(const std::string& dir) {
-    std::vector<std::string> names;
-    std::error_code ec;
-    for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec))
-        names.push_back(it->path().filename().string());
-    std::sort(names.begin(), names.end());
-    return names;
-}
-
-uint64_t tree_bytes(const std::string& dir) {
-    uint64_t total = 0;
-    std::error_code ec;
-    for (fs::recursive_directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
-        std::error_code ec2;
-        if (it->is_regular_file(ec2)) {
-            const auto n = it->file_size(ec2);
-            if (!ec2) total += n;
-        }
-    }
-    return total;
-}
-
-// Bytes of a file, or of every file under a folder; 0 when absent.
-uint64_t path_bytes(const std::string& path) {
-    struct stat st {};
-    if (::lstat(path.c_str(), &st) != 0) return 0;
-    if (S_ISREG(st.st_mode)) return static_cast<uint64_t>(st.st_size);
-    return S_ISDIR(st.st_mode) ? tree_bytes(path) : 0;
 }
 
 // Moves a store's running total by what `paths` (a take folder, a file and its temp) gained or
@@ -115,60 +66,6 @@ private:
     uint64_t before_;
 };
 
-bool path_exists(const std::string& path) {
-    struct stat st {};
-    return ::lstat(path.c_str(), &st) == 0;
-}
-
-std::string hex32(uint32_t v) {
-    char buf[9];
-    std::snprintf(buf, sizeof buf, "%08" PRIx32, v);
-    return buf;
-}
-
-std::string megabytes(uint64_t bytes) {
-    char buf[32];
-    std::snprintf(buf, sizeof buf, "%.1f MB", static_cast<double>(bytes) / 1e6);
-    return buf;
-}
-
-bool parse_u64(std::string_view s, uint64_t& out) {
-    if (s.empty() || s.size() > 19) return false;
-    uint64_t v = 0;
-    for (char c : s) {
-        if (c < '0' || c > '9') return false;
-        v = v * 10 + static_cast<uint64_t>(c - '0');
-    }
-    out = v;
-    return true;
-}
-
-bool parse_hex32(std::string_view s, uint32_t& out) {
-    if (s.size() != 8) return false;
-    uint32_t v = 0;
-    for (char c : s) {
-        int d;
-        if (c >= '0' && c <= '9') d = c - '0';
-        else if (c >= 'a' && c <= 'f') d = c - 'a' + 10;
-        else return false;
-        v = (v << 4) | static_cast<uint32_t>(d);
-    }
-    out = v;
-    return true;
-}
-
-std::vector<std::string_view> split_words(std::string_view line) {
-    std::vector<std::string_view> words;
-    std::size_t i = 0;
-    while (i < line.size()) {
-        while (i < line.size() && line[i] == ' ') ++i;
-        const std::size_t start = i;
-        while (i < line.size() && line[i] != ' ') ++i;
-        if (i > start) words.push_back(line.substr(start, i - start));
-    }
-    return words;
-}
-
 // next-id holds "N\n". (Its newline once made every read fail, so that ids were recomputed from
 // the takes present and the id of a removed newest take came back: docs/reliability.md.)
 bool parse_next_id(std::string_view text, uint64_t& out) {
@@ -183,333 +80,12 @@ std::optional<TakeId> parse_partial_name(std::string_view name) {
     return parse_take_dir_name(name.substr(0, name.size() - kPartialSuffix.size()));
 }
 
-Status sync_path(const std::string& path) {
-    UniqueFd fd(::open(path.c_str(), O_RDONLY | O_CLOEXEC));
-    if (!fd) return errno_error("cannot open", path);
-    return sync_file(fd.get(), path);
-}
-
 // unlink() through the seam; what repair deletes may already be gone.
 void remove_file(const std::string& path) {
     if (io_fault::proceed(io_fault::Op::kRemove, path.c_str())) ::unlink(path.c_str());
 }
 
-// Reads the MANIFEST of a take folder.
-Expected<Manifest> load_manifest(const std::string& dir) {
-    const std::string path = join(dir, kManifestFile);
-    if (!path_exists(path)) return make_error("'" + dir + "' is not a take (no MANIFEST)");
-    auto text = read_regular_file(path, kMaxManifestBytes);
-    if (!text) return text.error();
-    return parse_manifest(text.value(), path);
-}
-
-// Typed access to the members of a JSON object, with messages naming the key.
-struct JsonFields {
-    const json& j;
-    const std::string& where;
-
-    Error missing(const char* key, const char* type) const {
-        return make_error(where + ": key '" + key + "' is missing or not " + type);
-    }
-    template <class T>
-    Status integer(const char* key, T& out) const {
-        auto it = j.find(key);
-        if (it == j.end() || !it->is_number_integer()) return missing(key, "an integer");
-        out = it->get<T>();
-        return {};
-    }
-    Status text(const char* key, std::string& out) const {
-        auto it = j.find(key);
-        if (it == j.end() || !it->is_string()) return missing(key, "a string");
-        out = it->get<std::string>();
-        return {};
-    }
-    Status boolean(const char* key, bool& out) const {
-        auto it = j.find(key);
-        if (it == j.end() || !it->is_boolean()) return missing(key, "true or false");
-        out = it->get<bool>();
-        return {};
-    }
-};
-
 }  // namespace
-
-// ---- names ----------------------------------------------------------------------------------
-
-std::string take_dir_name(TakeId id) {
-    char buf[32];
-    std::snprintf(buf, sizeof buf, "take-%06" PRIu32, id);
-    return buf;
-}
-
-std::optional<TakeId> parse_take_dir_name(std::string_view name) {
-    constexpr std::string_view kPrefix = "take-";
-    if (name.size() < kPrefix.size() + 6 || name.substr(0, kPrefix.size()) != kPrefix)
-        return std::nullopt;
-    uint64_t v = 0;
-    if (!parse_u64(name.substr(kPrefix.size()), v) || v == 0 || v > UINT32_MAX) return std::nullopt;
-    const auto id = static_cast<TakeId>(v);
-    if (take_dir_name(id) != name) return std::nullopt;  // one spelling per id
-    return id;
-}
-
-bool valid_file_name(std::string_view name) {
-    if (name.empty() || name.size() > 64 || name.front() == '.') return false;
-    return std::all_of(name.begin(), name.end(), [](char c) {
-        return (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') || c == '.' || c == '_' ||
-               c == '-';
-    });
-}
-
-// ---- metadata -------------------------------------------------------------------------------
-
-json meta_to_json(const TakeMeta& m) {
-    json drops = json::array();
-    for (const DropEvent& d : m.drop_events) drops.push_back({d.before_frame, d.count});
-    const double fps = m.fps_den > 0 ? static_cast<double>(m.fps_num) / m.fps_den : 0.0;
-    return {
-        {"format", kFormatVersion},
-        {"id", m.id},
-        {"time", m.time_utc},
-        {"width", m.width},
-        {"height", m.height},
-        {"fps_num", m.fps_num},
-        {"fps_den", m.fps_den},
-        {"fps", fps},
-        {"frames", m.frames},
-        {"duration_s", fps > 0 ? m.frames / fps : 0.0},
-        {"drops", m.drops},
-        {"drop_events", std::move(drops)},
-        {"rejected", m.rejected},
-        {"stop_reason", m.stop_reason},
-        {"camera", m.camera},
-        {"firmware", m.firmware},
-        {"durations", {{"recording_ms", m.recording_ms}, {"analysis_ms", m.analysis_ms}}},
-        {"config", m.config},
-    };
-}
-
-Expected<TakeMeta> meta_from_json(const json& j, const std::string& where) {
-    if (!j.is_object()) return make_error(where + ": \"take\" is not an object");
-    const JsonFields f{j, where};
-    TakeMeta m;
-    int format = 0;
-    if (Status s = f.integer("format", format); !s) return s.error();
-    if (format < 1 || format > kFormatVersion)
-        return make_error(where + ": take format " + std::to_string(format) +
-                          " is not supported (this build reads up to " +
-                          std::to_string(kFormatVersion) + ")");
-    for (Status s : {f.integer("id", m.id), f.text("time", m.time_utc), f.integer("width", m.width),
-                     f.integer("height", m.height), f.integer("fps_num", m.fps_num),
-                     f.integer("fps_den", m.fps_den), f.integer("frames", m.frames),
-                     f.integer("drops", m.drops), f.boolean("rejected", m.rejected),
-                     f.text("stop_reason", m.stop_reason), f.text("camera", m.camera),
-                     f.text("firmware", m.firmware)})
-        if (!s) return s.error();
-    auto drops = j.find("drop_events");
-    if (drops == j.end() || !drops->is_array()) return f.missing("drop_events", "an array");
-    for (const json& d : *drops) {
-        if (!d.is_array() || d.size() != 2 || !d[0].is_number_integer() || !d[1].is_number_integer())
-            return make_error(where + ": drop_events holds an entry that is not [frame, count]");
-        m.drop_events.push_back({d[0].get<int32_t>(), d[1].get<int32_t>()});
-    }
-    auto durations = j.find("durations");
-    if (durations == j.end() || !durations->is_object()) return f.missing("durations", "an object");
-    const JsonFields fd{*durations, where};
-    for (Status s : {fd.integer("recording_ms", m.recording_ms), fd.integer("analysis_ms", m.analysis_ms)})
-        if (!s) return s.error();
-    auto config = j.find("config");
-    if (config == j.end() || !config->is_object()) return f.missing("config", "an object");
-    m.config = *config;
-    return m;
-}
-
-json make_analysis_document(json analysis, const TakeMeta& meta) {
-    analysis["take"] = meta_to_json(meta);
-    return analysis;
-}
-
-std::string dump_document(const json& document) { return document.dump() + "\n"; }
-
-namespace {
-
-// A value of analysis.json that is not what the firmware writes (the file may come from anywhere).
-struct BadValue {
-    std::string message;
-};
-
-// A q8 or q30 fraction written as a JSON number: it must fit the integer it came from.
-int32_t fixed_from(const json& v, double scale, const char* what) {
-    if (!v.is_number()) throw BadValue{std::string(what) + " is not a number"};
-    const double x = v.get<double>() * scale;
-    if (!std::isfinite(x) || x < INT32_MIN || x > INT32_MAX) throw BadValue{std::string(what) + " is out of range"};
-    return static_cast<int32_t>(std::llround(x));
-}
-
-// A frame index: an integer in 0..frames-1.
-int32_t frame_from(const json& v, int32_t frames, const char* what) {
-    const bool in_range = v.is_number_unsigned()  ? v.get<uint64_t>() < static_cast<uint64_t>(frames)
-                          : v.is_number_integer() ? v.get<int64_t>() >= 0 && v.get<int64_t>() < frames
-                                                  : false;
-    if (!in_range) throw BadValue{std::string(what) + " is not a frame of the take"};
-    return static_cast<int32_t>(v.get<int64_t>());
-}
-
-// Frames ts..te of a segment, ts < te, both frames of the take.
-algo::Segment segment_from(const json& v, int32_t frames, const char* what) {
-    if (!v.is_object()) throw BadValue{std::string(what) + " is not {ts, te}"};
-    const algo::Segment seg{frame_from(v.at("ts"), frames, what), frame_from(v.at("te"), frames, what)};
-    if (seg.te <= seg.ts) throw BadValue{std::string(what) + " ends before it starts"};
-    return seg;
-}
-
-}  // namespace
-
-Status analysis_from_json(const json& j, algo::TakeAnalysis& out) {
-    const std::string where = "analysis";
-    try {
-        if (!j.is_object()) return make_error("analysis: not a JSON object");
-        const JsonFields f{j, where};
-        int32_t frames = 0;
-        if (Status s = f.integer("frames", frames); !s) return s;
-        if (frames < 0 || frames > algo::kMaxTakeFrames)
-            return make_error("analysis: frames " + std::to_string(frames) + " is out of range 0.." +
-                              std::to_string(algo::kMaxTakeFrames));
-        const json& speed = j.at("speed");
-        const json& marker = j.at("marker");
-        if (!speed.is_array() || static_cast<int32_t>(speed.size()) != frames ||
-            !marker.is_array() || static_cast<int32_t>(marker.size()) != frames)
-            return make_error("analysis: speed and marker must hold one entry per frame");
-        out.frames = frames;
-        for (int32_t t = 0; t < frames; ++t) {
-            const auto i = static_cast<std::size_t>(t);
-            const json& v = speed[i];
-            out.speed_valid[i] = v.is_null() ? 0 : 1;
-            out.speed_q8[i] = v.is_null() ? 0 : fixed_from(v, algo::kOneQ8, "a speed");
-            const json& m = marker[i];
-            if (!m.is_array() || m.size() != 2) return make_error("analysis: a marker is not [x, y]");
-            out.marker[i] = {fixed_from(m[0], algo::kOneQ8, "a marker"), fixed_from(m[1], algo::kOneQ8, "a marker")};
-        }
-        out.offset_q8 = fixed_from(j.at("offset"), algo::kOneQ8, "offset");
-        if (Status s = f.boolean("offset_auto", out.offset_automatic); !s) return s;
-        const json& seg = j.at("segment");
-        out.segment_found = !seg.is_null();
-        out.segment = out.segment_found ? segment_from(seg, frames, "segment") : algo::Segment{};
-        const json& timing = j.at("timing");
-        if (!timing.is_array() || timing.size() > static_cast<std::size_t>(algo::kMaxTakeFrames))
-            return make_error("analysis: timing is not an array of at most kMaxTakeFrames values");
-        out.timing_count = static_cast<int32_t>(timing.size());
-        for (std::size_t i = 0; i < timing.size(); ++i)
-            out.timing_q30[i] = fixed_from(timing[i], algo::kOneQ30, "a timing value");
-        const json& gestures = j.at("gestures");
-        if (!gestures.is_array() || gestures.size() > static_cast<std::size_t>(algo::kMaxGestures))
-            return make_error("analysis: gestures is not an array of at most kMaxGestures segments");
-        out.gesture_count = static_cast<int32_t>(gestures.size());
-        for (std::size_t g = 0; g < gestures.size(); ++g) out.gestures[g] = segment_from(gestures[g], frames, "a gesture");
-        if (Status s = f.boolean("marker_auto", out.marker_automatic); !s) return s;
-        if (Status s = f.integer("marker_frame", out.marker_frame); !s) return s;
-    } catch (const json::exception& e) {
-        return make_error(std::string("analysis: ") + e.what());
-    } catch (const BadValue& e) {
-        return make_error("analysis: " + e.message);
-    }
-    return {};
-}
-
-// ---- MANIFEST -------------------------------------------------------------------------------
-
-const ManifestEntry* Manifest::find(std::string_view name) const {
-    for (const ManifestEntry& e : files)
-        if (e.name == name) return &e;
-    return nullptr;
-}
-
-std::string format_manifest(const Manifest& manifest) {
-    std::vector<ManifestEntry> files = manifest.files;
-    std::sort(files.begin(), files.end(),
-              [](const ManifestEntry& a, const ManifestEntry& b) { return a.name < b.name; });
-    std::string text = std::string(kManifestMagic) + " " + std::to_string(kFormatVersion) + "\n";
-    text += "id " + std::to_string(manifest.id) + "\n";
-    for (const ManifestEntry& e : files)
-        text += "file " + e.name + " " + std::to_string(e.size) + " crc32 " + hex32(e.crc32) + "\n";
-    text += "end crc32 " + hex32(easecam::crc32(text)) + "\n";
-    return text;
-}
-
-Expected<Manifest> parse_manifest(std::string_view text, const std::string& where) {
-    Manifest m;
-    bool have_id = false, ended = false;
-    std::size_t pos = 0;
-    int line_no = 0;
-    while (pos < text.size()) {
-        const std::size_t nl = text.find('\n', pos);
-        if (nl == std::string_view::npos)
-            return make_error(where + ": truncated (last line has no newline)");
-        const std::string_view line = text.substr(pos, nl - pos);
-        const std::size_t line_start = pos;
-        pos = nl + 1;
-        ++line_no;
-        const auto bad = [&](const std::string& why) {
-            return make_error(where + ":" + std::to_string(line_no) + ": " + why);
-        };
-        if (ended) return bad("text after the end line");
-        const auto w = split_words(line);
-        if (line_no == 1) {
-            if (w.size() != 2 || w[0] != kManifestMagic) return bad("not an easecam take manifest");
-            uint64_t version = 0;
-            if (!parse_u64(w[1], version) || version < 1 || version > kFormatVersion)
-                return bad("manifest version '" + std::string(w[1]) + "' is not supported");
-            continue;
-        }
-        if (w.size() == 2 && w[0] == "id") {
-            uint64_t id = 0;
-            if (have_id || !parse_u64(w[1], id) || id == 0 || id > UINT32_MAX) return bad("bad id line");
-            m.id = static_cast<TakeId>(id);
-            have_id = true;
-        } else if (w.size() == 5 && w[0] == "file" && w[3] == "crc32") {
-            ManifestEntry e;
-            e.name = std::string(w[1]);
-            if (!valid_file_name(e.name) || e.name == kManifestFile) return bad("bad file name '" + e.name + "'");
-            if (!parse_u64(w[2], e.size)) return bad("bad size for '" + e.name + "'");
-            if (!parse_hex32(w[4], e.crc32)) return bad("bad crc32 for '" + e.name + "'");
-            if (m.find(e.name)) return bad("'" + e.name + "' listed twice");
-            m.files.push_back(std::move(e));
-        } else if (w.size() == 3 && w[0] == "end" && w[1] == "crc32") {
-            uint32_t crc = 0;
-            if (!parse_hex32(w[2], crc)) return bad("bad end line");
-            if (crc != easecam::crc32(text.substr(0, line_start)))
-                return make_error(where + ": checksum mismatch (the manifest is corrupt)");
-            ended = true;
-        } else {
-            return bad("unexpected line '" + std::string(line.substr(0, 60)) + "'");
-        }
-    }
-    if (!ended) return make_error(where + ": truncated (no end line)");
-    if (!have_id) return make_error(where + ": no id line");
-    return m;
-}
-
-Expected<ManifestEntry> checksum_file(const std::string& path, std::string_view name) {
-    auto opened = open_regular_file(path);  // a FIFO or /dev/zero in a take would never end
-    if (!opened) return opened.error();
-    const UniqueFd fd = std::move(opened.value());
-    ManifestEntry e;
-    e.name = std::string(name);
-    std::vector<char> buf(1 << 16);  // heap, but small enough for the allocator's caches
-    uint32_t crc = 0;
-    for (;;) {
-        const ssize_t n = ::read(fd.get(), buf.data(), buf.size());
-        if (n < 0) {
-            if (errno == EINTR) continue;
-            return errno_error("cannot read", path);
-        }
-        if (n == 0) break;
-        crc = easecam::crc32({buf.data(), static_cast<std::size_t>(n)}, crc);
-        e.size += static_cast<uint64_t>(n);
-    }
-    e.crc32 = crc;
-    return e;
-}
 
 // ---- reading --------------------------------------------------------------------------------
 
@@ -939,159 +515,6 @@ Status TakeStore::remove(TakeId id) {
         return errno_error("cannot remove", take_path(id));
     if (Status s = fsync_dir(join(root_, kTakesDir)); !s) return s;
     return remove_tree(trash);
-}
-
-// ---- writing --------------------------------------------------------------------------------
-
-TakeWriter::TakeWriter(TakeWriter&& o) noexcept
-    : used_bytes_(std::move(o.used_bytes_)), id_(o.id_), tmp_dir_(std::move(o.tmp_dir_)), final_dir_(std::move(o.final_dir_)),
-      takes_dir_(std::move(o.takes_dir_)), reserve_bytes_(o.reserve_bytes_),
-      bytes_written_(o.bytes_written_), frame_bytes_(o.frame_bytes_),
-      frames_written_(o.frames_written_), frames_(std::move(o.frames_)),
-      frames_finished_(o.frames_finished_), done_(o.done_) {
-    o.done_ = true;
-}
-
-TakeWriter& TakeWriter::operator=(TakeWriter&& o) noexcept {
-    if (this != &o) {
-        abandon();
-        used_bytes_ = std::move(o.used_bytes_);
-        id_ = o.id_;
-        tmp_dir_ = std::move(o.tmp_dir_);
-        final_dir_ = std::move(o.final_dir_);
-        takes_dir_ = std::move(o.takes_dir_);
-        reserve_bytes_ = o.reserve_bytes_;
-        bytes_written_ = o.bytes_written_;
-        frame_bytes_ = o.frame_bytes_;
-        frames_written_ = o.frames_written_;
-        frames_ = std::move(o.frames_);
-        frames_finished_ = o.frames_finished_;
-        done_ = o.done_;
-        o.done_ = true;
-    }
-    return *this;
-}
-
-TakeWriter::~TakeWriter() { abandon(); }
-
-void TakeWriter::abandon() {
-    if (done_) return;
-    done_ = true;
-    frames_.reset();
-    (void)remove_tree(tmp_dir_);
-    settle(path_bytes(tmp_dir_));  // 0 unless the removal failed (repair finishes it at the next open)
-}
-
-void TakeWriter::settle(uint64_t on_disk_bytes) {
-    if (!used_bytes_) return;
-    used_bytes_->fetch_add(on_disk_bytes - bytes_written_);  // modular: less on disk subtracts
-    used_bytes_.reset();
-}
-
-Status TakeWriter::charge(uint64_t bytes) {
-    if (reserve_bytes_ > 0 && bytes_written_ + bytes > reserve_bytes_)
-        return make_error(take_dir_name(id_) + ": the take has used up its reserved " +
-                          megabytes(reserve_bytes_));
-    bytes_written_ += bytes;
-    if (used_bytes_) used_bytes_->fetch_add(bytes);  // counted as written until the take settles
-    return {};
-}
-
-std::string TakeWriter::frames_path() const { return join(tmp_dir_, kFramesFile); }
-
-Status TakeWriter::start_frames(const media::Y4mInfo& info) {
-    if (done_) return make_error("take writer is spent");
-    if (frames_ || path_exists(frames_path())) return make_error(frames_path() + " exists already");
-    auto w = media::Y4mWriter::create(frames_path(), info);
-    if (!w) return w.error();
-    frames_.emplace(std::move(w.value()));
-    frame_bytes_ = 6 + frames_->info().luma_bytes() + frames_->info().chroma_bytes();
-    return charge(64);  // the stream header
-}
-
-Status TakeWriter::write_frame(std::span<const uint8_t> luma) {
-    if (!frames_ || frames_finished_) return make_error("take writer: frames are not open");
-    if (Status s = charge(frame_bytes_); !s) return s;
-    if (Status s = frames_->write_frame(luma); !s) return s;
-    ++frames_written_;
-    return {};
-}
-
-Status TakeWriter::finish_frames() {
-    if (!frames_) return make_error("take writer: no frames were started");
-    if (frames_finished_) return {};
-    frames_finished_ = true;
-    return frames_->close(/*sync=*/true);
-}
-
-Status TakeWriter::write_file(std::string_view name, std::string_view bytes) {
-    if (done_) return make_error("take writer is spent");
-    if (!valid_file_name(name) || name == kManifestFile || (frames_ && name == kFramesFile))
-        return make_error("cannot store a file named '" + std::string(name) + "' in a take");
-    if (Status s = charge(bytes.size()); !s) return s;
-    const std::string path = join(tmp_dir_, name);
-    UniqueFd fd(create_file(path, O_TRUNC));
-    if (!fd) return errno_error("cannot create", path);
-    return write_all(fd.get(), bytes, path);
-}
-
-Status TakeWriter::append_file(std::string_view name, std::string_view bytes) {
-    if (done_) return make_error("take writer is spent");
-    if (!valid_file_name(name) || name == kManifestFile || (frames_ && name == kFramesFile))
-        return make_error("cannot store a file named '" + std::string(name) + "' in a take");
-    if (Status s = charge(bytes.size()); !s) return s;
-    const std::string path = join(tmp_dir_, name);
-    UniqueFd fd(create_file(path, O_APPEND));
-    if (!fd) return errno_error("cannot open", path);
-    return write_all(fd.get(), bytes, path);
-}
-
-Expected<TakeId> TakeWriter::commit() {
-    if (done_) return make_error("take writer is spent");
-    if (frames_ && !frames_finished_)
-        if (Status s = finish_frames(); !s) return s.error();
-    Manifest manifest;
-    manifest.id = id_;
-    for (const std::string& name : dir_names(tmp_dir_)) {
-        if (name == kManifestFile) continue;
-        if (!valid_file_name(name)) return make_error(join(tmp_dir_, name) + ": not a take file name");
-        const std::string path = join(tmp_dir_, name);
-        auto e = checksum_file(path, name);
-        if (!e) return e.error();
-        if (Status s = sync_path(path); !s) return s.error();
-        manifest.files.push_back(std::move(e.value()));
-    }
-    if (!manifest.find(kAnalysisFile))
-        return make_error(take_dir_name(id_) + ": cannot commit a take without analysis.json");
-    {
-        const std::string path = join(tmp_dir_, kManifestFile);
-        UniqueFd fd(create_file(path, O_TRUNC));
-        if (!fd) return errno_error("cannot create", path);
-        if (Status s = write_all(fd.get(), format_manifest(manifest), path); !s) return s.error();
-        if (Status s = sync_file(fd.get(), path); !s) return s.error();
-    }
-    if (Status s = fsync_dir(tmp_dir_); !s) return s.error();
-    // The commit point: one rename moves the complete folder into takes/.
-    if (!io_fault::proceed(io_fault::Op::kRename, final_dir_.c_str()) ||
-        ::rename(tmp_dir_.c_str(), final_dir_.c_str()) != 0)
-        return errno_error("cannot commit take into", final_dir_);
-    done_ = true;
-    settle(path_bytes(final_dir_));
-    if (Status s = fsync_dir(takes_dir_); !s) return s.error();
-    const std::size_t slash = tmp_dir_.find_last_of('/');
-    if (Status s = fsync_dir(tmp_dir_.substr(0, slash)); !s) return s.error();
-    return id_;
-}
-
-std::string utc_timestamp_now() {
-    timespec ts{};
-    ::clock_gettime(CLOCK_REALTIME, &ts);
-    std::tm tm{};
-    ::gmtime_r(&ts.tv_sec, &tm);
-    char buf[40];
-    const std::size_t n = std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%S", &tm);
-    std::snprintf(buf + n, sizeof buf - n, ".%03ldZ", ts.tv_nsec / 1000000);
-    return buf;
 }
 
 }  // namespace easecam::store

@@ -15,14 +15,16 @@
 // Writing a take: TakeStore::begin_take() -> TakeWriter (frames streamed as they come, other
 // files whole) -> TakeWriter::commit(), which writes the MANIFEST (size and CRC-32 of each
 // file), fsyncs everything and renames the folder into takes/ (the commit point).
+//
+// This header is the store (opening, repair, reading, replacing, removal, space) and includes
+// its parts: take_format.h (names, limits), analysis_json.h (analysis.json both directions),
+// take_manifest.h (MANIFEST) and take_writer.h (a take being written).
 #pragma once
 
 #include <atomic>
 #include <cstdint>
 #include <functional>
 #include <memory>
-#include <optional>
-#include <span>
 #include <string>
 #include <string_view>
 #include <utility>
@@ -30,88 +32,14 @@
 
 #include <nlohmann/json.hpp>
 
-#include "easecam/algo/analysis.h"
+#include "easecam/common/analysis_json.h"
 #include "easecam/common/expected.h"
 #include "easecam/common/fd.h"
-#include "easecam/common/y4m.h"
+#include "easecam/common/take_format.h"
+#include "easecam/common/take_manifest.h"
+#include "easecam/common/take_writer.h"
 
 namespace easecam::store {
-
-inline constexpr int kFormatVersion = 1;
-inline constexpr std::string_view kFramesFile = "frames.y4m";
-inline constexpr std::string_view kAnalysisFile = "analysis.json";
-inline constexpr std::string_view kManifestFile = "MANIFEST";
-
-using TakeId = uint32_t;
-
-// The most a MANIFEST (a line per file) and an analysis.json (tens of bytes per frame, so a
-// few MB for a 10-minute take) may hold; a reader refuses more rather than fill memory.
-inline constexpr std::size_t kMaxManifestBytes = 1u << 20;
-inline constexpr std::size_t kMaxAnalysisBytes = 64u << 20;
-
-// "take-000042": the folder name of a take. parse_take_dir_name() is its inverse (nullopt for
-// any other name, so stray folders are ignored).
-std::string take_dir_name(TakeId id);
-std::optional<TakeId> parse_take_dir_name(std::string_view name);
-
-// Frames lost by the camera (sequence-number gaps): `count` frames were missing just before
-// stored frame `before_frame`.
-struct DropEvent {
-    int32_t before_frame = 0;
-    int32_t count = 0;
-};
-
-// The "take" object of analysis.json: what the device knew about the take.
-struct TakeMeta {
-    TakeId id = 0;
-    std::string time_utc;       // start of recording, ISO 8601 UTC ("2024-05-01T12:00:00.250Z")
-    int width = 0;
-    int height = 0;
-    int fps_num = 0;            // frame rate granted by the camera, fps_num / fps_den Hz
-    int fps_den = 1;
-    int32_t frames = 0;         // frames stored (frames.y4m)
-    int32_t drops = 0;          // frames the camera lost during the take (sum of drop_events)
-    std::vector<DropEvent> drop_events;
-    bool rejected = false;      // the designer's long press: "not this one"
-    std::string stop_reason;    // button, max_length, camera_end, camera_lost, host, shutdown
-    std::string camera;         // the source, e.g. "v4l2:/dev/video0", "recorded:gesture.y4m"
-    std::string firmware;       // easecamd version
-    int64_t recording_ms = 0;   // wall time from first to last frame
-    int64_t analysis_ms = 0;    // time analyse_take() took
-    nlohmann::json config = nlohmann::json::object();  // configuration in force (key: value)
-};
-
-nlohmann::json meta_to_json(const TakeMeta& meta);
-Expected<TakeMeta> meta_from_json(const nlohmann::json& j, const std::string& where);
-
-// analysis.json: the object of easecam::analysis_to_json() plus {"take": meta}.
-nlohmann::json make_analysis_document(nlohmann::json analysis, const TakeMeta& meta);
-// The one serialisation of a document on disk (compact JSON and a newline).
-std::string dump_document(const nlohmann::json& document);
-// The inverse of easecam::analysis_to_json() for what algo/ needs (speed, marker, offset,
-// segment, gestures, timing): exact, since every value is a q8 or q30 fraction.
-Status analysis_from_json(const nlohmann::json& j, algo::TakeAnalysis& out);
-
-// ---- MANIFEST -------------------------------------------------------------------------------
-
-struct ManifestEntry {
-    std::string name;
-    uint64_t size = 0;
-    uint32_t crc32 = 0;
-};
-
-struct Manifest {
-    TakeId id = 0;
-    std::vector<ManifestEntry> files;  // sorted by name
-    const ManifestEntry* find(std::string_view name) const;
-};
-
-std::string format_manifest(const Manifest& manifest);
-Expected<Manifest> parse_manifest(std::string_view text, const std::string& where);
-// Size and CRC-32 (IEEE 802.3, zlib's crc32) of a file.
-Expected<ManifestEntry> checksum_file(const std::string& path, std::string_view name);
-// File names a take may hold: [a-z0-9._-], 1..64 characters, not starting with a dot.
-bool valid_file_name(std::string_view name);
 
 // ---- reading --------------------------------------------------------------------------------
 
@@ -222,59 +150,5 @@ private:
     TakeId next_id_ = 1;
     std::vector<std::string> recovery_log_;
 };
-
-// A take being written, in ROOT/tmp/. Must not outlive its store. Destroying it without
-// commit() removes the partial take.
-class TakeWriter {
-public:
-    TakeWriter(TakeWriter&& other) noexcept;
-    TakeWriter& operator=(TakeWriter&& other) noexcept;
-    TakeWriter(const TakeWriter&) = delete;
-    TakeWriter& operator=(const TakeWriter&) = delete;
-    ~TakeWriter();
-
-    TakeId id() const { return id_; }
-    const std::string& dir() const { return tmp_dir_; }
-
-    // frames.y4m, written frame by frame. write_frame() allocates nothing.
-    Status start_frames(const media::Y4mInfo& info);
-    Status write_frame(std::span<const uint8_t> luma);
-    Status finish_frames();  // flushes and fsyncs; frames_path() can then be read back
-    std::string frames_path() const;
-    int32_t frames_written() const { return frames_written_; }
-    uint64_t bytes_written() const { return bytes_written_; }
-
-    // Any other file of the take, whole or in pieces (a copy arriving in chunks).
-    Status write_file(std::string_view name, std::string_view bytes);
-    Status append_file(std::string_view name, std::string_view bytes);
-
-    // Manifest, fsyncs, rename into takes/. Afterwards the writer is spent.
-    Expected<TakeId> commit();
-    // Removes the partial take now.
-    void abandon();
-
-private:
-    friend class TakeStore;
-    TakeWriter() = default;
-    Status charge(uint64_t bytes);
-    // Replaces what this take added to the store's total (bytes_written_, its reservation's
-    // count) by what its folder holds now (`on_disk_bytes`), once.
-    void settle(uint64_t on_disk_bytes);
-    std::shared_ptr<std::atomic<uint64_t>> used_bytes_;
-    TakeId id_ = 0;
-    std::string tmp_dir_;
-    std::string final_dir_;
-    std::string takes_dir_;
-    uint64_t reserve_bytes_ = 0;
-    uint64_t bytes_written_ = 0;
-    uint64_t frame_bytes_ = 0;  // one FRAME record of frames.y4m
-    int32_t frames_written_ = 0;
-    std::optional<media::Y4mWriter> frames_;
-    bool frames_finished_ = false;
-    bool done_ = false;
-};
-
-// Wall-clock time as the store writes it ("2024-05-01T12:00:00.250Z").
-std::string utc_timestamp_now();
 
 }  // namespace easecam::store
