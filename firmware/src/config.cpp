@@ -24,6 +24,8 @@ using Getter = std::string (*)(const Config&);
 
 struct Entry {
     const char* key;
+    ConfigApply apply;
+    const char* help;
     Setter set;
     Getter get;
 };
@@ -172,15 +174,19 @@ std::string join_ints(const std::vector<int32_t>& v) {
     return s;
 }
 
-// One line of the table per key: name, how to set it from text, how to print it.
+// One row per key: its name; when a change over the link applies; its one-line help
+// (docs/configuration.md); how to set it from text; how to print it.
 const Entry kEntries[] = {
-    {"camera.backend", [](Config& c, std::string_view v) { return one_of(v, kCameraBackends, c.camera.backend); },
+    {"camera.backend", ConfigApply::kRestart, "camera: v4l2, libcamera or recorded (a Y4M file)",
+     [](Config& c, std::string_view v) { return one_of(v, kCameraBackends, c.camera.backend); },
      [](const Config& c) { return name_of(kCameraBackends, c.camera.backend); }},
-    {"camera.device", [](Config& c, std::string_view v) { return text(v, c.camera.device); },
+    {"camera.device", ConfigApply::kRestart, "V4L2 device node",
+     [](Config& c, std::string_view v) { return text(v, c.camera.device); },
      [](const Config& c) { return c.camera.device; }},
-    {"camera.id", [](Config& c, std::string_view v) { return any_text(v, c.camera.id); },
+    {"camera.id", ConfigApply::kRestart, "libcamera camera id (empty: the first)",
+     [](Config& c, std::string_view v) { return any_text(v, c.camera.id); },
      [](const Config& c) { return c.camera.id; }},
-    {"camera.pixel_format",
+    {"camera.pixel_format", ConfigApply::kRestart, "V4L2 format: auto, GREY, YUYV, NV12, YU12",
      [](Config& c, std::string_view v) -> Status {
          if (v != "auto" && v != "GREY" && v != "YUYV" && v != "NV12" && v != "YU12")
              return bad("must be one of auto, GREY, YUYV, NV12, YU12", v);
@@ -188,7 +194,7 @@ const Entry kEntries[] = {
          return {};
      },
      [](const Config& c) { return c.camera.pixel_format; }},
-    {"camera.size",
+    {"camera.size", ConfigApply::kRestart, "frame size WIDTHxHEIGHT, both even (up to 640x480)",
      [](Config& c, std::string_view v) -> Status {
          int wh[2];
          if (!dims(v, wh, 2, 4096) || wh[0] % 2 || wh[1] % 2)
@@ -202,7 +208,7 @@ const Entry kEntries[] = {
          return {};
      },
      [](const Config& c) { return std::to_string(c.camera.width) + "x" + std::to_string(c.camera.height); }},
-    {"camera.fps",
+    {"camera.fps", ConfigApply::kRestart, "frame rate, N or N/D, 1-240 Hz",
      [](Config& c, std::string_view v) -> Status {
          const std::size_t slash = v.find('/');
          long long num = 0, den = 1;
@@ -219,13 +225,16 @@ const Entry kEntries[] = {
          return c.camera.fps_den == 1 ? std::to_string(c.camera.fps_num)
                                       : std::to_string(c.camera.fps_num) + "/" + std::to_string(c.camera.fps_den);
      }},
-    {"camera.buffers", [](Config& c, std::string_view v) { return int_in(v, 2, 16, c.camera.buffers); },
+    {"camera.buffers", ConfigApply::kRestart, "capture buffers, 2-16",
+     [](Config& c, std::string_view v) { return int_in(v, 2, 16, c.camera.buffers); },
      [](const Config& c) { return std::to_string(c.camera.buffers); }},
-    {"camera.frames", [](Config& c, std::string_view v) { return text(v, c.camera.frames); },
+    {"camera.frames", ConfigApply::kRestart, "recorded: the Y4M file",
+     [](Config& c, std::string_view v) { return text(v, c.camera.frames); },
      [](const Config& c) { return c.camera.frames; }},
-    {"camera.realtime", [](Config& c, std::string_view v) { return boolean(v, c.camera.realtime); },
+    {"camera.realtime", ConfigApply::kRestart, "recorded: play at the recorded rate (true/false)",
+     [](Config& c, std::string_view v) { return boolean(v, c.camera.realtime); },
      [](const Config& c) { return std::string(c.camera.realtime ? "true" : "false"); }},
-    {"camera.drop",
+    {"camera.drop", ConfigApply::kRestart, "recorded: file frames to lose, e.g. 4,9,10",
      [](Config& c, std::string_view v) -> Status {
          auto d = hal::parse_drop_list(std::string(v));
          if (!d) return d.error();
@@ -233,7 +242,7 @@ const Entry kEntries[] = {
          return {};
      },
      [](const Config& c) { return join_ints(c.camera.drop); }},
-    {"camera.stall",
+    {"camera.stall", ConfigApply::kRestart, "recorded: FRAME:MS delays",
      [](Config& c, std::string_view v) -> Status {
          auto s = hal::parse_stall_list(std::string(v));
          if (!s) return s.error();
@@ -246,14 +255,17 @@ const Entry kEntries[] = {
              s += (s.empty() ? "" : ",") + std::to_string(st.before_frame) + ":" + std::to_string(st.ms);
          return s;
      }},
-    {"take.max_seconds", [](Config& c, std::string_view v) { return int_in(v, 1, 600, c.take.max_seconds); },
+    {"take.max_seconds", ConfigApply::kNextTake, "a take stops by itself after this long, 1-600 s",
+     [](Config& c, std::string_view v) { return int_in(v, 1, 600, c.take.max_seconds); },
      [](const Config& c) { return std::to_string(c.take.max_seconds); }},
-    {"take.min_frames",
+    {"take.min_frames", ConfigApply::kNextTake, "shorter takes are discarded, 5-1000 frames",
      [](Config& c, std::string_view v) { return int_in(v, algo::kStackFrames, 1000, c.take.min_frames); },
      [](const Config& c) { return std::to_string(c.take.min_frames); }},
-    {"take.long_press_ms", [](Config& c, std::string_view v) { return int_in(v, 300, 10000, c.take.long_press_ms); },
+    {"take.long_press_ms", ConfigApply::kNextTake,
+     "a press this long while idle rejects the last take, 300-10000 ms",
+     [](Config& c, std::string_view v) { return int_in(v, 300, 10000, c.take.long_press_ms); },
      [](const Config& c) { return std::to_string(c.take.long_press_ms); }},
-    {"analysis.window",
+    {"analysis.window", ConfigApply::kNextTake, "speed window WxH in pixels, or auto",
      [](Config& c, std::string_view v) -> Status {
          int wh[2] = {0, 0};
          if (v != "auto" && !dims(v, wh, 2, algo::kMaxWidth)) return bad("must be auto or WxH in pixels", v);
@@ -265,9 +277,10 @@ const Entry kEntries[] = {
          const auto& t = c.analysis.engine.tracker;
          return t.window_w == 0 ? std::string("auto") : std::to_string(t.window_w) + "x" + std::to_string(t.window_h);
      }},
-    {"analysis.levels", [](Config& c, std::string_view v) { return int_in(v, 0, algo::kMaxLevels, c.analysis.engine.flow.levels); },
+    {"analysis.levels", ConfigApply::kNextTake, "pyramid levels, 0 (automatic) to 6",
+     [](Config& c, std::string_view v) { return int_in(v, 0, algo::kMaxLevels, c.analysis.engine.flow.levels); },
      [](const Config& c) { return std::to_string(c.analysis.engine.flow.levels); }},
-    {"analysis.nbhd",
+    {"analysis.nbhd", ConfigApply::kNextTake, "flow neighbourhood LxMxN (e.g. 5x5x5)",
      [](Config& c, std::string_view v) -> Status {
          int lmn[3];
          if (!dims(v, lmn, 3, algo::kMaxNeighbourhood)) return bad("must be LxMxN (e.g. 5x5x5)", v);
@@ -280,9 +293,11 @@ const Entry kEntries[] = {
          const auto& f = c.analysis.engine.flow;
          return std::to_string(f.nbhd_l) + "x" + std::to_string(f.nbhd_m) + "x" + std::to_string(f.nbhd_n);
      }},
-    {"analysis.speed_cell", [](Config& c, std::string_view v) { return int_in(v, 0, 64, c.analysis.engine.tracker.speed_cell); },
+    {"analysis.speed_cell", ConfigApply::kNextTake,
+     "speed sample cell in pixels, 0 (automatic) to 64",
+     [](Config& c, std::string_view v) { return int_in(v, 0, 64, c.analysis.engine.tracker.speed_cell); },
      [](const Config& c) { return std::to_string(c.analysis.engine.tracker.speed_cell); }},
-    {"analysis.region",
+    {"analysis.region", ConfigApply::kNextTake, "flow around the marker (window) or full_frame",
      [](Config& c, std::string_view v) -> Status {
          constexpr std::pair<const char*, algo::RegionMode> kModes[] = {{"window", algo::RegionMode::kWindow},
                                                                         {"full_frame", algo::RegionMode::kFullFrame}};
@@ -291,7 +306,7 @@ const Entry kEntries[] = {
      [](const Config& c) {
          return std::string(c.analysis.engine.tracker.mode == algo::RegionMode::kWindow ? "window" : "full_frame");
      }},
-    {"analysis.illumination",
+    {"analysis.illumination", ConfigApply::kNextTake, "brightness model: none, uniform or affine",
      [](Config& c, std::string_view v) -> Status {
          // algo's models (easecam extract --illumination); a boolean as in older files
          constexpr std::pair<const char*, algo::Illumination> kModels[] = {
@@ -314,7 +329,7 @@ const Entry kEntries[] = {
          }
          return std::string("affine");
      }},
-    {"analysis.offset",
+    {"analysis.offset", ConfigApply::kNextTake, "rest offset v0: auto or px/frame",
      [](Config& c, std::string_view v) -> Status {
          double x = 0;
          if (v == "auto") {
@@ -328,7 +343,7 @@ const Entry kEntries[] = {
          return {};
      },
      [](const Config& c) { return c.analysis.offset_given ? q8_text(c.analysis.offset_q8) : std::string("auto"); }},
-    {"analysis.marker",
+    {"analysis.marker", ConfigApply::kNextTake, "marker start: auto or X,Y in pixels",
      [](Config& c, std::string_view v) -> Status {
          auto& t = c.analysis.engine.tracker;
          if (v == "auto") {
@@ -353,7 +368,7 @@ const Entry kEntries[] = {
          const auto& t = c.analysis.engine.tracker;
          return t.marker_given ? q8_text(t.marker.x_q8) + "," + q8_text(t.marker.y_q8) : std::string("auto");
      }},
-    {"analysis.flow",
+    {"analysis.flow", ConfigApply::kNextTake, "where the flow estimator is solved: patch or dense",
      [](Config& c, std::string_view v) -> Status {
          constexpr std::pair<const char*, algo::FlowEvaluation> kEvaluations[] = {
              {"patch", algo::FlowEvaluation::kPatch}, {"dense", algo::FlowEvaluation::kDense}};
@@ -362,13 +377,17 @@ const Entry kEntries[] = {
      [](const Config& c) {
          return std::string(c.analysis.engine.flow.evaluation == algo::FlowEvaluation::kDense ? "dense" : "patch");
      }},
-    {"analysis.threads", [](Config& c, std::string_view v) { return int_in(v, 0, 16, c.analysis_threads); },
+    {"analysis.threads", ConfigApply::kRestart,
+     "threads for the flow, 0 (one per core, up to 4) to 16",
+     [](Config& c, std::string_view v) { return int_in(v, 0, 16, c.analysis_threads); },
      [](const Config& c) { return std::to_string(c.analysis_threads); }},
-    {"button.backend", [](Config& c, std::string_view v) { return one_of(v, kButtonBackends, c.button.backend); },
+    {"button.backend", ConfigApply::kRestart, "button: gpio, script or none",
+     [](Config& c, std::string_view v) { return one_of(v, kButtonBackends, c.button.backend); },
      [](const Config& c) { return name_of(kButtonBackends, c.button.backend); }},
-    {"button.chip", [](Config& c, std::string_view v) { return text(v, c.button.line.chip); },
+    {"button.chip", ConfigApply::kRestart, "button GPIO chip",
+     [](Config& c, std::string_view v) { return text(v, c.button.line.chip); },
      [](const Config& c) { return c.button.line.chip; }},
-    {"button.line",
+    {"button.line", ConfigApply::kRestart, "button GPIO line, 0-1023",
      [](Config& c, std::string_view v) -> Status {
          int x = 0;
          if (Status s = int_in(v, 0, 1023, x); !s) return s;
@@ -376,21 +395,28 @@ const Entry kEntries[] = {
          return {};
      },
      [](const Config& c) { return std::to_string(c.button.line.offset); }},
-    {"button.active_low", [](Config& c, std::string_view v) { return boolean(v, c.button.line.active_low); },
+    {"button.active_low", ConfigApply::kRestart, "pressed reads low (true/false)",
+     [](Config& c, std::string_view v) { return boolean(v, c.button.line.active_low); },
      [](const Config& c) { return std::string(c.button.line.active_low ? "true" : "false"); }},
-    {"button.pull_up", [](Config& c, std::string_view v) { return boolean(v, c.button.line.pull_up); },
+    {"button.pull_up", ConfigApply::kRestart, "enable the line's pull-up (true/false)",
+     [](Config& c, std::string_view v) { return boolean(v, c.button.line.pull_up); },
      [](const Config& c) { return std::string(c.button.line.pull_up ? "true" : "false"); }},
-    {"button.debounce_ms", [](Config& c, std::string_view v) { return int_in(v, 0, 200, c.button.debounce_ms); },
+    {"button.debounce_ms", ConfigApply::kRestart, "debounce time, 0-200 ms",
+     [](Config& c, std::string_view v) { return int_in(v, 0, 200, c.button.debounce_ms); },
      [](const Config& c) { return std::to_string(c.button.debounce_ms); }},
-    {"button.script", [](Config& c, std::string_view v) { return text(v, c.button.script); },
+    {"button.script", ConfigApply::kRestart, "script: the button timeline file",
+     [](Config& c, std::string_view v) { return text(v, c.button.script); },
      [](const Config& c) { return c.button.script; }},
-    {"button.fifo", [](Config& c, std::string_view v) { return text(v, c.button.fifo); },
+    {"button.fifo", ConfigApply::kRestart, "script: a control FIFO",
+     [](Config& c, std::string_view v) { return text(v, c.button.fifo); },
      [](const Config& c) { return c.button.fifo; }},
-    {"led.backend", [](Config& c, std::string_view v) { return one_of(v, kLedBackends, c.led.backend); },
+    {"led.backend", ConfigApply::kRestart, "status LED: gpio, sim or none",
+     [](Config& c, std::string_view v) { return one_of(v, kLedBackends, c.led.backend); },
      [](const Config& c) { return name_of(kLedBackends, c.led.backend); }},
-    {"led.chip", [](Config& c, std::string_view v) { return text(v, c.led.line.chip); },
+    {"led.chip", ConfigApply::kRestart, "LED GPIO chip",
+     [](Config& c, std::string_view v) { return text(v, c.led.line.chip); },
      [](const Config& c) { return c.led.line.chip; }},
-    {"led.line",
+    {"led.line", ConfigApply::kRestart, "LED GPIO line, 0-1023",
      [](Config& c, std::string_view v) -> Status {
          int x = 0;
          if (Status s = int_in(v, 0, 1023, x); !s) return s;
@@ -398,19 +424,25 @@ const Entry kEntries[] = {
          return {};
      },
      [](const Config& c) { return std::to_string(c.led.line.offset); }},
-    {"led.active_low", [](Config& c, std::string_view v) { return boolean(v, c.led.line.active_low); },
+    {"led.active_low", ConfigApply::kRestart, "the LED lights when the line is low (true/false)",
+     [](Config& c, std::string_view v) { return boolean(v, c.led.line.active_low); },
      [](const Config& c) { return std::string(c.led.line.active_low ? "true" : "false"); }},
-    {"store.path", [](Config& c, std::string_view v) { return text(v, c.store.path); },
+    {"store.path", ConfigApply::kFileOnly, "the take store folder",
+     [](Config& c, std::string_view v) { return text(v, c.store.path); },
      [](const Config& c) { return c.store.path; }},
-    {"store.budget_mb", [](Config& c, std::string_view v) { return u64_in(v, 1ll << 30, c.store.budget_mb); },
+    {"store.budget_mb", ConfigApply::kRestart, "most the store may hold, MiB (0: the filesystem's)",
+     [](Config& c, std::string_view v) { return u64_in(v, 1ll << 30, c.store.budget_mb); },
      [](const Config& c) { return std::to_string(c.store.budget_mb); }},
-    {"store.min_free_mb", [](Config& c, std::string_view v) { return u64_in(v, 1ll << 30, c.store.min_free_mb); },
+    {"store.min_free_mb", ConfigApply::kRestart, "filesystem space always left free, MiB",
+     [](Config& c, std::string_view v) { return u64_in(v, 1ll << 30, c.store.min_free_mb); },
      [](const Config& c) { return std::to_string(c.store.min_free_mb); }},
-    {"link.backend", [](Config& c, std::string_view v) { return one_of(v, kLinkBackends, c.link.backend); },
+    {"link.backend", ConfigApply::kFileOnly, "link: serial, pty or none",
+     [](Config& c, std::string_view v) { return one_of(v, kLinkBackends, c.link.backend); },
      [](const Config& c) { return name_of(kLinkBackends, c.link.backend); }},
-    {"link.device", [](Config& c, std::string_view v) { return text(v, c.link.device); },
+    {"link.device", ConfigApply::kFileOnly, "serial port (the USB gadget's)",
+     [](Config& c, std::string_view v) { return text(v, c.link.device); },
      [](const Config& c) { return c.link.device; }},
-    {"link.baud",
+    {"link.baud", ConfigApply::kFileOnly, "serial rate, 9600-921600",
      [](Config& c, std::string_view v) -> Status {
          int b = 0;
          if (Status s = int_in(v, 9600, 921600, b); !s) return s;
@@ -421,77 +453,20 @@ const Entry kEntries[] = {
          return {};
      },
      [](const Config& c) { return std::to_string(c.link.baud); }},
-    {"link.symlink", [](Config& c, std::string_view v) { return text(v, c.link.symlink); },
+    {"link.symlink", ConfigApply::kFileOnly, "pty: a symlink to the peer",
+     [](Config& c, std::string_view v) { return text(v, c.link.symlink); },
      [](const Config& c) { return c.link.symlink; }},
-    {"log.level", [](Config& c, std::string_view v) { return one_of(v, kLogLevels, c.log_level); },
+    {"log.level", ConfigApply::kNow, "error, warning, info or debug",
+     [](Config& c, std::string_view v) { return one_of(v, kLogLevels, c.log_level); },
      [](const Config& c) { return name_of(kLogLevels, c.log_level); }},
-    {"service.watchdog_ms", [](Config& c, std::string_view v) { return int_in(v, 0, 600000, c.watchdog_ms); },
+    {"service.watchdog_ms", ConfigApply::kRestart, "watchdog period, ms (0: as systemd asks)",
+     [](Config& c, std::string_view v) { return int_in(v, 0, 600000, c.watchdog_ms); },
      [](const Config& c) { return std::to_string(c.watchdog_ms); }},
-    {"service.settings_file", [](Config& c, std::string_view v) { return text(v, c.settings_file); },
+    {"service.settings_file", ConfigApply::kFileOnly,
+     "where config set keeps its changes: auto, none or a path",
+     [](Config& c, std::string_view v) { return text(v, c.settings_file); },
      [](const Config& c) { return c.settings_file; }},
 };
-
-struct KeyInfo {
-    const char* key;
-    ConfigApply apply;
-    const char* help;
-};
-
-// When a change over the link applies, and the key's one-line help (docs/configuration.md).
-constexpr KeyInfo kKeyInfo[] = {
-    {"camera.backend", ConfigApply::kRestart, "camera: v4l2, libcamera or recorded (a Y4M file)"},
-    {"camera.device", ConfigApply::kRestart, "V4L2 device node"},
-    {"camera.id", ConfigApply::kRestart, "libcamera camera id (empty: the first)"},
-    {"camera.pixel_format", ConfigApply::kRestart, "V4L2 format: auto, GREY, YUYV, NV12, YU12"},
-    {"camera.size", ConfigApply::kRestart, "frame size WIDTHxHEIGHT, both even (up to 640x480)"},
-    {"camera.fps", ConfigApply::kRestart, "frame rate, N or N/D, 1-240 Hz"},
-    {"camera.buffers", ConfigApply::kRestart, "capture buffers, 2-16"},
-    {"camera.frames", ConfigApply::kRestart, "recorded: the Y4M file"},
-    {"camera.realtime", ConfigApply::kRestart, "recorded: play at the recorded rate (true/false)"},
-    {"camera.drop", ConfigApply::kRestart, "recorded: file frames to lose, e.g. 4,9,10"},
-    {"camera.stall", ConfigApply::kRestart, "recorded: FRAME:MS delays"},
-    {"take.max_seconds", ConfigApply::kNextTake, "a take stops by itself after this long, 1-600 s"},
-    {"take.min_frames", ConfigApply::kNextTake, "shorter takes are discarded, 5-1000 frames"},
-    {"take.long_press_ms", ConfigApply::kNextTake, "a press this long while idle rejects the last take, 300-10000 ms"},
-    {"analysis.window", ConfigApply::kNextTake, "speed window WxH in pixels, or auto"},
-    {"analysis.levels", ConfigApply::kNextTake, "pyramid levels, 0 (automatic) to 6"},
-    {"analysis.nbhd", ConfigApply::kNextTake, "flow neighbourhood LxMxN (e.g. 5x5x5)"},
-    {"analysis.speed_cell", ConfigApply::kNextTake, "speed sample cell in pixels, 0 (automatic) to 64"},
-    {"analysis.region", ConfigApply::kNextTake, "flow around the marker (window) or full_frame"},
-    {"analysis.illumination", ConfigApply::kNextTake, "brightness model: none, uniform or affine"},
-    {"analysis.offset", ConfigApply::kNextTake, "rest offset v0: auto or px/frame"},
-    {"analysis.marker", ConfigApply::kNextTake, "marker start: auto or X,Y in pixels"},
-    {"analysis.flow", ConfigApply::kNextTake, "where the flow estimator is solved: patch or dense"},
-    {"analysis.threads", ConfigApply::kRestart, "threads for the flow, 0 (one per core, up to 4) to 16"},
-    {"button.backend", ConfigApply::kRestart, "button: gpio, script or none"},
-    {"button.chip", ConfigApply::kRestart, "button GPIO chip"},
-    {"button.line", ConfigApply::kRestart, "button GPIO line, 0-1023"},
-    {"button.active_low", ConfigApply::kRestart, "pressed reads low (true/false)"},
-    {"button.pull_up", ConfigApply::kRestart, "enable the line's pull-up (true/false)"},
-    {"button.debounce_ms", ConfigApply::kRestart, "debounce time, 0-200 ms"},
-    {"button.script", ConfigApply::kRestart, "script: the button timeline file"},
-    {"button.fifo", ConfigApply::kRestart, "script: a control FIFO"},
-    {"led.backend", ConfigApply::kRestart, "status LED: gpio, sim or none"},
-    {"led.chip", ConfigApply::kRestart, "LED GPIO chip"},
-    {"led.line", ConfigApply::kRestart, "LED GPIO line, 0-1023"},
-    {"led.active_low", ConfigApply::kRestart, "the LED lights when the line is low (true/false)"},
-    {"store.path", ConfigApply::kFileOnly, "the take store folder"},
-    {"store.budget_mb", ConfigApply::kRestart, "most the store may hold, MiB (0: the filesystem's)"},
-    {"store.min_free_mb", ConfigApply::kRestart, "filesystem space always left free, MiB"},
-    {"link.backend", ConfigApply::kFileOnly, "link: serial, pty or none"},
-    {"link.device", ConfigApply::kFileOnly, "serial port (the USB gadget's)"},
-    {"link.baud", ConfigApply::kFileOnly, "serial rate, 9600-921600"},
-    {"link.symlink", ConfigApply::kFileOnly, "pty: a symlink to the peer"},
-    {"log.level", ConfigApply::kNow, "error, warning, info or debug"},
-    {"service.watchdog_ms", ConfigApply::kRestart, "watchdog period, ms (0: as systemd asks)"},
-    {"service.settings_file", ConfigApply::kFileOnly, "where config set keeps its changes: auto, none or a path"},
-};
-
-const KeyInfo* find_info(std::string_view key) {
-    for (const KeyInfo& k : kKeyInfo)
-        if (key == k.key) return &k;
-    return nullptr;
-}
 
 const Entry* find_entry(std::string_view key) {
     for (const Entry& e : kEntries)
@@ -676,13 +651,13 @@ std::vector<std::string> config_keys() {
 }
 
 ConfigApply config_apply(std::string_view key) {
-    const KeyInfo* k = find_info(key);
-    return k ? k->apply : ConfigApply::kFileOnly;
+    const Entry* e = find_entry(key);
+    return e ? e->apply : ConfigApply::kFileOnly;
 }
 
 std::string_view config_help(std::string_view key) {
-    const KeyInfo* k = find_info(key);
-    return k ? k->help : "";
+    const Entry* e = find_entry(key);
+    return e ? e->help : "";
 }
 
 std::string settings_path_for(const Config& c) {
