@@ -162,7 +162,7 @@ namespace detail {
 
 Expected<Manifest> load_manifest(const std::string& dir) {
     const std::string path = join(dir, kManifestFile);
-    if (!path_exists(path)) return make_error("'" + dir + "' is not a take (no MANIFEST)");
+    if (!path_exists(path)) return make_error("'" + dir + "' is not a take (no MANIFEST)", Error::Code::kNotATake);
     auto text = read_regular_file(path, kMaxManifestBytes);
     if (!text) return text.error();
     return parse_manifest(text.value(), path);

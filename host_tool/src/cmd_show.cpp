@@ -59,8 +59,8 @@ int run_show(const ShowArgs& args) {
     auto take = store::read_take_dir(*dir, args.quick ? store::Verify::kMetadata : store::Verify::kAll);
     if (!take) {
         // Not a take at all is bad input; a take that fails verification is a failed check.
-        return report_error("show", take.error().message,
-                            take.error().message.find("is not a take") != std::string::npos ? kExitUsage : kExitFailure);
+        const bool not_a_take = take.error().code == Error::Code::kNotATake;
+        return report_error("show", take.error().message, not_a_take ? kExitUsage : kExitFailure);
     }
     if (args.json) {
         std::printf("%s\n", take->document.dump().c_str());

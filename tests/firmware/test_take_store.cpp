@@ -204,6 +204,22 @@ TEST(TakeStore, CorruptFramesAreFoundOnFullRead) {
     CHECK(contains_text(take.error().message, "checksum mismatch"));
 }
 
+// A folder that is no take says so by its code (easecam show exits 2 for it), a take that fails
+// verification by another (exit 1); the messages stay as they were.
+TEST(TakeStore, NoTakeIsToldApartFromABrokenTakeByItsCode) {
+    std::filesystem::create_directories(*dir / "empty");
+    auto none = read_take_dir(*dir / "empty", Verify::kAll);
+    CHECK_FALSE(none.ok());
+    CHECK(none.error().code == Error::Code::kNotATake);
+    CHECK(contains_text(none.error().message, "is not a take (no MANIFEST)"));
+    TakeStore store = open_store(root());
+    const TakeId id = write_take(store, 8);
+    flip_byte(store.take_path(id) + "/frames.y4m", 200);
+    auto broken = store.read(id, Verify::kAll);
+    CHECK_FALSE(broken.ok());
+    CHECK(broken.error().code == Error::Code::kFailed);
+}
+
 TEST(TakeStore, CorruptAnalysisIsFoundOnAnyRead) {
     TakeStore store = open_store(root());
     const TakeId id = write_take(store, 8);

@@ -1,6 +1,6 @@
 // Errors as values for the code outside algo/ (firmware, hal, host tool): a result that holds
-// either a value or an Error with a human-readable message. Messages name the thing that failed
-// (file, line, key, device) so they can be shown to the user as they are.
+// either a value or an Error with a human-readable message and a code. Messages name the thing
+// that failed (file, line, key, device) so they can be shown to the user as they are.
 #pragma once
 
 #include <string>
@@ -10,7 +10,14 @@
 namespace easecam {
 
 struct Error {
+    // What a caller may branch on; the message is for people and may change. Most errors are
+    // kFailed: a code is added where a caller must tell one case from the others.
+    enum class Code {
+        kFailed,    // the operation failed: I/O, corrupt or refused data, ...
+        kNotATake,  // the folder named is no take at all (no MANIFEST): bad input, not a failed check
+    };
     std::string message;
+    Code code = Code::kFailed;
 };
 
 template <class T>
@@ -49,6 +56,8 @@ private:
 
 using Status = Expected<void>;
 
-inline Error make_error(std::string message) { return Error{std::move(message)}; }
+inline Error make_error(std::string message, Error::Code code = Error::Code::kFailed) {
+    return Error{std::move(message), code};
+}
 
 }  // namespace easecam
