@@ -1,11 +1,11 @@
-// Link trouble against the real daemon while it records (issue 7): easecamd (in-process, on a
-// thread, the fast simulation paced to about 30 frames a second, a scripted button recording
-// three takes) serves its
-// pseudo-terminal link while a host floods it with garbage, sends oversized, unknown, reply-typed
-// and out-of-order frames, disconnects in the middle of a pull, and talks to it from two
-// programs at once (a second easecam is refused at once: the port is taken exclusively; two
-// programs that take no lock share it). The device must answer errors, keep recording, and lose
-// nothing: its takes equal, byte for byte, those of the same session run without a link.
+// Link trouble against the real daemon while it records (docs/reliability.md, "Fault tests"):
+// easecamd (in-process, on a thread, the fast simulation paced to about 30 frames a second, a
+// scripted button recording three takes) serves its pseudo-terminal link while a host does one
+// thing wrong a test: floods it with garbage, sends oversized frames, sends unknown, reply-typed
+// and out-of-order frames, disconnects in the middle of a pull, runs a second easecam on the
+// port (refused at once: the port is taken exclusively), or talks to it from two programs that
+// take no lock. The device must answer errors, keep recording, and lose nothing: its takes
+// equal, byte for byte, those of the same session run without a link.
 // Not repeated here (tests/protocol covers them): codec damage per byte, bad payloads against the
 // sample device, repeats, a cut line through the fault relay with the real programs.
 #include <fcntl.h>
@@ -161,7 +161,9 @@ const bool kLeakDetectorOff = (MemoryLeakWarningPlugin::turnOffNewDeleteOverload
 }  // namespace
 
 // The daemon's thread and what it uses live here, so that a failed check (which leaves the test
-// body at once) still ends the session and joins the thread before they go away.
+// body at once) still ends the session and joins the thread before they go away. Each test is
+// one session: start() runs the session without a link (the reference), starts the linked one
+// and connects; finish() lets it end and compares what it stored with the reference.
 TEST_GROUP(LinkFaults) {
     std::unique_ptr<test::ScratchDir> dir;
     Pacer pacer;
@@ -170,59 +172,120 @@ TEST_GROUP(LinkFaults) {
     DaemonRun run;
     std::atomic<bool> daemon_done{false};
     std::thread daemon;
+    std::string ref_store, store_dir, pty;
+    StoreCheck expected;
+    std::unique_ptr<host::ByteLink> link;
+    std::unique_ptr<host::Client> client;
+
     void setup() override { dir = std::make_unique<test::ScratchDir>("easecam-linkfaults"); }
-    void start_daemon() {
+    void end_daemon() {
+        pacer.hurry = true;
+        if (daemon.joinable()) daemon.join();
+    }
+    void teardown() override {
+        client.reset();
+        link.reset();
+        end_daemon();
+        dir.reset();
+    }
+
+    void start() {
+        const std::string y4m = *dir / "g.y4m";
+        CHECK_EQUAL(1024, write_gestures(y4m, 32, 24, 32));
+        test::spit(*dir / "takes.btn", kThreeTakes);
+        // The same session without a link, as fast as it goes: what must be stored.
+        ref_store = *dir / "reference";
+        const DaemonRun ref = run_daemon(sim_config(y4m, *dir / "takes.btn", ref_store));
+        CHECK_EQUAL_TEXT(0, ref.exit_code, ref.log.c_str());
+        expected = check_store(ref_store);
+        CHECK_EQUAL(3u, expected.ids.size());
+
+        store_dir = *dir / "store";
+        pty = *dir / "easecam.pty";
+        cfg = sim_config(y4m, *dir / "takes.btn", store_dir, {{"link.backend", "pty"}, {"link.symlink", pty}});
         options.sim = true;
         options.probe = &pacer;
         daemon = std::thread([this] {
             run = run_daemon(cfg, options);
             daemon_done = true;
         });
+        CHECK_TRUE_TEXT(wait_until([&] { return ::access(pty.c_str(), F_OK) == 0; }, 5000), "easecamd made no link");
+        link = open_link(pty);
+        client = std::make_unique<host::Client>(*link, client_options());
+        CHECK(client->hello().ok());
+        CHECK_TRUE_TEXT(wait_until([&] { auto i = client->info(); return i && i->state == proto::DeviceState::kRecording; }, 3000),
+                        "the first take did not start");
     }
-    void end_daemon() {
+
+    void wait_for_first_take() {
+        CHECK_TRUE_TEXT(wait_until([&] { auto i = client->info(); return i && i->take_count >= 1; }, 6000),
+                        "the first take was not stored");
+    }
+
+    // After a flood: INFO is still answered and the take still records; the damaged frames the
+    // device counted since it had counted `before`.
+    uint32_t damaged_frames_since(uint32_t before) {
+        auto after = client->info();
+        CHECK_TRUE_TEXT(after.ok(), after.ok() ? "" : after.error().message.c_str());
+        CHECK(after->state == proto::DeviceState::kRecording);
+        return after->link_frames_bad - before;
+    }
+
+    // Take 1's files in `library` equal, byte for byte, those the device stored.
+    void check_take_one_in(const std::string& library) {
+        for (const char* f : {"MANIFEST", "analysis.json", "frames.y4m"})
+            CHECK_TRUE_TEXT(test::slurp(store_dir + "/takes/take-000001/" + f) ==
+                                test::slurp(library + "/takes/take-000001/" + f), f);
+    }
+
+    // The session ends by itself; what it stored is what the session without a link stored.
+    void finish(const std::string& report) {
+        CHECK_FALSE_TEXT(daemon_done.load(), "the session ended before the test did: make it longer");
+        if (link) {
+            link->discard_input();
+            auto last = client->info();
+            CHECK_TRUE_TEXT(last.ok(), last.ok() ? "" : last.error().message.c_str());
+        }
         pacer.hurry = true;
-        if (daemon.joinable()) daemon.join();
-    }
-    void teardown() override {
+        CHECK_TRUE_TEXT(wait_until([&] { return daemon_done.load(); }, 20000), "easecamd did not finish the session");
         end_daemon();
-        dir.reset();
+        CHECK_EQUAL_TEXT(0, run.exit_code, run.log.c_str());
+        const StoreCheck got = check_store(store_dir);
+        CHECK_TRUE_TEXT(got.ok(), got.problems.c_str());
+        CHECK_EQUAL(expected.ids.size(), got.ids.size());
+        for (store::TakeId id : expected.ids) {
+            const std::string name = "/takes/" + store::take_dir_name(id) + "/frames.y4m";
+            const std::string want = test::slurp(ref_store + name), have = test::slurp(store_dir + name);
+            CHECK_TRUE_TEXT(want == have, (name + ": " + std::to_string(have.size()) + " bytes, the session without a link " +
+                                           std::to_string(want.size()) + "\n" + run.log).c_str());
+        }
+        UT_PRINT(("link trouble while recording: " + report + "; afterwards: " + std::to_string(got.ids.size()) +
+                  " takes stored, each verified and its frames identical to the session without a link; nothing lost")
+                     .c_str());
     }
 };
 
-TEST(LinkFaults, GarbageOversizeDisorderCutsAndTwoHostsWhileRecording) {
-    const std::string y4m = *dir / "g.y4m";
-    CHECK_EQUAL(1024, write_gestures(y4m, 32, 24, 32));
-    test::spit(*dir / "takes.btn", kThreeTakes);
-
-    // The same session without a link, as fast as it goes: what must be stored.
-    const std::string ref_store = *dir / "reference";
-    const DaemonRun ref = run_daemon(sim_config(y4m, *dir / "takes.btn", ref_store));
-    CHECK_EQUAL_TEXT(0, ref.exit_code, ref.log.c_str());
-    const StoreCheck expected = check_store(ref_store);
-    CHECK_EQUAL(3u, expected.ids.size());
-
-    const std::string store_dir = *dir / "store", pty = *dir / "easecam.pty";
-    cfg = sim_config(y4m, *dir / "takes.btn", store_dir, {{"link.backend", "pty"}, {"link.symlink", pty}});
-    start_daemon();
-    CHECK_TRUE_TEXT(wait_until([&] { return ::access(pty.c_str(), F_OK) == 0; }, 5000), "easecamd made no link");
-
-    std::string report;
-    auto link = open_link(pty);
-    host::Client client(*link, client_options());
-    CHECK(client.hello().ok());
-    CHECK_TRUE_TEXT(wait_until([&] { auto i = client.info(); return i && i->state == proto::DeviceState::kRecording; }, 3000),
-                    "the first take did not start");
-    const uint32_t bad_before = client.info()->link_frames_bad;
-
-    // 1. A flood of garbage: 256 KB of random bytes, zeros included (each one a frame boundary).
+// 256 KB of random bytes, zeros included (each one a frame boundary).
+TEST(LinkFaults, AGarbageFloodIsCountedAndNotAnswered) {
+    start();
+    const uint32_t bad_before = client->info()->link_frames_bad;
     std::mt19937 rng(7);
     std::vector<uint8_t> garbage(4096);
     for (int chunk = 0; chunk < 64; ++chunk) {
         for (auto& b : garbage) b = static_cast<uint8_t>(rng() % 8 == 0 ? 0 : rng());
         CHECK(link->write(garbage).ok());
     }
-    // 2. Oversized frames: 10 KB without a delimiter, three times; and a well-formed body of
-    //    5000 bytes (right CRC, COBS-encoded), over the 4096-byte limit.
+    const uint32_t bad_frames = damaged_frames_since(bad_before);
+    CHECK(bad_frames >= 1);
+    finish("garbage 256 KB: " + std::to_string(bad_frames) +
+           " damaged frames counted, none answered, INFO answered, still recording");
+}
+
+// 10 KB without a delimiter, three times; and a well-formed body of 5000 bytes (right CRC,
+// COBS-encoded), over the 4096-byte limit.
+TEST(LinkFaults, OversizedFramesAreCountedAndNotAnswered) {
+    start();
+    const uint32_t bad_before = client->info()->link_frames_bad;
     std::vector<uint8_t> long_run(10000, 0x5a);
     for (int i = 0; i < 3; ++i) {
         long_run.back() = 0;
@@ -238,16 +301,16 @@ TEST(LinkFaults, GarbageOversizeDisorderCutsAndTwoHostsWhileRecording) {
     big.resize(enc + 2);
     big.back() = 0;
     CHECK(link->write(big).ok());
-    auto after_flood = client.info();
-    CHECK_TRUE_TEXT(after_flood.ok(), after_flood.ok() ? "" : after_flood.error().message.c_str());
-    CHECK(after_flood->state == proto::DeviceState::kRecording);  // it kept recording
-    const uint32_t bad_frames = after_flood->link_frames_bad - bad_before;
+    const uint32_t bad_frames = damaged_frames_since(bad_before);
     CHECK(bad_frames >= 4);
-    report += "garbage 256 KB + 4 oversized frames: " + std::to_string(bad_frames) +
-              " damaged frames counted, none answered, INFO answered, still recording; ";
+    finish("4 oversized frames: " + std::to_string(bad_frames) +
+           " damaged frames counted, none answered, INFO answered, still recording");
+}
 
-    // 3. Out of order and unexpected: requests with falling ids sent at once, a reply type, an
-    //    unknown type, a take that does not exist, RECORD start while recording, one id twice.
+// Requests with falling ids sent at once, a reply type, an unknown type, a take that does not
+// exist, RECORD start while recording, one id twice.
+TEST(LinkFaults, OutOfOrderAndUnexpectedFramesAreAnsweredById) {
+    start();
     link->discard_input();
     std::vector<uint8_t> burst;
     const auto add = [&](const std::vector<uint8_t>& f) { burst.insert(burst.end(), f.begin(), f.end()); };
@@ -276,15 +339,18 @@ TEST(LinkFaults, GarbageOversizeDisorderCutsAndTwoHostsWhileRecording) {
     CHECK(error_of(by_id[944].at(0)) == proto::ErrorCode::kInvalidState);
     CHECK_EQUAL(2u, by_id[943].size());
     CHECK(by_id[943][0].payload.size() == by_id[943][1].payload.size());
-    report += "8 frames out of order (falling ids, a reply type, an unknown type, a missing take, RECORD "
-              "while recording, a repeat): 7 answers by id (4 errors, the repeat answered twice alike), the reply "
-              "type ignored; ";
+    finish("8 frames out of order (falling ids, a reply type, an unknown type, a missing take, RECORD "
+           "while recording, a repeat): 7 answers by id (4 errors, the repeat answered twice alike), the reply "
+           "type ignored");
+}
 
-    // 4. A host that disconnects mid-pull: the line is cut after 3 KB of the first take's
-    //    frames, the port closed; a new connection pulls it whole, byte for byte.
-    CHECK_TRUE_TEXT(wait_until([&] { auto i = client.info(); return i && i->take_count >= 1; }, 6000),
-                    "the first take was not stored");
+// The line is cut after 3 KB of the first take's frames, the port closed; a new connection
+// pulls it whole, byte for byte.
+TEST(LinkFaults, APullCutMidwayResumesByteIdentical) {
+    start();
+    wait_for_first_take();
     const std::string library = *dir / "library";
+    std::string cut_message;
     {
         auto lib = host::TakeLibrary::open(library);
         CHECK(lib.ok());
@@ -296,72 +362,81 @@ TEST(LinkFaults, GarbageOversizeDisorderCutsAndTwoHostsWhileRecording) {
         o.include_rejected = true;
         auto r = lib->pull(c, o);
         CHECK_FALSE(r.ok());
-        report += "pull cut after 3 KB: \"" + r.error().message + "\"; ";
+        cut_message = r.error().message;
     }  // the port is closed here, mid-transfer
-    auto info_after_cut = client.info();
-    CHECK(info_after_cut.ok());
+    CHECK(client->info().ok());
     {
         auto lib = host::TakeLibrary::open(library);
         CHECK(lib.ok());
-        host::Client c(*link, client_options());
         host::PullOptions o;
         o.frames = true;
         o.include_rejected = true;
         o.ids = {1};
-        auto r = lib->pull(c, o);
+        auto r = lib->pull(*client, o);
         CHECK_TRUE_TEXT(r.ok(), r.ok() ? "" : r.error().message.c_str());
         CHECK_EQUAL(1u, r->pulled.size());
     }
-    for (const char* f : {"MANIFEST", "analysis.json", "frames.y4m"})
-        CHECK_TRUE_TEXT(test::slurp(store_dir + "/takes/take-000001/" + f) == test::slurp(library + "/takes/take-000001/" + f), f);
-    report += "the next pull resumed and is byte-identical; ";
+    check_take_one_in(library);
+    finish("pull cut after 3 KB: \"" + cut_message + "\"; the next pull resumed and is byte-identical");
+}
 
-    // 5. A second easecam on the port while this one (the test's connection) pulls: refused at
-    //    once, clearly, and with nothing done; the first's pull completes, byte for byte.
-    {
-        const auto same_port = host::open_serial(pty);
-        CHECK_FALSE(same_port.ok());
-        CHECK_EQUAL(host::port_busy_message(pty), same_port.error().message);
-        const std::string first_library = *dir / "library-first", second_library = *dir / "library-second";
-        std::string first_error;
-        std::size_t first_pulled = 0;
-        std::thread first([&] {  // no CHECK in a thread
-            auto lib = host::TakeLibrary::open(first_library);
-            if (!lib) return void(first_error = lib.error().message);
-            host::Client c(*link, client_options());
-            host::PullOptions o;
-            o.frames = true;
-            o.include_rejected = true;
-            auto r = lib->pull(c, o);
-            if (!r) first_error = r.error().message;
-            else first_pulled = r->pulled.size();
-        });
-        const auto t0 = Clock::now();
-        const test::RunResult second =
-            test::run_command({EASECAM_HOST_TOOL, "pull", "--port", pty, "-L", second_library, "--frames"}, dir->path(), 20000);
-        const long second_ms = static_cast<long>(
-            std::chrono::duration_cast<std::chrono::milliseconds>(Clock::now() - t0).count());
-        first.join();
-        CHECK_EQUAL_TEXT(1, second.status, second.err.c_str());
-        const std::string want = "easecam pull: " + host::port_busy_message(pty) + "\n";
-        CHECK_EQUAL(want, second.err);
-        CHECK_TRUE_TEXT(second_ms < 5000, std::to_string(second_ms).c_str());
-        CHECK_FALSE(std::filesystem::exists(second_library + "/takes/take-000001"));
-        CHECK_TRUE_TEXT(first_error.empty(), first_error.c_str());
-        CHECK(first_pulled >= 1);
-        for (const char* f : {"MANIFEST", "analysis.json", "frames.y4m"})
-            CHECK_TRUE_TEXT(test::slurp(store_dir + "/takes/take-000001/" + f) ==
-                                test::slurp(first_library + "/takes/take-000001/" + f), f);
-        CHECK(client.info().ok());  // the first keeps its port
-        report += "a second easecam while the first pulled: refused in " + std::to_string(second_ms) +
-                  " ms, exit 1, \"" + host::port_busy_message(pty) + "\", nothing pulled; the first's pull (" +
-                  std::to_string(first_pulled) + " stored so far) complete and byte-identical; ";
-    }
+// A second easecam on the port while this one (the test's connection) pulls: refused at once,
+// clearly, and with nothing done; the first's pull completes, byte for byte; once the first
+// closes the port, the next easecam gets it.
+TEST(LinkFaults, ASecondEasecamOnThePortIsRefusedAtOnce) {
+    start();
+    wait_for_first_take();
+    const auto same_port = host::open_serial(pty);
+    CHECK_FALSE(same_port.ok());
+    CHECK_EQUAL(host::port_busy_message(pty), same_port.error().message);
+    const std::string first_library = *dir / "library-first", second_library = *dir / "library-second";
+    std::string first_error;
+    std::size_t first_pulled = 0;
+    std::thread first([&] {  // no CHECK in a thread
+        auto lib = host::TakeLibrary::open(first_library);
+        if (!lib) return void(first_error = lib.error().message);
+        host::Client c(*link, client_options());
+        host::PullOptions o;
+        o.frames = true;
+        o.include_rejected = true;
+        auto r = lib->pull(c, o);
+        if (!r) first_error = r.error().message;
+        else first_pulled = r->pulled.size();
+    });
+    const auto t0 = Clock::now();
+    const test::RunResult second =
+        test::run_command({EASECAM_HOST_TOOL, "pull", "--port", pty, "-L", second_library, "--frames"}, dir->path(), 20000);
+    const long second_ms = static_cast<long>(
+        std::chrono::duration_cast<std::chrono::milliseconds>(Clock::now() - t0).count());
+    first.join();
+    CHECK_EQUAL_TEXT(1, second.status, second.err.c_str());
+    const std::string want = "easecam pull: " + host::port_busy_message(pty) + "\n";
+    CHECK_EQUAL(want, second.err);
+    CHECK_TRUE_TEXT(second_ms < 5000, std::to_string(second_ms).c_str());
+    CHECK_FALSE(std::filesystem::exists(second_library + "/takes/take-000001"));
+    CHECK_TRUE_TEXT(first_error.empty(), first_error.c_str());
+    CHECK(first_pulled >= 1);
+    check_take_one_in(first_library);
+    CHECK(client->info().ok());  // the first keeps its port
+    // The lock goes with the first program's port: the next easecam gets it.
+    link->discard_input();
+    CHECK_FALSE_TEXT(daemon_done.load(), "the session ended before the test did: make it longer");
+    client.reset();
+    link.reset();
+    const test::RunResult next = test::run_command({EASECAM_HOST_TOOL, "info", "--port", pty}, dir->path(), 20000);
+    CHECK_EQUAL_TEXT(0, next.status, next.err.c_str());
+    finish("a second easecam while the first pulled: refused in " + std::to_string(second_ms) + " ms, exit 1, \"" +
+           host::port_busy_message(pty) + "\", nothing pulled; the first's pull (" + std::to_string(first_pulled) +
+           " stored so far) complete and byte-identical; once the first closed the port, the next easecam got it");
+}
 
-    // 6. Two programs that take no lock (a terminal program, a script: PortClaim::kShared) on
-    //    the same port: each reads take 1's analysis.json whole, 20 times. The bytes are shared
-    //    between the readers as the kernel hands them out, so requests fail or are retried;
-    //    every answer that arrives must be right.
+// Two programs that take no lock (a terminal program, a script: PortClaim::kShared) on the same
+// port: each reads take 1's analysis.json whole, 20 times. The bytes are shared between the
+// readers as the kernel hands them out, so requests fail or are retried; every answer that
+// arrives must be right.
+TEST(LinkFaults, TwoProgramsWithoutALockGetOnlyRightAnswers) {
+    start();
+    wait_for_first_take();
     const std::string analysis = test::slurp(store_dir + "/takes/take-000001/analysis.json");
     std::atomic<int> right{0}, wrong{0}, failed{0};
     const auto host_program = [&](uint16_t first_id) {  // no CHECK in a thread: CppUTest's are not thread-safe
@@ -393,33 +468,6 @@ TEST(LinkFaults, GarbageOversizeDisorderCutsAndTwoHostsWhileRecording) {
     b.join();
     CHECK_EQUAL(0, wrong.load());
     CHECK(right.load() > 0);
-    report += "two programs without a lock at once, 40 whole-file reads: " + std::to_string(right.load()) + " right, " +
-              std::to_string(failed.load()) + " failed clearly, 0 wrong; ";
-    link->discard_input();
-    CHECK_FALSE_TEXT(daemon_done.load(), "the session ended before the test did: make it longer");
-    auto last = client.info();
-    CHECK_TRUE_TEXT(last.ok(), last.ok() ? "" : last.error().message.c_str());
-    // The lock goes with the first program's port: the next easecam gets it.
-    link.reset();
-    const test::RunResult next = test::run_command({EASECAM_HOST_TOOL, "info", "--port", pty}, dir->path(), 20000);
-    CHECK_EQUAL_TEXT(0, next.status, next.err.c_str());
-    report += "once the first closed the port, the next easecam got it; ";
-
-    // The session ends by itself; what it stored is what the session without a link stored.
-    pacer.hurry = true;
-    CHECK_TRUE_TEXT(wait_until([&] { return daemon_done.load(); }, 20000), "easecamd did not finish the session");
-    end_daemon();
-    CHECK_EQUAL_TEXT(0, run.exit_code, run.log.c_str());
-    const StoreCheck got = check_store(store_dir);
-    CHECK_TRUE_TEXT(got.ok(), got.problems.c_str());
-    CHECK_EQUAL(expected.ids.size(), got.ids.size());
-    for (store::TakeId id : expected.ids) {
-        const std::string name = "/takes/" + store::take_dir_name(id) + "/frames.y4m";
-        const std::string want = test::slurp(ref_store + name), have = test::slurp(store_dir + name);
-        CHECK_TRUE_TEXT(want == have, (name + ": " + std::to_string(have.size()) + " bytes, the session without a link " +
-                                       std::to_string(want.size()) + "\n" + run.log).c_str());
-    }
-    UT_PRINT(("link trouble while recording: " + report + "afterwards: " + std::to_string(got.ids.size()) +
-              " takes stored, each verified and its frames identical to the session without a link; nothing lost")
-                 .c_str());
+    finish("two programs without a lock at once, 40 whole-file reads: " + std::to_string(right.load()) + " right, " +
+           std::to_string(failed.load()) + " failed clearly, 0 wrong");
 }

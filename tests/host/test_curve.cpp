@@ -158,6 +158,8 @@ TEST(CurveFit, SlopesNeverNegativeOnAMonotoneCurve) {
     p[2] = 0.7;
     p[9] = 0.3;
     const CurveFit fit = fit_keys(cumulative(p), 0.01);
+    // A fit without keys would pass the loop below: at least the two end keys must be there.
+    CHECK(fit.keys.size() >= 2);
     for (const FitKey& k : fit.keys) CHECK(k.slope >= 0);
 }
 

@@ -2,7 +2,9 @@
 // and reply vectors decode to the samples' values; the client against the device side in one
 // process, through byte faults; and `pull` into a library from a real take store.
 #include <sys/stat.h>
+#include <unistd.h>
 
+#include <cstdio>
 #include <filesystem>
 #include <functional>
 #include <map>
@@ -100,6 +102,46 @@ std::string file_bytes(const std::string& path) { return slurp(path); }
 
 }  // namespace
 
+namespace {
+
+// What is written to stderr (fd 2) from construction to text(): a temporary file meanwhile.
+class StderrCapture {
+public:
+    StderrCapture() : file_(std::tmpfile()) {
+        std::fflush(stderr);
+        saved_ = ::dup(STDERR_FILENO);
+        if (file_) ::dup2(::fileno(file_), STDERR_FILENO);
+    }
+    StderrCapture(const StderrCapture&) = delete;
+    StderrCapture& operator=(const StderrCapture&) = delete;
+    ~StderrCapture() {
+        restore();
+        if (file_) std::fclose(file_);
+    }
+    std::string text() {
+        restore();
+        std::string out;
+        if (!file_) return "(no capture: tmpfile failed)";
+        std::rewind(file_);
+        char buf[256];
+        for (std::size_t n; (n = std::fread(buf, 1, sizeof buf, file_)) > 0;) out.append(buf, n);
+        return out;
+    }
+
+private:
+    void restore() {
+        if (saved_ < 0) return;
+        std::fflush(stderr);
+        ::dup2(saved_, STDERR_FILENO);
+        ::close(saved_);
+        saved_ = -1;
+    }
+    std::FILE* file_;
+    int saved_ = -1;
+};
+
+}  // namespace
+
 TEST_GROUP(HostVectors){};
 
 TEST(HostVectors, RequestsEncodeToTheVectorsAndRepliesDecodeToTheSamples) {
@@ -194,9 +236,23 @@ TEST(HostVectors, TheProgressBarShowsShareRateAndTimeLeft) {
     STRCMP_CONTAINS("ETA 0:02", line.c_str());
     STRCMP_CONTAINS("[##########", line.c_str());
     CHECK(line.size() <= 100);
-    host::ProgressBar quiet(false);  // not a terminal: draws nothing
-    quiet.update(p);
-    CHECK_FALSE(quiet.enabled());
+    {
+        StderrCapture err;
+        host::ProgressBar quiet(false);  // not a terminal: draws nothing
+        quiet.update(p);
+        quiet.clear();
+        CHECK_FALSE(quiet.enabled());
+        CHECK_EQUAL(std::string(), err.text());
+    }
+    {
+        // The same capture sees a bar that does draw, so an empty one above means "nothing".
+        StderrCapture err;
+        {
+            host::ProgressBar drawn(true);
+            drawn.update(p);
+        }
+        STRCMP_CONTAINS("take-000042 frames.y4m (2/3)", err.text().c_str());
+    }
 }
 
 TEST(HostVectors, TakeIdsParse) {
