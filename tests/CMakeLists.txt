@@ -52,7 +52,7 @@ target_link_libraries(easecam_test_support PUBLIC easecam_algo easecam_common)
 easecam_target_warnings(easecam_test_support)
 
 easecam_add_test(algo_unit_tests
-  SOURCES unit/test_fixed_point.cpp unit/test_config.cpp algo/test_solver_reference.cpp algo/test_timing.cpp
+  SOURCES algo/test_fixed_point.cpp algo/test_config.cpp algo/test_solver_reference.cpp algo/test_timing.cpp
           algo/test_patch_flow.cpp
   LIBS easecam_algo easecam_test_support Eigen3::Eigen
   LABELS unit algo)
@@ -102,9 +102,9 @@ target_link_libraries(easecam_synth PRIVATE easecam_test_support easecam_common 
                       nlohmann_json::nlohmann_json)
 easecam_target_warnings(easecam_synth)
 
-# The synthetic generator, its tool, and the Y4M reader/writer of common/.
+# The synthetic generator, its tool (tests/tools/), and the Y4M reader/writer of common/.
 easecam_add_test(support_unit_tests
-  SOURCES unit/test_synth.cpp unit/test_synth_tool.cpp unit/test_y4m.cpp
+  SOURCES tools/test_synth.cpp tools/test_synth_tool.cpp common/test_y4m.cpp
   LIBS easecam_test_support easecam_common nlohmann_json::nlohmann_json
   LABELS unit)
 target_compile_definitions(support_unit_tests PRIVATE EASECAM_SYNTH_TOOL="$<TARGET_FILE:easecam_synth>")
@@ -112,7 +112,7 @@ add_dependencies(support_unit_tests easecam_synth)
 
 # --- firmware helper: take store, hal backends, easecamd (issue 3) ---
 easecam_add_test(store_tests
-  SOURCES firmware/test_take_store.cpp
+  SOURCES common/test_take_store.cpp
   LIBS easecam_common easecam_test_support
   LABELS unit)
 easecam_add_test(hal_tests
