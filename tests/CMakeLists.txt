@@ -94,6 +94,12 @@ if(NOT CMAKE_CROSSCOMPILING AND NOT EASECAM_SANITIZE)
   set_tests_properties(purity_check_tests PROPERTIES TIMEOUT 600)
 endif()
 
+# The layout rules (docs/coding-style.md) over every tracked C++ file, and the checker held to
+# its word on files that break each rule (label style).
+add_test(NAME style_check COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check-style.sh)
+add_test(NAME style_check_rules COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/style/test_check_style.sh)
+set_tests_properties(style_check style_check_rules PROPERTIES LABELS style)
+
 # easecam_synth: renders a synthetic gesture to Y4M + truth JSON (tests/tools/).
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json REQUIRED)
