@@ -1,4 +1,4 @@
-# The host package's files beside the binary (issue 20; docs/packaging.md): man pages made by
+# The host package's files beside the binary (docs/packaging.md): man pages made by
 # Debian's help2man from the built easecam, the bash and zsh completion made by the built
 # `easecam completion`, and the operator's docs. All go to install component `host`, which
 # board/CMakeLists.txt packages as easecam_<version>_<arch>.deb.

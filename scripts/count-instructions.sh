@@ -148,9 +148,9 @@ report="build/instruction-counts.md"
   echo "(${ipc_a72_lo}-${ipc_a72_hi}); 4 cores: four times one core (ideal split, no shared-cache or"
   echo "memory limits). DIS ULTRAFAST: compute() as the bench times it (calc() and its flow copy)."
   echo
-  # Issue 17's board targets as instruction budgets under the same assumptions.
+  # The board's frame-rate targets as instruction budgets under the same assumptions.
   awk -v c53=$clock_a53 -v i53=$ipc_a53 -v c72=$clock_a72 -v i72=$ipc_a72 'BEGIN {
-    printf "Budgets at issue 17'"'"'s targets, same assumptions: 320x240 at 60 fps on one A53 core <= %.1f M aarch64\n", c53 * i53 / 60 / 1e6
+    printf "Budgets at the board'"'"'s frame-rate targets, same assumptions: 320x240 at 60 fps on one A53 core <= %.1f M aarch64\n", c53 * i53 / 60 / 1e6
     printf "instructions a frame; 640x480 at 90 fps on four A72 cores <= %.1f M a frame (%.1f M a core).\n", 4 * c72 * i72 / 90 / 1e6, c72 * i72 / 90 / 1e6 }'
 } > "$report"
 cat "$report"

@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""Random rendered takes, scored the way issue 2's judges describe them.
+"""Random rendered takes, scored against their known timing (README, "Random takes").
 
 Draws COUNT takes from a seeded generator (size 160x120 or 320x240, 30 or 60 fps, ease-in, -out,
 -in-out, overshoot or two-stage, horizontal, vertical, diagonal or towards the camera, peak speeds

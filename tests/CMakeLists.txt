@@ -116,7 +116,7 @@ easecam_add_test(support_unit_tests
 target_compile_definitions(support_unit_tests PRIVATE EASECAM_SYNTH_TOOL="$<TARGET_FILE:easecam_synth>")
 add_dependencies(support_unit_tests easecam_synth)
 
-# --- firmware helper: take store, hal backends, easecamd (issue 3) ---
+# --- the take store, hal backends, easecamd ---
 easecam_add_test(store_tests
   SOURCES common/test_take_store.cpp
   LIBS easecam_common easecam_test_support
@@ -132,7 +132,7 @@ easecam_add_test(firmware_tests
   LABELS unit)
 target_compile_definitions(firmware_tests PRIVATE EASECAM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 
-# Protocol (issue 4): the shared codec against tests/protocol/vectors.txt.
+# Protocol (docs/protocol.md): the shared codec against tests/protocol/vectors.txt.
 add_library(easecam_protocol_samples STATIC protocol/samples.cpp)
 target_include_directories(easecam_protocol_samples PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(easecam_protocol_samples PUBLIC easecam_common)
@@ -265,7 +265,7 @@ if(TARGET easecam)
   endif()
 endif()
 
-# --- hardening (issue 7): fuzz regressions, faults, soak ---
+# --- hardening (docs/reliability.md): fuzz regressions, faults, soak ---
 # The fuzz targets of tests/fuzz/ replayed over their seed corpora and every past finding
 # (tests/fuzz/regressions/<target>/), here with GCC and, in the asan preset, its sanitizers.
 if(TARGET easecam_host)  # the aarch64 cross-build has no host tool
@@ -277,7 +277,7 @@ easecam_add_test(fuzz_regression_tests
   LABELS fuzz)
 target_compile_definitions(fuzz_regression_tests PRIVATE EASECAM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endif()
-# The link's security points (issue 7) against easecamd's real link handler: fast, in the default suite.
+# The link's security points (docs/threat-model.md) against easecamd's real link handler: fast, in the default suite.
 easecam_add_test(security_tests
   SOURCES security/test_link_security.cpp fuzz/fuzz_device.cpp fuzz/fuzz_support.cpp protocol/fake_device.cpp
           protocol/memory_link.cpp protocol/byte_faults.cpp
@@ -334,7 +334,7 @@ if(TARGET easecamd AND TARGET easecam AND NOT CMAKE_CROSSCOMPILING AND NOT EASEC
   set_tests_properties(kernel_in_the_loop PROPERTIES LABELS kernel TIMEOUT 900 RUN_SERIAL TRUE)
 endif()
 
-# --- bench helper: easecam_bench and the evaluation (issues 2, 8) ---
+# --- easecam_bench and the evaluation (docs/performance.md, docs/evaluation.md) ---
 include(${CMAKE_CURRENT_SOURCE_DIR}/eval/eval.cmake)
 
 # A test that could not do all of its work (no ../shared/data, no Blender, no kernel tools ...)

@@ -1,5 +1,5 @@
 // The fixed-point solve against an Eigen double reference on the same derivative sums
-// (issue 2): within 1/32 px/frame on at least 99 % of the pixels the solver calls reliable.
+// sums: within 1/32 px/frame on at least 99 % of the pixels the solver calls reliable.
 #include <Eigen/Dense>
 #include <cmath>
 #include <cstdio>

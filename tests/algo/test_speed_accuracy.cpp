@@ -1,5 +1,5 @@
 // Speed and timing accuracy of the whole pipeline on sequences with exactly known motion
-// (issue 2, "What tests must prove").
+// (docs/algorithm.md states the method; these tests hold it to its figures).
 #include <algorithm>
 #include <cstdarg>
 #include <cmath>
@@ -135,7 +135,7 @@ __attribute__((format(printf, 2, 3))) void print_result(const GestureResult& r, 
                 r.r_auto, 100 * r.speed_error);
 }
 
-// Issue 2's targets for one gesture: r >= 0.98 with the true and with the automatic segment, and
+// The targets for one gesture: r >= 0.98 with the true and with the automatic segment, and
 // speed error <= 5 %. (A failure names this line; the gesture is the one printed just above.)
 void check_targets(const GestureResult& r) {
     CHECK(r.r_given >= 0.98);

@@ -75,7 +75,7 @@ synth::Gesture bench_gesture(Size s) {
 // a 3x3 neighbourhood over 3 frames, no illumination term, a 16 px window). Not a usable
 // setting, since it fails the light-change and shadow tests and the window is smaller than a
 // hand. It is what the dense per-pixel solve costs with its structure alone (pyramid, the
-// coarsest level's starts, margins), against issue 2's target of DIS ULTRAFAST's time.
+// coarsest level's starts, margins), against the target of DIS ULTRAFAST's time (docs/performance.md).
 algo::EngineConfig floor_config(algo::EngineConfig c) {
     c.flow.evaluation = algo::FlowEvaluation::kDense;
     c.flow.iterations_coarsest = 1;

@@ -1,4 +1,4 @@
-// easecam_eval: the evaluation of issue 8. Regenerates docs/evaluation.md and its figures from
+// easecam_eval: the evaluation. Regenerates docs/evaluation.md and its figures from
 // the third-party data in ../shared/data (read-only; every video is converted into a cache folder
 // outside the repository). scripts/evaluate.sh is the one command that builds and runs it.
 //

@@ -1,4 +1,4 @@
-# Benchmark and evaluation (issues 2 and 8), included from tests/CMakeLists.txt.
+# Benchmark and evaluation (docs/performance.md, docs/evaluation.md), included from tests/CMakeLists.txt.
 # OpenCV is optional: without it the peers are skipped with a message.
 find_package(OpenCV QUIET COMPONENTS core imgproc video imgcodecs)
 find_package(fmt REQUIRED)

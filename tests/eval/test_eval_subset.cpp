@@ -1,4 +1,4 @@
-// The evaluation's fast subset (issue 8), so its numbers cannot silently rot: Yosemite's flow
+// The evaluation's fast subset (docs/evaluation.md), so its numbers cannot silently rot: Yosemite's flow
 // against its ground truth, two half swings of the real pendulum against the pendulum law, and a
 // rendered gesture (always available). Thresholds sit a little above what the engine measured
 // when they were set (docs/evaluation.md has the full run); a regression crosses them.

@@ -5,7 +5,7 @@
 // a whole click at once when the daemon was busy for longer than the click.
 // Before the fix, such a click was read only after a turn of up to 8 frames and the debouncer,
 // judging by the time it read the edges, dropped press + release as a glitch: the stop came
-// late or never (issue 6, the tier's flaky stop).
+// late or never (the kernel tier's flaky stop).
 #include <sys/eventfd.h>
 #include <unistd.h>
 

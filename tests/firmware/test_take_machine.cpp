@@ -216,7 +216,7 @@ TEST(TakeMachine, CameraLostMidTakeKeepsTheTakeThenErrorsUntilBack) {
 }
 
 // A press in the camera error recovers at once when the camera is back, and the camera then
-// counts as available: the next press records (hardening, issue 7: it used to stay "not available").
+// counts as available: the next press records (it used to stay "not available").
 TEST(TakeMachine, PressInCameraErrorRecoversTheCamera) {
     TakeMachine m(cfg, fx);
     m.start(now);

@@ -1,8 +1,8 @@
 // The engine's static footprint at the capacity this file is compiled for (EASECAM_MAX_WIDTH x
 // EASECAM_MAX_HEIGHT, set per test executable in tests/CMakeLists.txt): what a board build of
-// that capacity carries, checked against issue 17's budgets (160x120 <= 512 KiB, 320x240 <=
-// 2 MiB) at compile time and printed, part by part, when run. Headers only: no algo/ object of
-// another capacity is linked in.
+// that capacity carries, checked against the budgets (docs/performance.md, "Footprint": 160x120
+// <= 512 KiB, 320x240 <= 2 MiB) at compile time and printed, part by part, when run. Headers
+// only: no algo/ object of another capacity is linked in.
 #include <cstdio>
 
 #include "easecam/algo/analysis.h"

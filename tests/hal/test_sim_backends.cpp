@@ -220,7 +220,7 @@ TEST(RecordedCamera, RealTimeModeIsPacedByItsTimer) {
 }
 
 // A consumer that only asks when the timer fires still learns that the recording is over: the
-// timer fires once more after the last frame (the daemon hung otherwise; hardening, issue 7).
+// timer fires once more after the last frame (the daemon hung otherwise).
 TEST(RecordedCamera, RealTimeEndIsSignalledByTheTimer) {
     MonotonicClock clock;
     RecordedCameraOptions o;

@@ -55,7 +55,7 @@ int easecam_split(const std::string& args, std::string& out, std::string& err, c
 
 TEST_GROUP(Cli){};
 
-// Issue 20: a glTF of a 30 fps take imported into Blender's default 24 fps scene landed on other
+// A glTF of a 30 fps take imported into Blender's default 24 fps scene landed on other
 // frames with no word said. At export time a warning on stderr says when --fps is not the take's
 // rate and, for the formats that store seconds, where Blender's default 24 fps scene puts the keys.
 TEST(Cli, ExportWarnsWhereASceneRateMovesTheKeys) {
@@ -81,7 +81,7 @@ TEST(Cli, ExportWarnsWhereASceneRateMovesTheKeys) {
     CHECK_EQUAL_TEXT(std::string(), err, err.c_str());
 }
 
-// The Maya unit (issue 20): by default no linearUnit (values in the scene's unit); asked for,
+// The Maya unit (docs/exports.md): by default no linearUnit (values in the scene's unit); asked for,
 // written as given; anything else refused.
 TEST(Cli, ExportMayaLinearUnitIsTheScenesUnlessGiven) {
     std::string out, err;
@@ -201,7 +201,7 @@ TEST(Cli, ExtractThreadsGiveTheSameAnalysis) {
     STRCMP_CONTAINS("--threads", out.c_str());
 }
 
-// ---- Command-line habits (issue 20, "What to build" 3) ------------------------------------------
+// ---- Command-line habits (docs/cli.md) ---------------------------------------------------------
 
 namespace {
 

@@ -1,4 +1,4 @@
-// `easecam extract` on the videos people have (issue 20): a rendered take encoded by Debian's
+// `easecam extract` on the videos people have (docs/cli.md): a rendered take encoded by Debian's
 // ffmpeg into MP4 (H.264), MOV (MPEG-4 part 2) and MKV (FFV1, lossless), each extracted and
 // compared with the Y4M it came from; the warnings for scaled, rotated and variable-rate
 // video; and bad input (truncated, corrupt, not a video, /dev/zero, a FIFO). Skips loudly

@@ -1,6 +1,6 @@
 // Hostile tests (label hostile), the appliance's side: easecamd given special files and
 // oversized inputs, settings that cannot work or that discard every take, a reject the link did
-// not follow, storage figures that went stale. Each case failed on 2130295 (issue 16).
+// not follow, storage figures that went stale. Each case failed on 2130295 (docs/reliability.md).
 #include <fcntl.h>
 #include <signal.h>
 #include <sys/resource.h>

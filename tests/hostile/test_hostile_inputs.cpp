@@ -1,5 +1,5 @@
 // Hostile tests (label hostile): special files and oversized files as the host tool's inputs
-// (issue 16, defect 8: a MANIFEST linked to /dev/zero aborted `show` with bad_alloc, an
+// (docs/reliability.md; a MANIFEST linked to /dev/zero aborted `show` with bad_alloc, an
 // analysis.json linked there made `curve` read 4 GB, a FIFO hung it in open()).
 #include <sys/stat.h>
 #include <unistd.h>

@@ -1,5 +1,5 @@
 // Hostile tests (label hostile): the numbers the host tool is given. Curve sizes no animation
-// package holds (issue 16, defect 6: `export --fps 1e9` used 7.9 GB, `--fps 1e10` wrapped to 2
+// package holds (docs/reliability.md; `export --fps 1e9` used 7.9 GB, `--fps 1e10` wrapped to 2
 // keys), markers that wrapped around (defect 9), and the parsing defects of 14 (--fps nan,
 // NTSC rates, CRLF Y4M headers, a corrupt FRAME line's exit code).
 #include <memory>

@@ -1,5 +1,5 @@
 // Hostile tests (label hostile): where the host tool writes. An output named over a device node
-// or a FIFO was replaced by a regular file (issue 16, defect 3: as root, `-o /dev/null` broke
+// or a FIFO was replaced by a regular file (docs/reliability.md; as root, `-o /dev/null` broke
 // the system); a folder or an empty name said "cannot replace (Success)" (defect 14).
 #include <fcntl.h>
 #include <poll.h>

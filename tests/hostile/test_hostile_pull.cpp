@@ -1,5 +1,5 @@
 // Hostile tests (label hostile): the library against what `list` says and what `pull` does on
-// a nearly full disk or with leftovers (issue 16, defects 10, 13 and 14's `pull 2 2 2`).
+// a nearly full disk or with leftovers (docs/reliability.md; among them `pull 2 2 2`).
 #include <sys/mount.h>
 #include <sys/stat.h>
 #include <unistd.h>

@@ -1,4 +1,4 @@
-// The Blender add-on (host_tool/blender/, issue 20) in headless Blender: installed from the zip
+// The Blender add-on (host_tool/blender/; docs/exports.md) in headless Blender: installed from the zip
 // the build makes, "Apply easecam timing" run on a keyed shot (tests/interop/blender_addon.py),
 // and what Blender then plays on every frame compared with `easecam apply` for the same keys.
 // Without Blender the test prints "SKIPPED: ..." and stops (scripts/install-deps.sh
@@ -226,7 +226,7 @@ void check_retimed(const std::string& id, const json& got, const std::map<std::s
 
 TEST_GROUP(BlenderAddon){};
 
-// Issue 20, "What to build" 1: a shot with keys on several channels; the operator retimes the
+// A shot with keys on several channels; the operator retimes the
 // selected pairs (baked and Bezier) to what `easecam apply` computes for the same keys, and
 // nothing else moves.
 TEST(BlenderAddon, RetimesTheSelectedPairsToEasecamApplyAndNothingElse) {

@@ -141,7 +141,7 @@ TEST(Golden, MayaAnimFollowsTheDevkitReader) {
     STRCMP_CONTAINS("anim translate.translateZ translateZ Mover 0 1 2;", text.c_str());
 }
 
-// Issue 20: animImport converts each linear value from the file's linearUnit to centimetres and,
+// animImport converts each linear value from the file's linearUnit to centimetres and,
 // without a linearUnit line, reads the values in the scene's UI unit (devkit animFileUtils.cpp,
 // readClipboard: resetUnits(); readAnimCurve: conversion = MDistance(1, unit).as(kCentimeters)).
 // `linearUnit m` turned a typed 7 into 700 in a default (cm) scene; by default no line is
@@ -232,7 +232,7 @@ ExportRequest request_on_axes(const std::vector<int>& axes) {
 
 }  // namespace
 
-// Issue 20: one channel used to write Position with the other coordinate 0, so the layer jumped
+// One channel used to write Position with the other coordinate 0, so the layer jumped
 // to the top (or left) edge of the comp. A coordinate not keyed is not written: the keyed ones
 // go into separated X / Y / Z Position; Position (X and Y together) only when both are keyed.
 TEST(Golden, AfterEffectsLeavesACoordinateNotKeyedAlone) {
@@ -335,7 +335,7 @@ TEST(Golden, GltfReadsBackThroughTinygltf) {
     check_golden("curve.glb", render("glb", false));
 }
 
-// ---- Eased keys (issue 20, "What to build" 2) --------------------------------------------
+// ---- Eased keys (docs/exports.md, "Into an existing shot") ---------------------------------
 
 namespace {
 

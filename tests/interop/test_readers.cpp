@@ -483,7 +483,7 @@ void check_same_key(const BlenderKey& want, const BlenderKey& got, bool handles,
 
 }  // namespace
 
-// Issue 20: a bpy script run inside an operator's shot (24 fps, frames 1001-1100, the move
+// A bpy script run inside an operator's shot (24 fps, frames 1001-1100, the move
 // X 5 -> 9 keyed at 1010 and 1040) changes nothing but the channel it keys: the scene's rate and
 // range stay, the other channel stays, and on the keyed channel only the keys inside the written
 // frames are replaced.

@@ -1,6 +1,6 @@
 // scripts/check-algo-purity.sh is itself tested: it passes on algo/ as it is, fails on a float
 // planted in the per-frame path, passes integer SIMD (arm_neon.h and Google Highway) and fails
-// floating-point SIMD and conversions (issue 17, point 3). Label purity.
+// floating-point SIMD and conversions (docs/algorithm.md, "Purity"). Label purity.
 #include <CppUTest/TestHarness.h>
 
 #include <filesystem>

@@ -1,7 +1,8 @@
-// The security points of issue 7 against easecamd's real link handler (make_link_handler over
-// a real take store, tests/fuzz/fuzz_device.h): the host names takes by id only and files by
-// their MANIFEST names, requests and answers are bounded, and CONFIG_SET is judged by the very
-// code that reads the configuration file; and the host makes no path from what a device says.
+// The link's security points (docs/threat-model.md, "The device") against easecamd's real link
+// handler (make_link_handler over a real take store, tests/fuzz/fuzz_device.h): the host names
+// takes by id only and files by their MANIFEST names, requests and answers are bounded, and
+// CONFIG_SET is judged by the very code that reads the configuration file; and the host makes no
+// path from what a device says.
 // docs/threat-model.md says where each defence lives.
 #include <algorithm>
 #include <array>
