@@ -4,7 +4,7 @@
 # footprint, and OpenCV's DIS/Farneback on the same frames in the same run when libopencv-dev is
 # installed (scripts/install-deps.sh --with-opencv).
 #   scripts/bench.sh                 print the tables (Markdown) to standard output
-#   scripts/bench.sh --write-docs    also put them in docs/performance.md and README.md
+#   scripts/bench.sh --write-docs    also put them in docs/performance.md
 # Other arguments go to easecam_bench (e.g. --reps 3 --sizes 160x120).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -19,9 +19,5 @@ out=build/bench.md
 build/tests/easecam_bench "${args[@]}" | tee "$out"
 if [ "$write_docs" -eq 1 ]; then
   scripts/splice-block.sh docs/performance.md bench "$out"
-  # The README quotes the 160x120 table (the paper's size) and the footprint.
-  awk '/^machine:|^engine footprint:/ { print; print ""; next }
-       /^### 160x120/ { on = 1 } /^### 320x240/ { on = 0 } on' "$out" > build/bench-readme.md
-  scripts/splice-block.sh README.md bench build/bench-readme.md
-  echo "bench.sh: docs/performance.md and README.md updated"
+  echo "bench.sh: docs/performance.md updated (the README's one line on performance is by hand)"
 fi

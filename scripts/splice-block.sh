@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Replaces the lines between "<!-- NAME:begin -->" and "<!-- NAME:end -->" in FILE with the
-# contents of BLOCK_FILE (markers kept). Used by bench.sh and evaluate.sh to refresh the tables
-# they measured in README.md and docs/ without touching anything else.
+# contents of BLOCK_FILE (markers kept). Used by bench.sh and count-instructions.sh to refresh the
+# tables they measured in docs/ without touching anything else.
 # Usage: scripts/splice-block.sh FILE NAME BLOCK_FILE
 set -euo pipefail
 file="$1" name="$2" block="$3"

@@ -1,5 +1,5 @@
-// easecamd: the appliance program. See `easecamd --help`, docs/configuration.md and the README's
-// "Simulation" section.
+// easecamd: the appliance program. See `easecamd --help`, docs/configuration.md and
+// docs/simulation.md.
 #include <poll.h>
 #include <sys/stat.h>
 #include <unistd.h>

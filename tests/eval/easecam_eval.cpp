@@ -577,7 +577,7 @@ int run(const Options& opt) {
         doc << "\n";
     }
     doc << "## Reproduce\n\n```sh\nscripts/evaluate.sh            # builds, converts the data into build/eval-cache, "
-           "rewrites this file, its figures and the README's headline table\n```\n";
+           "rewrites this file and its figures\n```\n";
     std::ofstream out(opt.doc);
     out << doc.str();
     if (!out) {
