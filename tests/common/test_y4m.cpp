@@ -55,6 +55,14 @@ std::vector<uint8_t> pattern(int w, int h, int frame) {
     return v;
 }
 
+// A new file at `path` holding `frames` frames of pattern().
+void write_patterns(const std::string& path, const Y4mInfo& info, int frames, bool sync = false) {
+    auto w = Y4mWriter::create(path, info);
+    CHECK_TRUE(w.ok());
+    for (int f = 0; f < frames; ++f) CHECK_TRUE(w->write_frame(pattern(info.width, info.height, f)).ok());
+    CHECK_TRUE(w->close(sync).ok());
+}
+
 std::string as_string(const std::vector<uint8_t>& v) { return {v.begin(), v.end()}; }
 
 // A hand-made file: header line, then frames of luma `pattern` and `chroma` bytes of 200.
@@ -112,12 +120,7 @@ TEST(Y4m, MonoRoundTrip) {
     info.fps_num = 30000;
     info.fps_den = 1001;
     info.chroma = Chroma::kMono;
-    {
-        auto w = Y4mWriter::create(path, info);
-        CHECK_TRUE(w.ok());
-        for (int f = 0; f < 3; ++f) CHECK_TRUE(w->write_frame(pattern(7, 5, f)).ok());
-        CHECK_TRUE(w->close(true).ok());
-    }
+    write_patterns(path, info, 3, /*sync=*/true);
     STRCMP_CONTAINS("YUV4MPEG2 W7 H5 F30000:1001", read_bytes(path).c_str());
     auto r = Y4mReader::open(path);
     CHECK_TRUE(r.ok());
@@ -145,12 +148,7 @@ TEST(Y4m, Yuv420RoundTripWithOddSizeAndNeutralChroma) {
     info.width = 9;
     info.height = 7;
     info.chroma = Chroma::k420;
-    {
-        auto w = Y4mWriter::create(path, info);
-        CHECK_TRUE(w.ok());
-        for (int f = 0; f < 4; ++f) CHECK_TRUE(w->write_frame(pattern(9, 7, f)).ok());
-        CHECK_TRUE(w->close().ok());
-    }
+    write_patterns(path, info, 4);
     const std::string bytes = read_bytes(path);
     const std::size_t header = bytes.find('\n') + 1;
     const std::size_t chroma = 2 * 5 * 4;  // two 5x4 planes
