@@ -196,15 +196,15 @@ TEST(FirmwareConfig, EveryKeyIsDocumented) {
 
 TEST_GROUP(ConfigChanges) {
     std::unique_ptr<easecam::test::ScratchDir> dir;
-    std::string conf, settings;
+    std::string conf, settings, conf_text;
     std::string file_errors;
     Config partial;
     void setup() override {
         dir = std::make_unique<easecam::test::ScratchDir>("easecam-config-set");
         conf = *dir / "easecamd.conf";
         settings = *dir / "easecamd-settings.conf";
-        easecam::test::spit(conf, "# the administrator's file\n[take]\nmax_seconds = 30\n[store]\npath = " +
-                                      (*dir / "takes") + "\n");
+        conf_text = "# the administrator's file\n[take]\nmax_seconds = 30\n[store]\npath = " + (*dir / "takes") + "\n";
+        easecam::test::spit(conf, conf_text);
     }
     ConfigStack stack(std::vector<Setting> overrides = {}) {
         auto s = ConfigStack::assemble({}, conf, overrides, file_errors, partial);
@@ -247,7 +247,9 @@ TEST(ConfigChanges, AGoodValueIsSavedAndReadBackAtTheNextStart) {
     CHECK(has(text, "[take]\nmax_seconds = 25\n"));
     CHECK(has(text, "[camera]\nrealtime = true\n"));
     CHECK_FALSE(has(text, "max_seconds = 20"));
-    CHECK_FALSE(has(easecam::test::slurp(conf), "25"));  // the administrator's file is never rewritten
+    // The administrator's file is never rewritten. (It used to be searched for "25", which the
+    // scratch folder's random name in it held now and then.)
+    CHECK_EQUAL(conf_text, easecam::test::slurp(conf));
     // the next start reads them back, over the configuration file
     auto again = stack();
     CHECK_EQUAL(25, again.config().take.max_seconds);
