@@ -52,7 +52,7 @@ target_link_libraries(easecam_test_support PUBLIC easecam_algo easecam_common)
 easecam_target_warnings(easecam_test_support)
 
 easecam_add_test(algo_unit_tests
-  SOURCES unit/test_fixed_point.cpp unit/test_config.cpp algo/test_solver_reference.cpp algo/test_timing.cpp
+  SOURCES algo/test_fixed_point.cpp algo/test_config.cpp algo/test_solver_reference.cpp algo/test_timing.cpp
           algo/test_patch_flow.cpp
   LIBS easecam_algo easecam_test_support Eigen3::Eigen
   LABELS unit algo)
@@ -94,6 +94,12 @@ if(NOT CMAKE_CROSSCOMPILING AND NOT EASECAM_SANITIZE)
   set_tests_properties(purity_check_tests PROPERTIES TIMEOUT 600)
 endif()
 
+# The layout rules (docs/coding-style.md) over every tracked C++ file, and the checker held to
+# its word on files that break each rule (label style).
+add_test(NAME style_check COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check-style.sh)
+add_test(NAME style_check_rules COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/style/test_check_style.sh)
+set_tests_properties(style_check style_check_rules PROPERTIES LABELS style)
+
 # easecam_synth: renders a synthetic gesture to Y4M + truth JSON (tests/tools/).
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json REQUIRED)
@@ -102,17 +108,17 @@ target_link_libraries(easecam_synth PRIVATE easecam_test_support easecam_common 
                       nlohmann_json::nlohmann_json)
 easecam_target_warnings(easecam_synth)
 
-# The synthetic generator, its tool, and the Y4M reader/writer of common/.
+# The synthetic generator, its tool (tests/tools/), and the Y4M reader/writer of common/.
 easecam_add_test(support_unit_tests
-  SOURCES unit/test_synth.cpp unit/test_synth_tool.cpp unit/test_y4m.cpp
+  SOURCES tools/test_synth.cpp tools/test_synth_tool.cpp common/test_y4m.cpp
   LIBS easecam_test_support easecam_common nlohmann_json::nlohmann_json
   LABELS unit)
 target_compile_definitions(support_unit_tests PRIVATE EASECAM_SYNTH_TOOL="$<TARGET_FILE:easecam_synth>")
 add_dependencies(support_unit_tests easecam_synth)
 
-# --- firmware helper: take store, hal backends, easecamd (issue 3) ---
+# --- the take store, hal backends, easecamd ---
 easecam_add_test(store_tests
-  SOURCES firmware/test_take_store.cpp
+  SOURCES common/test_take_store.cpp
   LIBS easecam_common easecam_test_support
   LABELS unit)
 easecam_add_test(hal_tests
@@ -126,7 +132,7 @@ easecam_add_test(firmware_tests
   LABELS unit)
 target_compile_definitions(firmware_tests PRIVATE EASECAM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 
-# Protocol (issue 4): the shared codec against tests/protocol/vectors.txt.
+# Protocol (docs/protocol.md): the shared codec against tests/protocol/vectors.txt.
 add_library(easecam_protocol_samples STATIC protocol/samples.cpp)
 target_include_directories(easecam_protocol_samples PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(easecam_protocol_samples PUBLIC easecam_common)
@@ -280,7 +286,7 @@ if(TARGET easecam)
   endif()
 endif()
 
-# --- hardening (issue 7): fuzz regressions, faults, soak ---
+# --- hardening (docs/reliability.md): fuzz regressions, faults, soak ---
 # The fuzz targets of tests/fuzz/ replayed over their seed corpora and every past finding
 # (tests/fuzz/regressions/<target>/), here with GCC and, in the asan preset, its sanitizers.
 if(TARGET easecam_host)  # the aarch64 cross-build has no host tool
@@ -292,7 +298,7 @@ easecam_add_test(fuzz_regression_tests
   LABELS fuzz)
 target_compile_definitions(fuzz_regression_tests PRIVATE EASECAM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endif()
-# The link's security points (issue 7) against easecamd's real link handler: fast, in the default suite.
+# The link's security points (docs/threat-model.md) against easecamd's real link handler: fast, in the default suite.
 easecam_add_test(security_tests
   SOURCES security/test_link_security.cpp fuzz/fuzz_device.cpp fuzz/fuzz_support.cpp protocol/fake_device.cpp
           protocol/memory_link.cpp protocol/byte_faults.cpp
@@ -349,7 +355,7 @@ if(TARGET easecamd AND TARGET easecam AND NOT CMAKE_CROSSCOMPILING AND NOT EASEC
   set_tests_properties(kernel_in_the_loop PROPERTIES LABELS kernel TIMEOUT 900 RUN_SERIAL TRUE)
 endif()
 
-# --- bench helper: easecam_bench and the evaluation (issues 2, 8) ---
+# --- easecam_bench and the evaluation (docs/performance.md, docs/evaluation.md) ---
 include(${CMAKE_CURRENT_SOURCE_DIR}/eval/eval.cmake)
 
 # A test that could not do all of its work (no ../shared/data, no Blender, no kernel tools ...)

@@ -1,4 +1,4 @@
-// easecam_eval: the evaluation of issue 8. Regenerates docs/evaluation.md and its figures from
+// easecam_eval: the evaluation. Regenerates docs/evaluation.md and its figures from
 // the third-party data in ../shared/data (read-only; every video is converted into a cache folder
 // outside the repository). scripts/evaluate.sh is the one command that builds and runs it.
 //
@@ -577,7 +577,7 @@ int run(const Options& opt) {
         doc << "\n";
     }
     doc << "## Reproduce\n\n```sh\nscripts/evaluate.sh            # builds, converts the data into build/eval-cache, "
-           "rewrites this file, its figures and the README's headline table\n```\n";
+           "rewrites this file and its figures\n```\n";
     std::ofstream out(opt.doc);
     out << doc.str();
     if (!out) {
