@@ -76,8 +76,8 @@ Expected<TakeInput> from_analysis(const json& j, const std::string& path) {
     for (std::size_t i = 0; i < j["speed"].size(); ++i) {
         const json& v = j["speed"][i];
         if (v.is_null()) t.speed_px_per_frame.emplace_back();
-        else if (v.is_number()) t.speed_px_per_frame.emplace_back(v.get<double>());
-        else return bad(path, "speed[" + std::to_string(i) + "] is neither a number nor null");
+        else if (v.is_number() && v.get<double>() >= 0 && v.get<double>() <= 65536) t.speed_px_per_frame.emplace_back(v.get<double>());
+        else return bad(path, "speed[" + std::to_string(i) + "] is neither a speed in 0..65536 px/frame nor null");
     }
     if (static_cast<int>(t.speed_px_per_frame.size()) != t.frames)
         return bad(path, "'speed' has " + std::to_string(t.speed_px_per_frame.size()) +

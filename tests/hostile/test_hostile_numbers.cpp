@@ -2,9 +2,12 @@
 // package holds (docs/reliability.md; `export --fps 1e9` used 7.9 GB, `--fps 1e10` wrapped to 2
 // keys), markers that wrapped around (defect 9), and the parsing defects of 14 (--fps nan,
 // NTSC rates, CRLF Y4M headers, a corrupt FRAME line's exit code).
+#include <fstream>
 #include <memory>
 #include <string>
 #include <vector>
+
+#include <nlohmann/json.hpp>
 
 #include "hostile/hostile_support.h"
 
@@ -84,6 +87,34 @@ TEST(HostileNumbers, AMarkerOutsideTheFrameIsRefused) {
     }
     auto inside = run_limited({"extract", video, "--marker", "80,60"}, dir->path());
     CHECK_EQUAL_TEXT(0, inside.status, inside.err.c_str());
+}
+
+// An analysis.json whose speeds or markers no camera can give (1e300 px/frame wrapped around in
+// the fixed-point conversion when gestures were found again) is refused with the value named.
+TEST(HostileNumbers, SpeedsAndMarkersNoCameraGivesAreRefused) {
+    const std::string video = *dir / "g.y4m";
+    make_gesture_video(video, "10,20,10");
+    auto extracted = run_limited({"extract", video, "--json"}, dir->path());
+    CHECK_EQUAL_TEXT(0, extracted.status, extracted.err.c_str());
+    struct Case {
+        const char* key;
+        nlohmann::json value;
+        const char* message;
+    };
+    const std::vector<Case> cases = {
+        {"speed", 1e300, "speed[12] is neither a speed in 0..65536 px/frame nor null"},
+        {"speed", -1.0, "speed[12] is neither a speed in 0..65536 px/frame nor null"},
+        {"marker", nlohmann::json::array({1e300, 0.0}), "marker[12] is not [x, y] within +-65536 px"},
+    };
+    for (const Case& c : cases) {
+        nlohmann::json j = nlohmann::json::parse(extracted.out);
+        j[c.key][12] = c.value;
+        const std::string file = *dir / "bad.json";
+        std::ofstream(file) << j.dump();
+        auto r = run_limited({"curve", file, "--gesture", "1"}, dir->path());
+        CHECK_EQUAL_TEXT(2, r.status, r.err.c_str());
+        STRCMP_CONTAINS_TEXT(c.message, r.err.c_str(), c.key);
+    }
 }
 
 // Defect 14: a header saved with CR LF said "unsupported colour space Cmono\r".
