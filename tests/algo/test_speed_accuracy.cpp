@@ -62,22 +62,34 @@ struct GestureResult {
     double speed_error = NAN;
 };
 
-// The whole take analysis on a rendered take, scored with the paper's alignment `align`.
-GestureResult run_rendered(const synth::Gesture& g, synth::Align align) {
+// The automatic configuration for a rendered take's size.
+AnalysisConfig automatic_config(const synth::Gesture& g) {
+    AnalysisConfig config;
+    config.engine.width = g.width;
+    config.engine.height = g.height;
+    return config;
+}
+
+// The whole take analysis of a rendered take with `config`, as the appliance runs it.
+std::unique_ptr<TakeAnalysis> analyse_rendered(const synth::Gesture& g, const AnalysisConfig& config) {
     test::EngineWithDense engine;
     auto analysis = std::make_unique<TakeAnalysis>();
     media::MemoryFrameSource source(g.width, g.height);
     for (const auto& f : g.frames) source.add(f);
-    AnalysisConfig config;
-    config.engine.width = g.width;
-    config.engine.height = g.height;
+    CHECK(analyse_take(*engine, source, config, *analysis).is_ok());
+    return analysis;
+}
+
+// The whole take analysis on a rendered take, scored with the paper's alignment `align`.
+GestureResult run_rendered(const synth::Gesture& g, synth::Align align) {
+    AnalysisConfig config = automatic_config(g);
+    auto analysis = analyse_rendered(g, config);
     GestureResult r;
     auto timing = [&](const TakeAnalysis& a) {
         std::vector<double> p;
         for (int i = 0; i < a.timing_count; ++i) p.push_back(a.timing_q30[static_cast<std::size_t>(i)] / double(kOneQ30));
         return p;
     };
-    CHECK(analyse_take(*engine, source, config, *analysis).is_ok());
     if (analysis->segment_found) r.r_auto = synth::timing_r(timing(*analysis), g.timing_abs, align);
     std::vector<double> errors;
     for (int t = 0; t < analysis->frames; ++t)
@@ -425,14 +437,7 @@ TEST(SpeedAccuracy, ASecondTryIsASecondGestureWithItsOwnTiming) {
             spec.seed = 77;
             const synth::Gesture g = synth::render_gesture(spec);
             CHECK_EQUAL(2, static_cast<int>(g.gestures.size()));
-            test::EngineWithDense engine;
-            auto a = std::make_unique<TakeAnalysis>();
-            media::MemoryFrameSource source(g.width, g.height);
-            for (const auto& f : g.frames) source.add(f);
-            AnalysisConfig config;
-            config.engine.width = g.width;
-            config.engine.height = g.height;
-            CHECK(analyse_take(*engine, source, config, *a).is_ok());
+            const auto a = analyse_rendered(g, automatic_config(g));
             CHECK_EQUAL(2, a->gesture_count);
             for (int k = 0; k < a->gesture_count && k < 2; ++k) {
                 const Segment seg = a->gestures[static_cast<std::size_t>(k)];
