@@ -43,6 +43,7 @@ const char* msg_type_name(uint8_t type) {
         case MsgType::kRecordReply: return "RECORD_REPLY";
         case MsgType::kSubscribed: return "SUBSCRIBED";
         case MsgType::kLive: return "LIVE";
+        case MsgType::kLivePicture: return "LIVE_PICTURE";
         case MsgType::kError: return "ERROR";
     }
     return "UNKNOWN";
@@ -101,6 +102,38 @@ int32_t Series::value(std::size_t i, std::size_t component) const {
     if (component * 4 >= width || at + 4 > values.size()) return 0;
     WireReader r(values.subspan(at, 4));
     return r.i32();
+}
+
+LivePictureSize live_picture_size(int frame_width, int frame_height, std::size_t max_luma_bytes) {
+    if (frame_width < 1 || frame_height < 1) return {};
+    for (int k = 1; k <= frame_width || k <= frame_height; ++k) {
+        const int w = frame_width / k, h = frame_height / k;
+        if (w < 1 || h < 1) break;
+        if (w <= kLivePictureMaxWidth && h <= kLivePictureMaxHeight && std::size_t(w) * std::size_t(h) <= max_luma_bytes)
+            return {k, static_cast<uint16_t>(w), static_cast<uint16_t>(h)};
+    }
+    return {};
+}
+
+bool downscale_luma(const uint8_t* frame, int frame_width, int frame_height, int stride, LivePictureSize size,
+                    std::span<uint8_t> out) {
+    const int k = size.factor;
+    if (!frame || k < 1 || stride < frame_width || size.width < 1 || size.height < 1 ||
+        int64_t(size.width) * k > frame_width || int64_t(size.height) * k > frame_height ||
+        out.size() < std::size_t(size.width) * size.height)
+        return false;
+    const uint32_t area = uint32_t(k) * uint32_t(k);
+    for (int py = 0; py < size.height; ++py) {
+        for (int px = 0; px < size.width; ++px) {
+            uint32_t sum = 0;
+            for (int y = py * k; y < py * k + k; ++y) {
+                const uint8_t* row = frame + std::size_t(y) * std::size_t(stride) + std::size_t(px) * k;
+                for (int x = 0; x < k; ++x) sum += row[x];
+            }
+            out[std::size_t(py) * size.width + std::size_t(px)] = static_cast<uint8_t>((sum + area / 2) / area);
+        }
+    }
+    return true;
 }
 
 // ---- encode ---------------------------------------------------------------------------
@@ -249,6 +282,17 @@ void encode(WireWriter& w, const Live& m) {
     if (m.version < 2) return;
     w.u8(m.flags);
     w.u16(m.reliable_permille);
+}
+void encode(WireWriter& w, const LivePicture& m) {
+    w.u32(m.seq);
+    w.u32(m.take_id);
+    w.u32(m.frame);
+    w.u16(m.width);
+    w.u16(m.height);
+    if (m.width < 1 || m.width > kLivePictureMaxWidth || m.height < 1 || m.height > kLivePictureMaxHeight ||
+        m.luma.size() != std::size_t(m.width) * m.height)
+        w.fail();
+    w.bytes(m.luma);
 }
 void encode(WireWriter& w, const ErrorReply& m) {
     w.u16(static_cast<uint16_t>(m.code));
@@ -472,6 +516,18 @@ bool decode(std::span<const uint8_t> p, Live& m) {
     m.flags = r.u8();
     m.reliable_permille = r.u16();
     return r.done() && valid_state(state) && m.reliable_permille <= 1000 && (m.flags & ~kLiveMarkerPlaced) == 0;
+}
+bool decode(std::span<const uint8_t> p, LivePicture& m) {
+    WireReader r(p);
+    m.seq = r.u32();
+    m.take_id = r.u32();
+    m.frame = r.u32();
+    m.width = r.u16();
+    m.height = r.u16();
+    if (!r.ok() || m.width < 1 || m.width > kLivePictureMaxWidth || m.height < 1 || m.height > kLivePictureMaxHeight)
+        return false;
+    m.luma = r.bytes(std::size_t(m.width) * m.height);
+    return r.done();
 }
 bool decode(std::span<const uint8_t> p, ErrorReply& m) {
     WireReader r(p);

@@ -604,6 +604,12 @@ void Daemon::pump_camera(int64_t now_ns) {
         // Everything due up to this frame's capture time happens first (button, timers).
         advance_to(std::max(frame.timestamp_ns, virtual_clock_ ? virtual_clock_->now_ns() : frame.timestamp_ns));
         machine_.on_frame(frame);
+        if (handler_) {  // the live picture: the take's frame just recorded, else the camera's
+            const bool recorded = machine_.state() == State::kRecording && take_frames_ > 0 && have_sequence_ &&
+                                  last_sequence_ == frame.sequence;
+            handler_->on_camera_frame(frame, recorded ? meta_.id : 0,
+                                      recorded ? static_cast<uint32_t>(take_frames_ - 1) : frame.sequence);
+        }
         deliver_analysis();
         camera_->release(frame);
         if (virtual_clock_) return;  // one frame per turn: the loop checks the link in between

@@ -72,6 +72,10 @@ public:
     virtual bool wants_write() const { return false; }
     // Live speed and marker of each analysed frame of the take (per-frame path: must not allocate).
     virtual void on_live_frame(const algo::FrameOutput& /*out*/) {}
+    // Every camera frame, recording or idle: `take_id` 0 and `frame` the camera's sequence
+    // number when idle, else the take and its frame index. Per-frame path: must not allocate,
+    // and costs next to nothing unless a live picture is due.
+    virtual void on_camera_frame(const hal::CameraFrame& /*frame*/, uint32_t /*take_id*/, uint32_t /*frame_index*/) {}
     virtual void on_status(const DeviceStatus& /*status*/) {}
     virtual void on_take_stored(store::TakeId /*id*/) {}
     // A stored take changed (its rejected flag): what the link serves of it must follow.

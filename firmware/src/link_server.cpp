@@ -36,6 +36,7 @@ void LinkServer::on_link_reset() {
     reply_len_ = 0;
     last_request_id_ = 0;
     lease_until_ms_ = 0;
+    picture_sent_ = false;
 }
 
 void LinkServer::on_frame(const proto::Frame& f, uint64_t now_ms) {
@@ -119,6 +120,7 @@ MsgType LinkServer::on_hello(std::span<const uint8_t> p, proto::WireWriter& w) {
         return fail(ErrorCode::kBadValue, w);
     }
     hello_done_ = true;
+    picture_sent_ = false;
     version_ = common;
     reply_limit_ = std::min<std::size_t>(proto::kMaxPayloadBytes,
                                          std::size_t(m.max_body) - proto::kHeaderBytes - proto::kCrcBytes);
@@ -291,6 +293,7 @@ MsgType LinkServer::on_subscribe(std::span<const uint8_t> p, proto::WireWriter& 
     proto::Subscribe req;
     if (!proto::decode(p, req)) return bad_request(MsgType::kSubscribe, w);
     const uint16_t lease = std::min(req.lease_ms, kMaxLeaseMs);
+    if (!subscribed(now_ms)) picture_sent_ = false;  // a new subscription gets a picture at once
     lease_until_ms_ = lease ? now_ms + lease : 0;
     live_request_id_ = request_id;
     proto::encode(w, proto::Subscribed{lease});
@@ -318,6 +321,26 @@ void LinkServer::send_live(const LiveSample& sample, proto::DeviceState state, u
 void LinkServer::publish_live(const LiveSample& sample, uint64_t now_ms) {
     last_sample_ = sample;
     if (subscribed(now_ms)) send_live(sample, control_.state(), now_ms);
+}
+
+void LinkServer::publish_picture(const LiveFrame& frame, uint64_t now_ms) {
+    if (version_ < proto::kLivePictureVersion || !subscribed(now_ms)) return;
+    // Paced by capture time; a clock that went back (a replayed recording) starts again.
+    if (picture_sent_ && frame.capture_ms >= last_picture_capture_ms_ &&
+        frame.capture_ms < last_picture_capture_ms_ + proto::kLivePictureIntervalMs)
+        return;
+    if (sink_.queued_bytes() > 0) return;  // the line is behind: answers first, a picture later
+    const std::size_t room = reply_limit_ > proto::kLivePictureHeadBytes ? reply_limit_ - proto::kLivePictureHeadBytes : 0;
+    const proto::LivePictureSize size = proto::live_picture_size(frame.width, frame.height, room);
+    const std::size_t bytes = std::size_t(size.width) * size.height;
+    if (size.factor == 0 || bytes > picture_luma_.size()) return;
+    const std::span<uint8_t> luma(picture_luma_.data(), bytes);
+    if (!proto::downscale_luma(frame.luma, frame.width, frame.height, frame.stride, size, luma)) return;
+    proto::LivePicture m{picture_seq_++, frame.take_id, frame.frame, size.width, size.height, luma};
+    const std::size_t n = proto::encode_message(m, live_request_id_, live_wire_);
+    if (n > 0) sink_.write({live_wire_.data(), n});
+    picture_sent_ = true;
+    last_picture_capture_ms_ = frame.capture_ms;
 }
 
 void LinkServer::poll(uint64_t now_ms) {

@@ -10,6 +10,8 @@
 //   every loop turn / 100 ms: link.poll(now_ms);            // LIVE heartbeat, lease expiry
 //   after each analysed frame while recording:
 //                             link.publish_live(sample, now_ms);
+//   after each camera frame (recording or idle):
+//                             link.publish_picture(frame, now_ms);  // cheap unless one is due
 //   after a take was committed, removed or changed by the firmware itself:
 //                             catalog.refresh();            // StoreCatalog (take_catalog.h)
 //   when the host closed/reopened the port (HUP, EIO):
@@ -47,6 +49,9 @@ private:
 class ByteSink {
 public:
     virtual bool write(std::span<const uint8_t> bytes) = 0;
+    // Bytes written but not yet on the line; LIVE_PICTURE waits until it is 0, so pictures
+    // never crowd out answers on a slow link.
+    virtual std::size_t queued_bytes() const { return 0; }
 
 protected:
     ~ByteSink() = default;
@@ -126,6 +131,17 @@ struct LiveSample {
     int32_t reliable_permille = 0;  // share of reliable vectors in the speed window, 0..1000
 };
 
+// One camera frame for publish_picture(): 8-bit luma, valid during the call.
+struct LiveFrame {
+    const uint8_t* luma = nullptr;
+    int width = 0;
+    int height = 0;
+    int stride = 0;             // bytes from one row to the next
+    uint64_t capture_ms = 0;    // the frame's capture time (paces the pictures)
+    uint32_t take_id = 0;       // the take it belongs to, 0 = none (idle)
+    uint32_t frame = 0;         // the take's frame index, or the camera's sequence number when idle
+};
+
 class LinkServer {
 public:
     static constexpr uint16_t kMaxLeaseMs = 10000;
@@ -136,6 +152,10 @@ public:
     void on_bytes(std::span<const uint8_t> bytes, uint64_t now_ms);
     void poll(uint64_t now_ms);
     void publish_live(const LiveSample& sample, uint64_t now_ms);
+    // Sends a LIVE_PICTURE of the frame to a subscribed host of protocol version 3 or later, at
+    // most one per kLivePictureIntervalMs of capture time and only when the output is drained.
+    // Costs a few comparisons on the frames it skips.
+    void publish_picture(const LiveFrame& frame, uint64_t now_ms);
     void on_link_reset();
 
     const protocol::FrameStats& stats() const { return rx_.stats(); }
@@ -188,6 +208,11 @@ private:
     uint64_t last_live_ms_ = 0;
     protocol::DeviceState last_live_state_ = protocol::DeviceState::kIdle;
     LiveSample last_sample_;
+
+    std::array<uint8_t, protocol::kMaxPayloadBytes> picture_luma_{};
+    uint32_t picture_seq_ = 0;
+    bool picture_sent_ = false;  // since the last HELLO or SUBSCRIBE
+    uint64_t last_picture_capture_ms_ = 0;
 
     uint32_t answered_ = 0;
     uint32_t repeats_ = 0;

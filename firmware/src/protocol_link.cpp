@@ -83,6 +83,12 @@ public:
                              now_ms());
         flush();
     }
+    void on_camera_frame(const hal::CameraFrame& f, uint32_t take_id, uint32_t frame_index) override {
+        const uint64_t capture_ms = static_cast<uint64_t>(std::max<int64_t>(f.timestamp_ns, 0) / 1000000);
+        server_.publish_picture({f.luma.data, f.luma.width, f.luma.height, f.luma.stride, capture_ms, take_id, frame_index},
+                                now_ms());
+        flush();
+    }
     void on_status(const DeviceStatus&) override {
         open_catalog();
         server_.poll(now_ms());
@@ -123,6 +129,7 @@ private:
         flush();
         return true;
     }
+    std::size_t queued_bytes() const override { return out_len_; }
     void flush() {
         while (out_len_ > 0) {
             const std::size_t run = std::min(out_len_, out_.size() - out_head_);

@@ -99,6 +99,7 @@ bool reply_decodes(uint8_t type, std::span<const uint8_t> p) {
         case T::kRecordReply: return decodes_as<proto::RecordReply>(p);
         case T::kSubscribed: return decodes_as<proto::Subscribed>(p);
         case T::kLive: return decodes_as<proto::Live>(p);
+        case T::kLivePicture: return decodes_as<proto::LivePicture>(p);
         case T::kError: return decodes_as<proto::ErrorReply>(p);
         default: return false;
     }

@@ -105,7 +105,7 @@ std::vector<SampleFrame> sample_frames() {
     std::vector<SampleFrame> out;
     out.push_back(make_msg("hello", 1, proto::Hello{}));
     out.push_back(make_msg("hello_reply", 1,
-                           proto::HelloReply{2, 4096, kSampleFirmware, kSampleSerial, kSampleModel}));
+                           proto::HelloReply{proto::kProtocolVersion, 4096, kSampleFirmware, kSampleSerial, kSampleModel}));
     out.push_back(make_msg("get_info", 2, proto::GetInfo{}));
     {
         proto::Info m;
@@ -215,6 +215,11 @@ std::vector<SampleFrame> sample_frames() {
         out.push_back(make_msg("live", 13, m));
         m.version = 2;
         out.push_back(make_msg("live_v2", 13, m));
+    }
+    {
+        // A 4 x 3 picture (a real one is up to 80 x 60): a ramp, so byte order shows.
+        static const uint8_t luma[12] = {0, 16, 32, 48, 64, 80, 96, 112, 128, 144, 160, 255};
+        out.push_back(make_msg("live_picture", 13, proto::LivePicture{3, 43, 41, 4, 3, luma}));
     }
     out.push_back(make_msg("error", 14,
                            proto::ErrorReply{proto::ErrorCode::kNotFound, "no take 49 on the device"}));

@@ -114,7 +114,7 @@ TEST(LinkServer, AnswersEveryRequestVectorWithItsReplyVector) {
     for (int i = 0; i < 7; ++i) server->publish_live({43, uint32_t(i), 0, 0, 0}, 5001);  // seq 0..6
     sink.bytes.clear();
     server->publish_live({43, 41, 512, 80 * 256, 60 * 256, true, 930}, 5002);
-    CHECK(sink.bytes == v.at("live_v2"));  // the host offered versions 1..2
+    CHECK(sink.bytes == v.at("live_v2"));  // the host offered versions 1..3: LIVE as in version 2
     CHECK(exchange(frame(proto::GetTake{49}, 14)) == v.at("error"));
 }
 
@@ -134,14 +134,16 @@ TEST(LinkServer, RequiresHelloFirst) {
 }
 
 TEST(LinkServer, RefusesVersionsItDoesNotSpeak) {
-    const auto r = parse(exchange(frame(proto::Hello{3, 4, 4096}, 1)));
+    const auto r = parse(exchange(frame(proto::Hello{4, 5, 4096}, 1)));
     proto::ErrorReply e;
     CHECK(proto::decode(r.payloads.at(0), e));
     CHECK(e.code == proto::ErrorCode::kVersion);
-    STRCMP_CONTAINS("protocol 1..2", std::string(e.message).c_str());
-    // a newer host that still speaks 2 gets 2
+    STRCMP_CONTAINS("protocol 1..3", std::string(e.message).c_str());
+    // a newer host that still speaks 3 gets 3; a version-2 host gets 2
     proto::HelloReply hr;
     CHECK(proto::decode(parse(exchange(frame(proto::Hello{2, 5, 4096}, 2))).payloads.at(0), hr));
+    CHECK_EQUAL(3, hr.version);
+    CHECK(proto::decode(parse(exchange(frame(proto::Hello{1, 2, 4096}, 3))).payloads.at(0), hr));
     CHECK_EQUAL(2, hr.version);
 }
 
@@ -161,10 +163,10 @@ TEST(LinkServer, AVersionOneHostGetsTheVersionOneLiveLayout) {
     CHECK(proto::decode(parse(sink.bytes).payloads.at(0), m));
     CHECK_EQUAL(1, m.version);
     CHECK_EQUAL(80 * 256, m.marker_x_q8);
-    // after the link is reset, a version-2 host gets version 2 again
+    // after the link is reset, a version-3 host gets version 3 again
     server->on_link_reset();
     hello();
-    CHECK_EQUAL(2, server->protocol_version());
+    CHECK_EQUAL(3, server->protocol_version());
 }
 
 TEST(LinkServer, ARepeatedRequestGetsTheSameAnswerWithoutDoingItTwice) {
@@ -253,6 +255,108 @@ TEST(LinkServer, LiveStopsWhenTheLeaseEnds) {
     CHECK_FALSE(server->subscribed(12001));
 }
 
+namespace {
+
+// A 160 x 120 frame with a pattern that a wrong box or a wrong row order would show, plus
+// padding (stride > width) that must never reach a picture.
+struct TestFrame {
+    static constexpr int kW = 160, kH = 120, kStride = 176;
+    std::vector<uint8_t> bytes = std::vector<uint8_t>(std::size_t(kStride) * kH, 0xEE);
+    TestFrame() {
+        for (int y = 0; y < kH; ++y)
+            for (int x = 0; x < kW; ++x) bytes[std::size_t(y) * kStride + std::size_t(x)] = uint8_t((x * 7 + y * 3) % 251);
+    }
+    easecam::firmware::LiveFrame at(uint64_t capture_ms, uint32_t frame_index) const {
+        return {bytes.data(), kW, kH, kStride, capture_ms, 43, frame_index};
+    }
+};
+
+std::vector<proto::LivePicture> pictures_in(const Replies& r) {
+    std::vector<proto::LivePicture> out;
+    for (std::size_t i = 0; i < r.frames.size(); ++i)
+        if (r.frames[i].type == proto::type_code(proto::MsgType::kLivePicture)) {
+            proto::LivePicture m;
+            CHECK_TRUE_TEXT(proto::decode(r.payloads[i], m), "a LIVE_PICTURE that does not decode");
+            out.push_back(m);
+        }
+    return out;
+}
+
+}  // namespace
+
+// Version 3, subscribed: a picture at once, then at most one per 250 ms of capture time; each is
+// the 3 x 3 box means of the frame (160 x 120 -> 53 x 40: 80 x 60 would not fit a frame).
+TEST(LinkServer, ASubscribedVersionThreeHostGetsPicturesAtALowRate) {
+    hello();
+    const TestFrame f;
+    sink.bytes.clear();
+    server->publish_picture(f.at(1000, 0), 1000);
+    CHECK_EQUAL(0u, sink.bytes.size());  // not subscribed: nothing
+    parse(exchange(frame(proto::Subscribe{5000}, 2), 1000));
+    sink.bytes.clear();
+    for (uint32_t i = 0; i < 30; ++i) server->publish_picture(f.at(1000 + i * 33, i), 1000 + i * 33);  // 30 fps, 1 s
+    const auto r = parse(sink.bytes);
+    const auto pics = pictures_in(r);
+    CHECK_EQUAL(r.frames.size(), pics.size());
+    CHECK_EQUAL(4u, pics.size());  // captures 0, 264, 528, 792 ms
+    const uint32_t want_frames[4] = {0, 8, 16, 24};
+    for (std::size_t n = 0; n < pics.size(); ++n) {
+        const auto& p = pics[n];
+        CHECK_EQUAL(uint32_t(n), p.seq);
+        CHECK_EQUAL(43u, p.take_id);
+        CHECK_EQUAL(want_frames[n], p.frame);
+        CHECK_EQUAL(53, p.width);
+        CHECK_EQUAL(40, p.height);
+        CHECK_EQUAL(2, r.frames[n].request_id);  // the SUBSCRIBE's id, as LIVE
+        for (int py = 0; py < p.height; ++py)
+            for (int px = 0; px < p.width; ++px) {
+                int sum = 0;
+                for (int y = 3 * py; y < 3 * py + 3; ++y)
+                    for (int x = 3 * px; x < 3 * px + 3; ++x) sum += f.bytes[std::size_t(y) * TestFrame::kStride + std::size_t(x)];
+                const int want = (sum + 4) / 9;
+                if (p.luma[std::size_t(py) * p.width + std::size_t(px)] != want)
+                    FAIL(("picture pixel " + std::to_string(px) + "," + std::to_string(py) + " is not its block's mean").c_str());
+            }
+    }
+    // a recording replayed from its start (capture time back) gets a picture at once
+    sink.bytes.clear();
+    server->publish_picture(f.at(500, 0), 2000);
+    CHECK_EQUAL(1u, pictures_in(parse(sink.bytes)).size());
+    // the lease over: none
+    sink.bytes.clear();
+    server->publish_picture(f.at(9000, 100), 9000);
+    CHECK_EQUAL(0u, sink.bytes.size());
+}
+
+TEST(LinkServer, AVersionTwoHostNeverGetsPictures) {
+    proto::HelloReply hr;
+    CHECK(proto::decode(parse(exchange(frame(proto::Hello{1, 2, 4096}, 1))).payloads.at(0), hr));
+    CHECK_EQUAL(2, hr.version);
+    parse(exchange(frame(proto::Subscribe{5000}, 2), 1000));
+    sink.bytes.clear();
+    const TestFrame f;
+    for (uint32_t i = 0; i < 60; ++i) server->publish_picture(f.at(1000 + i * 33, i), 1000 + i * 33);
+    server->publish_live({43, 59, 300, 0, 0}, 3000);
+    const auto r = parse(sink.bytes);
+    CHECK_EQUAL(1u, r.frames.size());  // the LIVE only
+    CHECK_EQUAL(proto::type_code(proto::MsgType::kLive), r.frames[0].type);
+}
+
+// A host that accepts small frames gets smaller pictures, never a frame over its limit.
+TEST(LinkServer, PicturesFitTheHostsFrameSize) {
+    parse(exchange(frame(proto::Hello{1, 3, 1024}, 1)));
+    parse(exchange(frame(proto::Subscribe{5000}, 2), 1000));
+    sink.bytes.clear();
+    const TestFrame f;
+    server->publish_picture(f.at(1000, 0), 1000);
+    const auto r = parse(sink.bytes);
+    const auto pics = pictures_in(r);
+    CHECK_EQUAL(1u, pics.size());
+    CHECK(pics[0].luma.size() + proto::kLivePictureHeadBytes + proto::kHeaderBytes + proto::kCrcBytes <= 1024);
+    CHECK_EQUAL(TestFrame::kW / 5, pics[0].width);  // 5 x 5 boxes: 32 x 24 = 768 bytes
+    CHECK_EQUAL(TestFrame::kH / 5, pics[0].height);
+}
+
 TEST(LinkServer, BadPayloadsGetBadRequestNeverACrash) {
     hello();
     for (uint8_t type = 0; type < 0x40; ++type) {
@@ -280,6 +384,7 @@ TEST(LinkServer, AnswersWithoutAllocating) {
         requests.push_back(v.at(name));
     requests.push_back(frame(proto::GetTake{49}, 77));  // an error answer too
     sink.bytes.reserve(1 << 20);
+    const TestFrame f;
     TestMemoryAllocator* saved_new = getCurrentNewAllocator();
     TestMemoryAllocator* saved_array = getCurrentNewArrayAllocator();
     CountingAllocator counter(saved_new);
@@ -289,10 +394,13 @@ TEST(LinkServer, AnswersWithoutAllocating) {
     for (int round = 0; round < 3; ++round)
         for (const auto& r : requests) server->on_bytes(r, 2000 + uint64_t(round));
     server->publish_live({43, 1, 300, 0, 0}, 2100);
+    for (uint32_t i = 0; i < 20; ++i) server->publish_picture(f.at(2100 + i * 33, i), 2100);
     server->poll(4000);
     setCurrentNewAllocator(saved_new);
     setCurrentNewArrayAllocator(saved_array);
     CHECK_EQUAL(0, counter.count);
     CHECK_EQUAL(0, array_counter.count);
-    CHECK(parse(sink.bytes).frames.size() >= 3 * requests.size());
+    const auto r = parse(sink.bytes);
+    CHECK(r.frames.size() >= 3 * requests.size());
+    CHECK(pictures_in(r).size() >= 2);  // the pictures were made, without allocating
 }

@@ -90,6 +90,7 @@ std::optional<std::vector<uint8_t>> reencode(uint8_t type, std::span<const uint8
         case T::kSubscribe: return reencode_plain<proto::Subscribe>(p);
         case T::kSubscribed: return reencode_plain<proto::Subscribed>(p);
         case T::kLive: return reencode_plain<proto::Live>(p);
+        case T::kLivePicture: return reencode_plain<proto::LivePicture>(p);
         case T::kError: return reencode_plain<proto::ErrorReply>(p);
     }
     return std::nullopt;
@@ -331,4 +332,70 @@ TEST(Messages, DocsQuoteEveryVector) {
     for (const auto& [name, v] : msg_vectors())
         if (doc.str().find(v.fields.at(2)) == std::string::npos)
             FAIL(("docs/protocol.md lacks the vector of " + name).c_str());
+}
+
+TEST(Messages, LivePictureKeepsItsBytesAndRefusesBadSizes) {
+    const auto d = unframe(from_hex(msg_vectors().at("live_picture").fields.at(2)));
+    proto::LivePicture m;
+    CHECK(proto::decode(d.payload, m));
+    CHECK_EQUAL(3u, m.seq);
+    CHECK_EQUAL(43u, m.take_id);
+    CHECK_EQUAL(41u, m.frame);
+    CHECK_EQUAL(4, m.width);
+    CHECK_EQUAL(3, m.height);
+    CHECK_EQUAL(12u, m.luma.size());
+    CHECK_EQUAL(16, m.luma[1]);
+    CHECK_EQUAL(255, m.luma[11]);
+    // sizes out of range: a zero side, wider than 80, taller than 60 (with the bytes to match)
+    const auto with_size = [](uint16_t w, uint16_t h) {
+        std::vector<uint8_t> p(proto::kLivePictureHeadBytes + std::size_t(w) * h, 7);
+        p[12] = uint8_t(w), p[13] = uint8_t(w >> 8), p[14] = uint8_t(h), p[15] = uint8_t(h >> 8);
+        return p;
+    };
+    proto::LivePicture bad;
+    CHECK(proto::decode(with_size(80, 50), bad));
+    CHECK_FALSE(proto::decode(with_size(0, 3), bad));
+    CHECK_FALSE(proto::decode(with_size(81, 40), bad));
+    CHECK_FALSE(proto::decode(with_size(40, 61), bad));
+    // the encoder refuses a picture whose bytes do not match its size, or that does not fit a frame
+    std::array<uint8_t, 2 * proto::kMaxPayloadBytes> buf;
+    std::vector<uint8_t> luma(80 * 60, 1);
+    proto::WireWriter w{std::span<uint8_t>(buf.data(), proto::kMaxPayloadBytes)};
+    proto::encode(w, proto::LivePicture{0, 0, 0, 80, 59, luma});
+    CHECK_FALSE(w.ok());
+    std::vector<uint8_t> wire(proto::kMaxWireBytes);
+    CHECK_EQUAL(0u, proto::encode_message(proto::LivePicture{0, 0, 0, 80, 60, luma}, 1, wire));
+}
+
+TEST(Messages, LivePictureSizeKeepsTheAspectAndFitsAFrame) {
+    struct Case { int w, h, k, pw, ph; };
+    const Case cases[] = {
+        {640, 480, 9, 71, 53},   // 8 would give 80 x 60 = 4800 bytes, more than a frame holds
+        {160, 120, 3, 53, 40},
+        {64, 48, 1, 64, 48},     // small enough as it is
+        {1920, 1080, 24, 80, 45},
+        {100, 1000, 17, 5, 58},  // tall
+        {1, 1, 1, 1, 1},
+    };
+    for (const Case& c : cases) {
+        const proto::LivePictureSize s = proto::live_picture_size(c.w, c.h);
+        const std::string what = std::to_string(c.w) + "x" + std::to_string(c.h);
+        CHECK_EQUAL_TEXT(c.k, s.factor, what.c_str());
+        CHECK_EQUAL_TEXT(c.pw, s.width, what.c_str());
+        CHECK_EQUAL_TEXT(c.ph, s.height, what.c_str());
+        CHECK_TEXT(std::size_t(s.width) * s.height + proto::kLivePictureHeadBytes <= proto::kMaxPayloadBytes, what.c_str());
+    }
+    CHECK_EQUAL(0, proto::live_picture_size(0, 480).factor);
+    // the box means, rounded: a 2 x 2 block of 0, 0, 0, 1 is 0; of 0, 1, 1, 1 is 1; of 0, 0, 1, 1 rounds up
+    const uint8_t frame[2 * 6] = {0, 0, 0, 1, 0, 0,  //
+                                  0, 1, 1, 1, 1, 1};
+    std::array<uint8_t, 3> out{};
+    CHECK(proto::downscale_luma(frame, 6, 2, 6, {2, 3, 1}, out));
+    CHECK_EQUAL(0, out[0]);
+    CHECK_EQUAL(1, out[1]);
+    CHECK_EQUAL(1, out[2]);
+    // a size that does not belong to the frame, or too little room, is refused
+    CHECK_FALSE(proto::downscale_luma(frame, 6, 2, 6, {2, 4, 1}, out));
+    CHECK_FALSE(proto::downscale_luma(frame, 6, 2, 6, {1, 6, 2}, out));
+    CHECK_FALSE(proto::downscale_luma(frame, 6, 2, 5, {2, 3, 1}, out));
 }

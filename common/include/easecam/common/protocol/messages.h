@@ -19,8 +19,9 @@ namespace easecam::protocol {
 
 // The newest protocol version this code speaks, and the oldest it still speaks. Version 2 adds
 // the marker's state and reliability to LIVE and when a change applies to CONFIG_SET_REPLY;
-// everything else is as in version 1.
-inline constexpr uint16_t kProtocolVersion = 2;
+// version 3 adds LIVE_PICTURE; everything else is as in version 1.
+inline constexpr uint16_t kProtocolVersion = 3;
+inline constexpr uint16_t kLivePictureVersion = 3;  // the first version with LIVE_PICTURE
 inline constexpr uint16_t kOldestProtocolVersion = 1;
 inline constexpr std::size_t kSparkPoints = 24;     // speed sparkline points per take summary
 inline constexpr int32_t kUndefinedSpeed = std::numeric_limits<int32_t>::min();
@@ -49,6 +50,7 @@ enum class MsgType : uint8_t {
     kRecordReply = 0x8A,
     kSubscribed = 0x8B,
     kLive = 0xC0,   // notification: request id = the SUBSCRIBE that asked for it
+    kLivePicture = 0xC1,  // notification (version 3 on), as LIVE
     kError = 0xFF,  // reply to any request that failed
 };
 inline constexpr uint8_t kReplyBit = 0x80;
@@ -279,6 +281,39 @@ struct Live {
     uint16_t reliable_permille = 0;  // share of reliable flow vectors in the speed window, 0..1000
 };
 
+// LIVE_PICTURE (version 3 on): a small 8-bit luma thumbnail of a camera frame, so the host can
+// show what the camera sees. At most kLivePictureMaxWidth x kLivePictureMaxHeight and one frame.
+inline constexpr uint16_t kLivePictureMaxWidth = 80;
+inline constexpr uint16_t kLivePictureMaxHeight = 60;
+inline constexpr std::size_t kLivePictureHeadBytes = 4 + 4 + 4 + 2 + 2;
+// The device sends at most one picture per this much capture time (about 4 a second).
+inline constexpr uint64_t kLivePictureIntervalMs = 250;
+
+struct LivePicture {
+    uint32_t seq = 0;      // counts every LIVE_PICTURE sent (its own count, not LIVE's)
+    uint32_t take_id = 0;  // the take being recorded, 0 when none
+    uint32_t frame = 0;    // the take's frame; with no take, the camera's frame sequence number
+    uint16_t width = 0;    // 1 .. kLivePictureMaxWidth
+    uint16_t height = 0;   // 1 .. kLivePictureMaxHeight
+    std::span<const uint8_t> luma;  // width x height bytes, row by row
+};
+
+// How a camera frame becomes a LIVE_PICTURE: the means of `factor` x `factor` blocks (rounded
+// to nearest), so the aspect is kept; `factor` is the smallest that makes the picture at most
+// 80 x 60 and at most `max_luma_bytes`. A frame's last columns and rows that do not fill a
+// block are left out. factor 0: no picture is possible (an empty frame).
+struct LivePictureSize {
+    int factor = 0;
+    uint16_t width = 0;
+    uint16_t height = 0;
+};
+LivePictureSize live_picture_size(int frame_width, int frame_height,
+                                  std::size_t max_luma_bytes = kMaxPayloadBytes - kLivePictureHeadBytes);
+// Writes the picture of a frame (rows `stride` bytes apart) into out (width x height bytes).
+// False when out is too small or the size does not belong to a frame that big.
+bool downscale_luma(const uint8_t* frame, int frame_width, int frame_height, int stride, LivePictureSize size,
+                    std::span<uint8_t> out);
+
 struct ErrorReply {
     ErrorCode code = ErrorCode::kInternal;
     std::string_view message;
@@ -308,6 +343,7 @@ void encode(WireWriter& w, const RecordReply& m);
 void encode(WireWriter& w, const Subscribe& m);
 void encode(WireWriter& w, const Subscribed& m);
 void encode(WireWriter& w, const Live& m);
+void encode(WireWriter& w, const LivePicture& m);
 void encode(WireWriter& w, const ErrorReply& m);
 // The heads of the list messages; the items follow through a ListWriter.
 void encode_head(WireWriter& w, const TakeList& m);
@@ -372,6 +408,7 @@ bool decode(std::span<const uint8_t> p, RecordReply& m);
 bool decode(std::span<const uint8_t> p, Subscribe& m);
 bool decode(std::span<const uint8_t> p, Subscribed& m);
 bool decode(std::span<const uint8_t> p, Live& m);
+bool decode(std::span<const uint8_t> p, LivePicture& m);
 bool decode(std::span<const uint8_t> p, ErrorReply& m);
 
 // One item of a list, read from a cursor (used by ItemList::for_each).
@@ -418,6 +455,7 @@ EASECAM_PROTOCOL_TYPE(RecordReply, kRecordReply);
 EASECAM_PROTOCOL_TYPE(Subscribe, kSubscribe);
 EASECAM_PROTOCOL_TYPE(Subscribed, kSubscribed);
 EASECAM_PROTOCOL_TYPE(Live, kLive);
+EASECAM_PROTOCOL_TYPE(LivePicture, kLivePicture);
 EASECAM_PROTOCOL_TYPE(ErrorReply, kError);
 #undef EASECAM_PROTOCOL_TYPE
 
