@@ -156,8 +156,9 @@ easecam_target_warnings(easecam_fault_relay)
 # The real easecamd and easecam over pseudo-terminals, directly and through the fault relay.
 if(TARGET easecam)  # not in the aarch64 build (no host tool)
 easecam_add_test(protocol_sim_tests
-  SOURCES protocol/test_link_sim.cpp protocol/test_watch_realtime.cpp protocol/process.cpp
-  LIBS easecam_test_support easecam_common nlohmann_json::nlohmann_json
+  SOURCES protocol/test_link_sim.cpp protocol/test_watch_realtime.cpp protocol/test_live_picture_sim.cpp
+          protocol/process.cpp
+  LIBS easecam_host easecam_test_support easecam_common nlohmann_json::nlohmann_json
   LABELS sim protocol)
 target_compile_definitions(protocol_sim_tests PRIVATE
   EASECAM_HOST_TOOL="$<TARGET_FILE:easecam>" EASECAM_DAEMON="$<TARGET_FILE:easecamd>"
@@ -188,11 +189,12 @@ add_dependencies(host_cli_tests easecam easecam_synth)
 # `easecam serve`'s routes through a real HTTP client on a scratch library, and `easecam cut`
 # and `rm --local`, the command-line twins of the page's re-cut and delete.
 easecam_add_test(host_serve_tests
-  SOURCES host/test_serve.cpp protocol/take_fixture.cpp
+  SOURCES host/test_serve.cpp protocol/take_fixture.cpp protocol/process.cpp
   LIBS easecam_host easecam_test_support
   LABELS host serve)
-target_compile_definitions(host_serve_tests PRIVATE EASECAM_BINARY="$<TARGET_FILE:easecam>")
-add_dependencies(host_serve_tests easecam)
+target_compile_definitions(host_serve_tests PRIVATE EASECAM_BINARY="$<TARGET_FILE:easecam>"
+  EASECAM_DAEMON="$<TARGET_FILE:easecamd>" EASECAM_SYNTH_TOOL="$<TARGET_FILE:easecam_synth>")
+add_dependencies(host_serve_tests easecam easecamd easecam_synth)
 
 # `easecam extract` on clips Debian's ffmpeg encodes (MP4, MOV, MKV) and on bad videos.
 easecam_add_test(host_video_tests

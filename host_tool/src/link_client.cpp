@@ -133,12 +133,7 @@ Expected<Client::Reply> Client::attempt_all(MsgType type, const std::vector<uint
             rx_.feed(
                 std::span<const uint8_t>(buf.data(), *n),
                 [&](const proto::Frame& f) {
-                    if (f.type == proto::type_code(MsgType::kLive)) {
-                        proto::Live m;
-                        if (proto::decode(f.payload, m))
-                            live_.push_back(live_event(m));
-                        return;
-                    }
+                    if (on_notification(f)) return;
                     if (answer || f.request_id != id || (f.type != want && f.type != proto::type_code(MsgType::kError))) {
                         ++counters_.stale;
                         return;
@@ -367,6 +362,30 @@ Expected<uint16_t> Client::subscribe(uint16_t lease_ms) {
     return m.lease_ms;
 }
 
+bool Client::on_notification(const proto::Frame& f) {
+    if (f.type == proto::type_code(MsgType::kLive)) {
+        proto::Live m;
+        if (proto::decode(f.payload, m)) live_.push_back(live_event(m));
+        else ++counters_.stale;
+        return true;
+    }
+    if (f.type == proto::type_code(MsgType::kLivePicture)) {
+        proto::LivePicture m;
+        if (proto::decode(f.payload, m))
+            picture_ = LivePictureEvent{m.seq, m.take_id, m.frame, m.width, m.height, {m.luma.begin(), m.luma.end()}};
+        else
+            ++counters_.stale;
+        return true;
+    }
+    return false;
+}
+
+std::optional<LivePictureEvent> Client::take_picture() {
+    std::optional<LivePictureEvent> out = std::move(picture_);
+    picture_.reset();
+    return out;
+}
+
 Expected<std::optional<LiveEvent>> Client::next_live(int timeout_ms) {
     const int64_t deadline = now_ms() + timeout_ms;
     std::array<uint8_t, 8192> buf;
@@ -378,11 +397,7 @@ Expected<std::optional<LiveEvent>> Client::next_live(int timeout_ms) {
         rx_.feed(
             std::span<const uint8_t>(buf.data(), *n),
             [&](const proto::Frame& f) {
-                proto::Live m;
-                if (f.type == proto::type_code(MsgType::kLive) && proto::decode(f.payload, m))
-                    live_.push_back(live_event(m));
-                else
-                    ++counters_.stale;
+                if (!on_notification(f)) ++counters_.stale;
             },
             [&](proto::FrameError) { ++counters_.bad_frames; });
     }

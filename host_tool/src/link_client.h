@@ -115,6 +115,16 @@ struct LiveEvent {
     bool has_marker() const { return version >= 2 && marker_placed; }
 };
 
+// A LIVE_PICTURE (protocol version 3 on): the camera's frame, box-filtered to at most 80 x 60.
+struct LivePictureEvent {
+    uint32_t seq = 0;
+    uint32_t take_id = 0;  // 0 when no take was recording
+    uint32_t frame = 0;    // the take's frame, or the camera's sequence number when idle
+    uint16_t width = 0;
+    uint16_t height = 0;
+    std::vector<uint8_t> luma;  // width x height, row by row
+};
+
 struct FileChunk {
     uint64_t total_size = 0;
     uint64_t offset = 0;
@@ -141,6 +151,9 @@ public:
     Expected<uint16_t> subscribe(uint16_t lease_ms);
     // The next LIVE notification, waiting at most timeout_ms (nullopt: none came).
     Expected<std::optional<LiveEvent>> next_live(int timeout_ms);
+    // The newest LIVE_PICTURE that came (while waiting for anything) since the last call;
+    // pictures are not queued, only the newest is kept.
+    std::optional<LivePictureEvent> take_picture();
 
     // The most a FILE_DATA can carry with both sides' frame limits.
     uint16_t max_read_len() const;
@@ -166,6 +179,8 @@ private:
     Expected<Reply> call_message(const M& m);
     void trace(const std::string& line) const;
     uint16_t next_id();
+    // Keeps a LIVE or LIVE_PICTURE; false for any other frame.
+    bool on_notification(const protocol::Frame& f);
 
     ByteLink& link_;
     ClientOptions options_;
@@ -180,6 +195,7 @@ private:
     double rttvar_ms_ = 0;
     LinkCounters counters_;
     std::deque<LiveEvent> live_;
+    std::optional<LivePictureEvent> picture_;
 };
 
 // "42", "take-000042" -> 42; nullopt for anything else.

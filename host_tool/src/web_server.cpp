@@ -254,6 +254,7 @@ public:
         done_ = false;
         state_ = "connecting";
         error_.clear();
+        picture_.reset();
         thread_ = std::thread([this] { loop(); });
     }
 
@@ -278,7 +279,17 @@ public:
                 {"port", port_.empty() ? json(nullptr) : json(port_)},
                 {"missed", missed_},
                 {"frame_size", width_ > 0 ? json{{"width", width_}, {"height", height_}} : json(nullptr)},
+                {"picture", picture_ ? json{{"seq", picture_->seq}, {"take", picture_->take_id ? json(picture_->take_id) : json(nullptr)},
+                                            {"frame", picture_->frame}, {"width", picture_->width},
+                                            {"height", picture_->height}}
+                                     : json(nullptr)},
                 {"events", events}};
+    }
+
+    // The newest live picture, if one came in this session.
+    std::optional<LivePictureEvent> picture() {
+        std::lock_guard lock(m_);
+        return picture_;
     }
 
 private:
@@ -319,6 +330,10 @@ private:
             }
             auto e = c->client->next_live(200);
             if (!e) return fail(c->port + ": " + e.error().message);
+            if (auto picture = c->client->take_picture()) {
+                std::lock_guard lock(m_);
+                picture_ = std::move(picture);
+            }
             if (!e->has_value()) continue;
             const LiveEvent& ev = **e;
             std::lock_guard lock(m_);
@@ -343,6 +358,7 @@ private:
     int width_ = 0, height_ = 0;
     uint32_t missed_ = 0;
     std::deque<json> events_;
+    std::optional<LivePictureEvent> picture_;
 };
 
 struct WebServer::Impl {
@@ -390,6 +406,7 @@ struct WebServer::Impl {
     void export_file(const httplib::Request& req, httplib::Response& res);
     void live_status(const httplib::Request& req, httplib::Response& res);
     void live_switch(const httplib::Request& req, httplib::Response& res);
+    void live_picture(const httplib::Request& req, httplib::Response& res);
     // Checks every request before routing: Host (a DNS-rebinding page names another host), and
     // for changes a JSON body from this page (a cross-site form cannot send one).
     bool refuse_foreign(const httplib::Request& req, httplib::Response& res) const;
@@ -602,6 +619,20 @@ void WebServer::Impl::live_status(const httplib::Request& req, httplib::Response
     send_json(res, live.status(since_seq));
 }
 
+void WebServer::Impl::live_picture(const httplib::Request&, httplib::Response& res) {
+    const std::optional<LivePictureEvent> p = live.picture();
+    if (!p)
+        return send_error(res, {404, "no live picture yet (connect to an appliance whose protocol has them: version " +
+                                         std::to_string(protocol::kLivePictureVersion) + " on)"});
+    // Raw 8-bit luma as a take's frame route sends it, so the page paints both the same way.
+    res.set_header("X-Width", std::to_string(p->width));
+    res.set_header("X-Height", std::to_string(p->height));
+    res.set_header("X-Seq", std::to_string(p->seq));
+    res.set_header("X-Frame", std::to_string(p->frame));
+    res.set_header("Cache-Control", "no-store");
+    res.set_content(std::string(p->luma.begin(), p->luma.end()), "application/octet-stream");
+}
+
 void WebServer::Impl::live_switch(const httplib::Request& req, httplib::Response& res) {
     auto body = body_object(req);
     if (!body) return send_error(res, {400, body.error().message});
@@ -699,6 +730,7 @@ void WebServer::Impl::install_routes() {
     });
     server.Get("/api/live", [this](const Request& req, Response& res) { live_status(req, res); });
     server.Post("/api/live", [this](const Request& req, Response& res) { live_switch(req, res); });
+    server.Get("/api/live/picture", [this](const Request& req, Response& res) { live_picture(req, res); });
 }
 
 WebServer::WebServer(ServeOptions options) : impl_(std::make_unique<Impl>(std::move(options))) {

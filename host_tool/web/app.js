@@ -479,7 +479,25 @@ async function showCompare(view, ids) {
 }
 
 // ---- live ----------------------------------------------------------------------------------
-const liveState = { timer: null, seq: 0, history: [] };
+const liveState = { timer: null, seq: 0, history: [], picture: null, pictureSeq: null };
+
+// The newest live picture (LIVE_PICTURE, a box-filtered thumbnail) as an off-screen canvas.
+async function fetchLivePicture(info) {
+  if (!info || info.seq === liveState.pictureSeq) return;
+  liveState.pictureSeq = info.seq;
+  const res = await api('/api/live/picture');
+  const w = Number(res.headers.get('X-Width')), hgt = Number(res.headers.get('X-Height'));
+  const bytes = new Uint8Array(await res.arrayBuffer());
+  if (!(w > 0 && hgt > 0) || bytes.length !== w * hgt) return;
+  const off = document.createElement('canvas');
+  off.width = w; off.height = hgt;
+  const ctx = off.getContext('2d'), img = ctx.createImageData(w, hgt);
+  for (let i = 0; i < w * hgt; ++i) {
+    img.data[4 * i] = img.data[4 * i + 1] = img.data[4 * i + 2] = bytes[i]; img.data[4 * i + 3] = 255;
+  }
+  ctx.putImageData(img, 0, 0);
+  liveState.picture = { canvas: off, w, h: hgt, take: info.take, frame: info.frame };
+}
 
 async function showLive(view) {
   const stateText = h('p', { id: 'live-state', class: 'note', text: 'Not connected.' });
@@ -493,11 +511,15 @@ async function showLive(view) {
     try {
       const st = await (await sendJson('/api/live', { on: !on })).json();
       on = !on;
+      liveState.picture = null; liveState.pictureSeq = null;  // a new session counts pictures from 0
       button.textContent = on ? 'Disconnect' : 'Connect to the appliance';
       update(st);
     } catch (e) { message(`Live: ${e.message}`); }
   });
-  const update = (st) => {
+  const update = async (st) => {
+    if (st.state === 'on' && st.picture) {
+      try { await fetchLivePicture(st.picture); } catch (e) { message(`Live picture: ${e.message}`); }
+    }
     stateText.textContent = st.state === 'on' ? `Connected to ${st.port}${st.missed ? ` (${st.missed} updates lost)` : ''}` :
       st.state === 'error' ? `Not connected: ${st.error}` : st.state === 'connecting' ? 'Connecting…' : 'Not connected.';
     for (const e of st.events) { liveState.history.push(e); liveState.seq = e.seq + 1; }
@@ -511,6 +533,13 @@ async function showLive(view) {
     canvas.width = size.width; canvas.height = size.height;
     const ctx = canvas.getContext('2d');
     ctx.fillStyle = '#000'; ctx.fillRect(0, 0, canvas.width, canvas.height);
+    const pic = liveState.picture;
+    if (pic) {  // each picture pixel is a k x k block of the camera's frame
+      const k = Math.max(1, Math.min(Math.floor(canvas.width / pic.w), Math.floor(canvas.height / pic.h)));
+      ctx.imageSmoothingEnabled = false;
+      ctx.drawImage(pic.canvas, 0, 0, pic.w * k, pic.h * k);
+      mark('livePictureDrawn');
+    }
     if (last.marker) {
       ctx.strokeStyle = '#f2b84b'; ctx.lineWidth = 2;
       ctx.beginPath(); ctx.arc(last.marker.x, last.marker.y, 6, 0, 2 * Math.PI); ctx.stroke();
@@ -524,7 +553,7 @@ async function showLive(view) {
   clearInterval(liveState.timer);
   liveState.timer = setInterval(poll, 250);
   view.replaceChildren(h('h2', { text: 'Live' }),
-    h('p', { class: 'note', text: 'The appliance\'s speed meter and marker while a take records (LIVE notifications; the port is held only while connected, so easecam pull can use it otherwise). The protocol carries no pictures: the marker is drawn on the camera\'s frame size.' }),
+    h('p', { class: 'note', text: 'The camera\'s frames at about 4 a second (small thumbnails), the speed meter and the marker while a take records (LIVE and LIVE_PICTURE notifications; the port is held only while connected, so easecam pull can use it otherwise). An appliance of protocol version 2 or older sends no pictures.' }),
     button, stateText, h('div', { class: 'live-grid' }, h('div', {}, canvas), h('div', {}, speed, meter, history)));
   await poll();
 }

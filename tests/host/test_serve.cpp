@@ -4,7 +4,9 @@
 // with its HTTP status and leaves the library as it was.
 #include <httplib.h>
 
+#include <algorithm>
 #include <atomic>
+#include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -20,6 +22,7 @@
 #include "easecam/common/y4m.h"
 #include "export_file.h"
 #include "library_edit.h"
+#include "protocol/process.h"
 #include "protocol/take_fixture.h"
 #include "support/scratch_dir.h"
 #include "support/subprocess.h"
@@ -49,7 +52,8 @@ struct Served {
     std::thread thread;
     int port = 0;
 
-    Served() {
+    // `link_port`: the appliance for the live view (default: nothing there).
+    explicit Served(const std::string& link_port = {}) {
         {
             auto store = easecam::store::TakeStore::open(library);
             CHECK_TRUE_TEXT(store.ok(), store.ok() ? "" : store.error().message.c_str());
@@ -61,9 +65,9 @@ struct Served {
         }  // the store's lock goes with it: the server opens the library for each change
         easecam::host::ServeOptions options;
         options.library = library;
-        options.link.port = dir / "no-appliance";  // the live view's link: nothing there
-        options.link.timeout_ms = 50;
-        options.link.retries = 0;
+        options.link.port = link_port.empty() ? dir / "no-appliance" : link_port;
+        options.link.timeout_ms = link_port.empty() ? 50 : 500;
+        options.link.retries = link_port.empty() ? 0 : 6;
         server = std::make_unique<easecam::host::WebServer>(options);
         auto bound = server->bind(0);
         CHECK_TRUE_TEXT(bound.ok(), bound.ok() ? "" : bound.error().message.c_str());
@@ -436,6 +440,48 @@ TEST(Serve, LiveWithoutAnApplianceSaysWhy) {
     }
     CHECK_EQUAL_TEXT(std::string("error"), j["state"].get<std::string>(), j.dump().c_str());
     CHECK_TEXT(j["error"].get<std::string>().find("no-appliance") != std::string::npos, j.dump().c_str());
+    CHECK_TEXT(j["picture"].is_null(), j.dump().c_str());
+    check_error(c.Get("/api/live/picture"), 404);  // no picture came: a clear error, not an empty image
+    CHECK_EQUAL(200, post_json(c, "/api/live", {{"on", false}})->status);
+}
+
+// The live view against easecamd --sim playing a recording in real time: the session's newest
+// LIVE_PICTURE comes as raw luma of the announced size, a box-filtered thumbnail of the
+// 160 x 120 camera (53 x 40). About 3 s.
+TEST(Serve, TheLiveViewShowsTheCamerasPicture) {
+    ScratchDir dev("easecam-serve-live");
+    const std::string frames = dev / "still.y4m", link = dev / "easecam.pty";
+    const std::string synth = std::string(EASECAM_SYNTH_TOOL) + " -o " + frames + " --frames 150,1,1 >/dev/null 2>&1";
+    CHECK_EQUAL(0, std::system(synth.c_str()));
+    easecam::test::Child daemon({EASECAM_DAEMON, "--sim", "--realtime", "--frames", frames, "--link", link, "--store",
+                                 dev / "store", "--stay"},
+                                dev / "daemon.out", dev / "daemon.err");
+    CHECK(daemon.started());
+    for (int i = 0; i < 300 && !fs::exists(link); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    CHECK_TRUE_TEXT(fs::exists(link), "easecamd made no link");
+    Served s(link);
+    auto c = s.client();
+    CHECK_EQUAL(200, post_json(c, "/api/live", {{"on", true}})->status);
+    json j;
+    for (int i = 0; i < 100; ++i) {
+        j = body_of(c.Get("/api/live"));
+        if (!j["picture"].is_null() || j["state"] == "error") break;
+        std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    }
+    CHECK_TEXT(!j["picture"].is_null(), (j.dump() + slurp(dev / "daemon.err")).c_str());
+    CHECK_EQUAL(53, j["picture"]["width"].get<int>());
+    CHECK_EQUAL(40, j["picture"]["height"].get<int>());
+    CHECK_TEXT(j["picture"]["take"].is_null(), j.dump().c_str());  // idle: no take
+    auto r = c.Get("/api/live/picture");
+    CHECK_TRUE(static_cast<bool>(r));
+    CHECK_EQUAL_TEXT(200, r->status, r->body.c_str());
+    CHECK_EQUAL(std::string("53"), r->get_header_value("X-Width"));
+    CHECK_EQUAL(std::string("40"), r->get_header_value("X-Height"));
+    CHECK_EQUAL(std::size_t(53 * 40), r->body.size());
+    // not a blank: the synthetic scene has a bright hand on a darker background
+    const auto [lo, hi] = std::minmax_element(r->body.begin(), r->body.end(),
+                                              [](char a, char b) { return uint8_t(a) < uint8_t(b); });
+    CHECK_TEXT(uint8_t(*hi) - uint8_t(*lo) > 40, "the live picture is flat");
     CHECK_EQUAL(200, post_json(c, "/api/live", {{"on", false}})->status);
 }
 

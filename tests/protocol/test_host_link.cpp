@@ -243,6 +243,35 @@ TEST(HostAgainstDevice, EveryCallWorksOnACleanLine) {
     CHECK_EQUAL(0u, c.counters().resends);
 }
 
+// LIVE_PICTURE: the client keeps the newest picture aside (LIVE still queues in order), and
+// neither disturbs a request's answer.
+TEST(HostAgainstDevice, TheClientKeepsTheNewestLivePicture) {
+    connect({});
+    host::Client c(*link, fast_options());
+    CHECK_EQUAL(proto::kProtocolVersion, c.hello()->version);
+    CHECK(c.subscribe(5000).ok());
+    std::vector<uint8_t> frame(64 * 48);
+    for (std::size_t i = 0; i < frame.size(); ++i) frame[i] = uint8_t(i % 64 * 4);
+    CHECK_FALSE(c.take_picture().has_value());
+    server->publish_picture({frame.data(), 64, 48, 64, 100, 43, 7}, link->now_ms);
+    server->publish_picture({frame.data(), 64, 48, 64, 400, 43, 16}, link->now_ms);
+    server->publish_live({43, 16, 700, 80 * 256, 61 * 256, true, 875}, link->now_ms);
+    CHECK(c.info().ok());  // the notifications arrive while the client waits for this answer
+    auto live = c.next_live(100);
+    CHECK(live.ok() && live->has_value());
+    CHECK_EQUAL(16u, (*live)->frame);
+    auto p = c.take_picture();
+    CHECK(p.has_value());
+    CHECK_EQUAL(1u, p->seq);  // the newest; the first was replaced
+    CHECK_EQUAL(16u, p->frame);
+    CHECK_EQUAL(43u, p->take_id);
+    CHECK_EQUAL(64, p->width);  // 64 x 48 fits as it is
+    CHECK_EQUAL(48, p->height);
+    CHECK(p->luma == frame);
+    CHECK_FALSE(c.take_picture().has_value());
+    CHECK_EQUAL(0u, c.counters().stale);
+}
+
 // A host that speaks only version 1 (as the first easecam did) still gets every LIVE, without
 // the marker's state.
 TEST(HostAgainstDevice, AVersionOneHostStillGetsLiveUpdates) {
