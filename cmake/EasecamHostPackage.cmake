@@ -42,9 +42,9 @@ function(easecam_host_package_files target)
   endif()
   add_custom_target(easecam_package_files ALL DEPENDS ${outputs})
 
-  foreach(doc README.md docs/cli.md docs/exports.md docs/packaging.md)
-    if(EXISTS ${PROJECT_SOURCE_DIR}/${doc})
-      install(FILES ${PROJECT_SOURCE_DIR}/${doc} DESTINATION ${CMAKE_INSTALL_DATAROOTDIR}/doc/easecam COMPONENT host)
-    endif()
-  endforeach()
+  # The README and docs/ as in the source, so the README's links and its screenshot work.
+  install(FILES ${PROJECT_SOURCE_DIR}/README.md DESTINATION ${CMAKE_INSTALL_DATAROOTDIR}/doc/easecam COMPONENT host)
+  install(DIRECTORY ${PROJECT_SOURCE_DIR}/docs/ DESTINATION ${CMAKE_INSTALL_DATAROOTDIR}/doc/easecam/docs
+          COMPONENT host FILES_MATCHING PATTERN "*.md" PATTERN "*.png" PATTERN "*.svg"
+          PATTERN "evaluation" EXCLUDE)  # the evaluation's 3.7 MB of figures stay in the source
 endfunction()

@@ -46,7 +46,7 @@ listing=$(dpkg-deb -c "$deb" | awk '{print $6}')
 missing=()
 for f in ./usr/bin/easecam ./usr/share/man/man1/easecam.1.gz ./usr/share/man/man1/easecam-extract.1.gz \
          ./usr/share/bash-completion/completions/easecam ./usr/share/zsh/vendor-completions/_easecam \
-         ./usr/share/doc/easecam/README.md ./usr/share/doc/easecam/cli.md ./usr/lib/udev/rules.d/70-easecam.rules \
+         ./usr/share/doc/easecam/README.md ./usr/share/doc/easecam/docs/cli.md ./usr/share/doc/easecam/docs/serve.png ./usr/lib/udev/rules.d/70-easecam.rules \
          ./usr/share/easecam/blender/easecam_blender_addon.zip; do
     grep -qx "$f" <<< "$listing" || missing+=("$f")
 done
