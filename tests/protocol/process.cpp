@@ -3,6 +3,7 @@
 #include <fcntl.h>
 #include <signal.h>
 #include <spawn.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -14,6 +15,19 @@
 extern char** environ;
 
 namespace easecam::test {
+
+bool path_exists(const std::string& path) {
+    struct stat st {};
+    return ::lstat(path.c_str(), &st) == 0;
+}
+
+bool wait_for_path(const std::string& path, int timeout_ms) {
+    for (int waited = 0; waited < timeout_ms; waited += 10) {
+        if (path_exists(path)) return true;
+        std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+    return path_exists(path);
+}
 
 Child::Child(const std::vector<std::string>& argv, const std::string& out_path, const std::string& err_path) {
     posix_spawn_file_actions_t fa;

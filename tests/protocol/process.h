@@ -32,6 +32,11 @@ struct RunResult {
     std::string err;
 };
 
+// Whether `path` exists (a link the daemon made, a file it stored; lstat: a dangling link counts).
+bool path_exists(const std::string& path);
+// Waits up to `timeout_ms` for `path` to exist, polling every 10 ms.
+bool wait_for_path(const std::string& path, int timeout_ms);
+
 // Runs a command to its end (at most `timeout_ms`; killed then, status -1).
 RunResult run_command(const std::vector<std::string>& argv, const std::string& scratch, int timeout_ms = 120000);
 

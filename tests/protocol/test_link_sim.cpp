@@ -26,18 +26,6 @@ using namespace easecam::test;
 
 namespace {
 
-bool exists(const std::string& p) {
-    struct stat st {};
-    return ::lstat(p.c_str(), &st) == 0;
-}
-
-bool wait_for(const std::string& path, int timeout_ms) {
-    for (int waited = 0; waited < timeout_ms; waited += 20) {
-        if (exists(path)) return true;
-        std::this_thread::sleep_for(std::chrono::milliseconds(20));
-    }
-    return false;
-}
 
 std::vector<std::string> host_tool(std::vector<std::string> args) {
     args.insert(args.begin(), EASECAM_HOST_TOOL);
@@ -76,7 +64,7 @@ TEST_GROUP(LinkSim) {
                                      "--link", link, "--store", store_dir, "--stay"},
             *dir / "daemon.out", *dir / "daemon.err");
         CHECK(daemon->started());
-        CHECK_TRUE_TEXT(wait_for(link, 10000), "easecamd made no link");
+        CHECK_TRUE_TEXT(wait_for_path(link, 10000), "easecamd made no link");
         // wait until both takes are stored and the appliance is idle
         for (int i = 0; i < 300; ++i) {
             auto r = run_command(host_tool({"info", "--json", "--port", link}), dir->path(), 10000);
@@ -96,7 +84,7 @@ TEST_GROUP(LinkSim) {
         std::vector<std::string> argv{EASECAM_RELAY_TOOL, "--device", link, "--host-link", host_link, "--seed", "5"};
         argv.insert(argv.end(), extra.begin(), extra.end());
         auto r = std::make_unique<Child>(argv, *dir / "relay.out", *dir / "relay.err");
-        CHECK_TRUE_TEXT(wait_for(host_link, 5000), "the relay made no link");
+        CHECK_TRUE_TEXT(wait_for_path(host_link, 5000), "the relay made no link");
         return r;
     }
 };
@@ -196,7 +184,7 @@ TEST(LinkSim, ACutLineFailsClearlyAndTheNextPullResumes) {
     STRCMP_CONTAINS("easecam pull: ", first.err.c_str());
     STRCMP_CONTAINS("lost the link", first.err.c_str());
     STRCMP_CONTAINS("run the same command again to resume", first.err.c_str());
-    CHECK(wait_for(host_link, 5000));  // plugged in again
+    CHECK(wait_for_path(host_link, 5000));  // plugged in again
     auto second = run_command(host_tool({"pull", "--port", host_link, "-o", lib, "--frames"}), dir->path());
     CHECK_EQUAL_TEXT(0, second.status, second.err.c_str());
     check_same_take(store_dir, lib, 1);
@@ -253,7 +241,7 @@ TEST(LinkSim, ConfigSetIsCheckedSavedAndSurvivesARestart) {
         std::vector<std::string>{EASECAM_DAEMON, "--sim", "--frames", *dir / "gesture.y4m", "--link", link, "--store",
                                  store_dir, "--stay"},
         *dir / "daemon2.out", *dir / "daemon2.err");
-    CHECK_TRUE_TEXT(wait_for(link, 10000), "easecamd made no link after the restart");
+    CHECK_TRUE_TEXT(wait_for_path(link, 10000), "easecamd made no link after the restart");
     std::string info_out;
     for (int i = 0; i < 100 && info_out.empty(); ++i) {
         auto info = run_command(host_tool({"info", "--json", "--port", link}), dir->path(), 10000);

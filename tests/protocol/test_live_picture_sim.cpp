@@ -27,11 +27,6 @@ using namespace easecam::test;
 
 namespace {
 
-bool exists(const std::string& p) {
-    struct stat st {};
-    return ::lstat(p.c_str(), &st) == 0;
-}
-
 // Frame `index` of a y4m file, as luma.
 std::vector<uint8_t> frame_of(const std::string& path, int64_t index, int& width, int& height) {
     auto reader = media::Y4mReader::open(path);
@@ -87,9 +82,7 @@ TEST(LivePictureSim, ASubscribedHostSeesTheCameraIdleAndRecording) {
                   "--store", store_dir, "--stay"},
                  dir / "daemon.out", dir / "daemon.err");
     CHECK(daemon.started());
-    for (int waited = 0; !exists(link) && waited < 3000; waited += 10)
-        std::this_thread::sleep_for(std::chrono::milliseconds(10));
-    CHECK_TRUE_TEXT(exists(link), "easecamd made no link");
+    CHECK_TRUE_TEXT(wait_for_path(link, 3000), "easecamd made no link");
 
     auto port = host::open_serial(link, host::PortClaim::kShared);
     CHECK_TRUE_TEXT(static_cast<bool>(port), port ? "" : port.error().message.c_str());
@@ -136,7 +129,7 @@ TEST(LivePictureSim, ASubscribedHostSeesTheCameraIdleAndRecording) {
     const uint32_t take = recorded.front()->take_id;
     for (const auto* p : recorded) CHECK_EQUAL(take, p->take_id);
     const std::string take_frames = store_dir + "/takes/" + store::take_dir_name(take) + "/frames.y4m";
-    for (int i = 0; i < 100 && !exists(take_frames); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(100));
-    CHECK_TRUE_TEXT(exists(take_frames), ("the take was not stored: " + summary).c_str());
+    for (int i = 0; i < 100 && !path_exists(take_frames); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    CHECK_TRUE_TEXT(path_exists(take_frames), ("the take was not stored: " + summary).c_str());
     for (const auto* p : recorded) check_picture_is_the_frame(*p, take_frames, p->frame);
 }

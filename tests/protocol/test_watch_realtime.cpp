@@ -28,11 +28,6 @@ using namespace easecam::test;
 
 namespace {
 
-bool exists(const std::string& p) {
-    struct stat st {};
-    return ::lstat(p.c_str(), &st) == 0;
-}
-
 std::vector<nlohmann::json> json_lines(const std::string& text) {
     std::vector<nlohmann::json> out;
     std::istringstream in(text);
@@ -71,9 +66,7 @@ TEST(WatchRealtime, UpdatesComeAtTheFrameRateAndMatchTheStoredTake) {
                   link, "--store", store_dir, "--stay", "--set", "analysis.marker=50,60"},
                  dir / "daemon.out", dir / "daemon.err");
     CHECK(daemon.started());
-    for (int waited = 0; !exists(link) && waited < 3000; waited += 10)
-        std::this_thread::sleep_for(std::chrono::milliseconds(10));
-    CHECK_TRUE_TEXT(exists(link), "easecamd made no link");
+    CHECK_TRUE_TEXT(wait_for_path(link, 3000), "easecamd made no link");
 
     const auto t0 = std::chrono::steady_clock::now();
     auto watch = run_command({EASECAM_HOST_TOOL, "watch", "--json", "--port", link, "--seconds", "6"}, dir.path(),
@@ -170,8 +163,7 @@ TEST(WatchRealtime, ConfigurationChangesWaitUntilTheTakeIsStored) {
     Child daemon({EASECAM_DAEMON, "--sim", "--realtime", "--frames", frames, "--link", link, "--store",
                   dir / "device-store", "--stay"},
                  dir / "daemon.out", dir / "daemon.err");
-    for (int waited = 0; !exists(link) && waited < 3000; waited += 10)
-        std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    (void)wait_for_path(link, 3000);  // the commands below say so if it never came
     const auto tool = [&](std::vector<std::string> args) {
         args.insert(args.begin(), EASECAM_HOST_TOOL);
         args.push_back("--port");
